@@ -1,0 +1,81 @@
+"""bndsl: the `.bn` behavior-network language.
+
+The pipeline, one module per stage: `parser` (lark grammar → `ast`), `checker`
+(AST → `ir.Network`, collecting `diagnostics`), `linkgraph` (static links), `formatter`,
+`exporters` (DOT / JSON) and `codegen` (C99).  These helpers run parse + check in one call.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from bndsl.diagnostics import CheckFailed, Diagnostic
+
+__all__ = ["check_source", "check_file", "load", "loads", "CheckFailed", "Diagnostic"]
+
+
+def check_source(source: str, filename: str = "<input>"):
+    """Parse and check ``source``: ``(network or None, diagnostics)``; never raises on bad input."""
+    from bndsl.checker import check_program
+    from bndsl.parser import parse
+
+    program, diagnostics = parse(source, filename)
+    network, more = check_program(program, filename) if program is not None else (None, [])
+    diagnostics = diagnostics + more
+    if any(d.is_error for d in diagnostics):
+        network = None
+    return network, sorted(diagnostics, key=lambda d: (d.span.line, d.span.col))
+
+
+def read_source(path: str | Path) -> tuple[str | None, list[Diagnostic]]:
+    """The text of ``path``, or a BN0004/BN0005 diagnostic when it cannot be read as UTF-8."""
+    from bndsl.diagnostics import NO_SPAN, DiagnosticSink
+
+    sink = DiagnosticSink()
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except IsADirectoryError:
+        sink.error("BN0004", NO_SPAN, f"cannot read `{path}`: it is a directory")
+        return None, sink.items
+    except FileNotFoundError:
+        sink.error("BN0004", NO_SPAN, f"cannot read `{path}`: no such file")
+        return None, sink.items
+    except OSError as exc:
+        sink.error("BN0004", NO_SPAN, f"cannot read `{path}`: {exc.strerror or exc}")
+        return None, sink.items
+    try:
+        return data.decode("utf-8"), []
+    except UnicodeDecodeError as exc:
+        before = data[: exc.start]
+        line = before.count(b"\n") + 1
+        col = exc.start - (before.rfind(b"\n") + 1) + 1
+        from bndsl.diagnostics import Span
+
+        sink.error("BN0005", Span.point(line, col), f"`{path}` is not valid UTF-8 (byte 0x{data[exc.start]:02x})")
+        return None, sink.items
+
+
+def check_file(path: str | Path):
+    """``(network or None, diagnostics, source or None)`` for a file on disk."""
+    source, diagnostics = read_source(path)
+    if source is None:
+        return None, diagnostics, None
+    network, diagnostics = check_source(source, str(path))
+    return network, diagnostics, source
+
+
+def loads(source: str, filename: str = "<input>"):
+    """The checked `ir.Network` of ``source``; raises `CheckFailed` listing every error."""
+    network, diagnostics = check_source(source, filename)
+    if network is None:
+        raise CheckFailed(filename, source, [d for d in diagnostics if d.is_error])
+    return network
+
+
+def load(path: str | Path):
+    """The checked `ir.Network` of a `.bn` file; raises `CheckFailed` listing every error."""
+    network, diagnostics, source = check_file(path)
+    if network is None:
+        raise CheckFailed(str(path), source or "", [d for d in diagnostics if d.is_error])
+    return network

@@ -1,0 +1,249 @@
+"""The Network IR: the checked, resolved, index-based form of a `.bn` program.
+
+The checker (`bndsl.checker`) is the only producer of these objects; the interpreter
+(`runtime`), the code generator (`bndsl.codegen`) and the exporters only read them.
+Everything is plain frozen data: names are resolved to indices into the network's
+tuples, every expression node carries its type, and constants are folded, so that a
+consumer never needs the symbol table or the AST again.
+
+Indices are declaration order: ``sensors[i]`` is proposition *i*, ``goals[j]`` goal *j*,
+``behaviors[k]`` behavior *k*.  Earlier-declared wins ties, so declaration order is part
+of the meaning and is kept exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+BOOL = "bool"
+REAL = "real"
+
+
+@dataclass(frozen=True)
+class ValueType:
+    """A value's type: ``bool`` or ``real``, scalar (``size is None``) or a fixed-size array."""
+
+    base: str
+    size: int | None = None
+
+    @property
+    def is_array(self) -> bool:
+        return self.size is not None
+
+    def element(self) -> "ValueType":
+        return ValueType(self.base)
+
+    def __str__(self) -> str:
+        return self.base if self.size is None else f"{self.base}[{self.size}]"
+
+
+BOOL_T = ValueType(BOOL)
+REAL_T = ValueType(REAL)
+
+
+# --- typed expressions -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Const:
+    """A folded constant: a float for ``real``, a bool for ``bool``."""
+
+    value: float | bool
+    type: ValueType
+
+
+@dataclass(frozen=True)
+class InputRef:
+    """The whole input ``inputs[index]`` (scalar, or an array passed to min/max/sum/any/all)."""
+
+    index: int
+    type: ValueType
+
+
+@dataclass(frozen=True)
+class InputElem:
+    """One element ``inputs[index][element]`` of an array input; ``element`` is in range."""
+
+    index: int
+    element: int
+    type: ValueType
+
+
+@dataclass(frozen=True)
+class SensorRef:
+    """The truth value of sensor ``index`` in the current tick (state or computed)."""
+
+    index: int
+    type: ValueType = BOOL_T
+
+
+@dataclass(frozen=True)
+class Unary:
+    """``op`` is ``"-"`` (real negation) or ``"not"``."""
+
+    op: str
+    operand: "Expr"
+    type: ValueType
+
+
+@dataclass(frozen=True)
+class Binary:
+    """``op`` is one of ``+ - * / < <= > >= == != and or``.
+
+    Arithmetic is IEEE-754 double: ``x / 0`` is ±inf or nan, never an error.
+    ``and``/``or`` evaluate both sides (expressions have no side effects).
+    """
+
+    op: str
+    left: "Expr"
+    right: "Expr"
+    type: ValueType
+
+
+@dataclass(frozen=True)
+class IfElse:
+    cond: "Expr"
+    then: "Expr"
+    otherwise: "Expr"
+    type: ValueType
+
+
+@dataclass(frozen=True)
+class Call:
+    """A builtin: ``min max sum`` (real), ``any all`` (bool) over one array or several
+    scalars, and ``abs`` of one real.  ``args`` is either a single array-typed
+    expression or one or more scalar expressions."""
+
+    func: str
+    args: tuple["Expr", ...]
+    type: ValueType
+
+
+Expr = Union[Const, InputRef, InputElem, SensorRef, Unary, Binary, IfElse, Call]
+
+BUILTINS = ("min", "max", "sum", "abs", "any", "all")
+ARITHMETIC_OPS = ("+", "-", "*", "/")
+COMPARISON_OPS = ("<", "<=", ">", ">=", "==", "!=")
+LOGICAL_OPS = ("and", "or")
+
+
+# --- declarations ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Input:
+    name: str
+    type: ValueType
+
+
+@dataclass(frozen=True)
+class Output:
+    name: str
+    type: ValueType          # always scalar
+    default: float | bool
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """A proposition.  With an ``expr`` it is computed from the inputs every tick; without
+    one it is a *state proposition* whose count is held by the host or a symbolic world
+    (true while the count is positive)."""
+
+    name: str
+    expr: Expr | None
+
+    @property
+    def is_state(self) -> bool:
+        return self.expr is None
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A goal.  Its activation is ``expr`` clipped to [0, 1] (bool as 1/0, nan as 0), or,
+    when ``sensor`` is set (``goal NAME`` naming a sensor), 1 while that sensor is false
+    and 0 once it is true.  Exactly one of ``expr`` and ``sensor`` is set."""
+
+    name: str
+    expr: Expr | None
+    sensor: int | None
+
+
+@dataclass(frozen=True)
+class Assign:
+    output: int
+    expr: Expr
+
+
+@dataclass(frozen=True)
+class Behavior:
+    """A competence module.  ``pre`` are sensor indices; the add and delete lists are
+    split into the sensors and the goals they name.  Naming a sensor that a
+    ``goal NAME`` targets puts it in both lists, which is what makes such a goal
+    reachable through the sensor."""
+
+    name: str
+    pre: tuple[int, ...]
+    add_sensors: tuple[int, ...]
+    del_sensors: tuple[int, ...]
+    add_goals: tuple[int, ...]
+    del_goals: tuple[int, ...]
+    actions: tuple[Assign, ...]
+
+
+@dataclass(frozen=True)
+class Params:
+    """Spreading parameters (DESIGN.md section 3; `spec/semantics.md`).
+
+    φ (``phi``) sensor → behavior gain, γ (``gamma``) goal → behavior gain, δ (``delta``)
+    conflictor / protected-goal gain, θ (``theta``) initial threshold, π (``pi``) mean
+    activation level kept by the normalization.
+    """
+
+    phi: float = 20.0
+    gamma: float = 70.0
+    delta: float = 50.0
+    theta: float = 45.0
+    pi: float = 20.0
+    rule: str = "mkc"
+    max_rounds: int = 100
+    theta_decay: float = 0.9
+    reset_theta: bool = True
+    reset_winner: bool = True
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The behavior-search-tree settings.  ``score`` is an expression over the inputs,
+    ``"paper"`` (f_goal + a_max), or ``None`` for the default lexicographic score."""
+
+    breadth: int = 2
+    depth: int = 8
+    score: Expr | str | None = None
+    execute: str = "sequence"
+    transpositions: bool = True
+
+
+@dataclass(frozen=True)
+class Network:
+    name: str
+    source: str                         # the file name the network was checked from
+    params: Params
+    plan: Plan | None
+    inputs: tuple[Input, ...]
+    outputs: tuple[Output, ...]
+    sensors: tuple[Sensor, ...]
+    goals: tuple[Goal, ...]
+    behaviors: tuple[Behavior, ...]
+    init: tuple[int, ...]               # initial count of every sensor (0 unless in `init`)
+    sensor_order: tuple[int, ...] = field(default=())
+    """Computed sensors in an order where each is evaluated after the sensors it reads."""
+
+    def sensor_index(self, name: str) -> int:
+        return next(i for i, s in enumerate(self.sensors) if s.name == name)
+
+    def goal_index(self, name: str) -> int:
+        return next(i for i, g in enumerate(self.goals) if g.name == name)
+
+    def behavior_index(self, name: str) -> int:
+        return next(i for i, b in enumerate(self.behaviors) if b.name == name)
