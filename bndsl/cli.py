@@ -46,8 +46,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    from bndsl.commands._load import ProgramInvalid
+
     try:
         return int(args.func(args) or 0)
+    except ProgramInvalid:
+        return 1
     except UsageError as exc:
         print(f"bnc: error: {exc}", file=sys.stderr)
         return 2

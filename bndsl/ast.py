@@ -1,0 +1,194 @@
+"""The abstract syntax tree: what the source says, before any name is resolved.
+
+Frozen dataclasses with a `Span` on every node.  Spans are excluded from equality
+(``compare=False``) so that ``parse(format(x)) == parse(x)`` compares meaning, not layout.
+The parser is the only producer; the checker and the formatter are the consumers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+from bndsl.diagnostics import NO_SPAN, Span
+
+
+def _span() -> Span:
+    return field(default=NO_SPAN, compare=False, repr=False)
+
+
+# --- expressions -------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Number:
+    value: float
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Boolean:
+    value: bool
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Name:
+    id: str
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Index:
+    base: Name
+    index: "Expr"
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Call:
+    func: Name
+    args: tuple["Expr", ...]
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Unary:
+    op: str                      # "-" or "not"
+    operand: "Expr"
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Binary:
+    op: str
+    left: "Expr"
+    right: "Expr"
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class IfElse:
+    cond: "Expr"
+    then: "Expr"
+    otherwise: "Expr"
+    span: Span = _span()
+
+
+Expr = Union[Number, Boolean, Name, Index, Call, Unary, Binary, IfElse]
+
+
+# --- declarations ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class NetworkDecl:
+    name: Name
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Setting:
+    name: Name
+    value: Expr
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class ParamsBlock:
+    settings: tuple[Setting, ...]
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class PlanBlock:
+    settings: tuple[Setting, ...]
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class InputDecl:
+    name: Name
+    size: int | None
+    type_name: Name
+    span: Span = _span()
+    size_span: Span = _span()
+
+
+@dataclass(frozen=True)
+class OutputDecl:
+    name: Name
+    type_name: Name
+    default: Expr
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class ConstDecl:
+    name: Name
+    value: Expr
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class SensorDecl:
+    name: Name
+    expr: Expr | None
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class GoalDecl:
+    name: Name
+    expr: Expr | None
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class InitEntry:
+    name: Name
+    count: int
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class InitBlock:
+    entries: tuple[InitEntry, ...]
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Assignment:
+    target: Name
+    value: Expr
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Clause:
+    """One ``pre``/``add``/``del`` list (``names``) or a ``do`` block (``assignments``)."""
+
+    kind: str
+    names: tuple[Name, ...] = ()
+    assignments: tuple[Assignment, ...] = ()
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class BehaviorDecl:
+    name: Name
+    clauses: tuple[Clause, ...]
+    span: Span = _span()
+
+
+Item = Union[
+    NetworkDecl, ParamsBlock, PlanBlock, InputDecl, OutputDecl, ConstDecl,
+    SensorDecl, GoalDecl, InitBlock, BehaviorDecl,
+]
+
+
+@dataclass(frozen=True)
+class Program:
+    items: tuple[Item, ...]
+    broken_names: frozenset[str] = field(default=frozenset(), compare=False, repr=False)
+    """Names declared by declarations that failed to parse (the checker ignores them)."""

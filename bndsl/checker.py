@@ -1,0 +1,430 @@
+"""`ast.Program` → `ir.Network`: names, types, lists, settings, and the warnings.
+
+The checker is the only producer of the IR.  It runs in passes so that declaration order
+never matters for name resolution: (1) collect every declared name, (2) evaluate
+constants, (3) check expressions, behaviors and settings, (4) derive the warnings and the
+sensors' evaluation order.  Every problem is reported as a diagnostic and checking goes
+on; the IR is only returned when there is no error.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from graphlib import CycleError, TopologicalSorter
+
+from bndsl import ast, ir
+from bndsl.diagnostics import Diagnostic, DiagnosticSink, Span, did_you_mean
+from bndsl.expressions import KIND_WORDS, ExpressionChecker, Symbol
+from bndsl.settings import PARAMS, PLAN, SettingSpec
+
+RUNTIME_KINDS = frozenset({"input", "const", "sensor"})
+CONSTANT_KINDS = frozenset({"const"})
+TYPE_NAMES = ("real", "bool")
+MAX_ARRAY = 1 << 16
+
+
+def check_program(program: ast.Program, filename: str = "<input>") -> tuple[ir.Network | None, list[Diagnostic]]:
+    checker = _Checker(program, filename)
+    network = checker.run()
+    return network, checker.sink.items
+
+
+class _Checker:
+    def __init__(self, program: ast.Program, filename: str):
+        self.program = program
+        self.filename = filename
+        self.sink = DiagnosticSink()
+        self.symbols: dict[str, Symbol] = {}
+        self.goal_names: dict[str, int] = {}
+        self.exprs = ExpressionChecker(self.symbols, self.sink, program.broken_names)
+
+    # -- pass 1: declarations ---------------------------------------------------------
+    def _declare(self, name: ast.Name, kind: str, index: int, decl, **extra) -> bool:
+        previous = self.symbols.get(name.id)
+        if previous is not None:
+            self.sink.error("BN0103", name.span,
+                            f"`{name.id}` is already declared as {KIND_WORDS[previous.kind]}",
+                            secondary=previous.decl.name.span, secondary_message="first declared here")
+            return False
+        self.symbols[name.id] = Symbol(kind, index, decl, **extra)
+        return True
+
+    def _type(self, type_name: ast.Name, size: int | None = None) -> ir.ValueType | None:
+        if type_name.id not in TYPE_NAMES:
+            self.sink.error("BN0202", type_name.span, f"unknown type `{type_name.id}`",
+                            hint=did_you_mean(type_name.id, TYPE_NAMES) or "the types are `real` and `bool`")
+            return None
+        return ir.ValueType(type_name.id, size)
+
+    def run(self) -> ir.Network | None:
+        items = self.program.items
+        by_kind: dict[type, list] = {}
+        for item in items:
+            by_kind.setdefault(type(item), []).append(item)
+        get = lambda cls: by_kind.get(cls, [])  # noqa: E731
+
+        networks = get(ast.NetworkDecl)
+        if not networks:
+            if not self.program.broken_names and "network" not in self.program.broken_names:
+                self.sink.error("BN0101", Span(1, 1, 1, 2), "missing `network NAME` declaration",
+                                hint="start the file with `network my_robot`")
+        for extra in networks[1:]:
+            self.sink.error("BN0102", extra.span, "a file declares exactly one network",
+                            secondary=networks[0].span, secondary_message="first declared here")
+
+        self.inputs: list[ir.Input] = []
+        for decl in get(ast.InputDecl):
+            size = decl.size
+            if size is not None and not 1 <= size <= MAX_ARRAY:
+                self.sink.error("BN0208", decl.size_span, f"array size must be between 1 and {MAX_ARRAY}, not {size}")
+                size = 1
+            value_type = self._type(decl.type_name, size) or ir.ValueType("real", size)
+            if self._declare(decl.name, "input", len(self.inputs), decl, type=value_type):
+                self.inputs.append(ir.Input(decl.name.id, value_type))
+
+        self.output_decls: list[ast.OutputDecl] = []
+        for decl in get(ast.OutputDecl):
+            value_type = self._type(decl.type_name) or ir.REAL_T
+            if self._declare(decl.name, "output", len(self.output_decls), decl, type=value_type):
+                self.output_decls.append(decl)
+
+        self.sensor_decls: list[ast.SensorDecl] = []
+        for decl in get(ast.SensorDecl):
+            if self._declare(decl.name, "sensor", len(self.sensor_decls), decl, type=ir.BOOL_T):
+                self.sensor_decls.append(decl)
+
+        self.goal_decls: list[ast.GoalDecl] = []
+        for decl in get(ast.GoalDecl):
+            name = decl.name.id
+            if name in self.goal_names:
+                first = self.goal_decls[self.goal_names[name]]
+                self.sink.error("BN0103", decl.name.span, f"`{name}` is already declared as a goal",
+                                secondary=first.name.span, secondary_message="first declared here")
+                continue
+            symbol = self.symbols.get(name)
+            if decl.expr is None:
+                if symbol is None or symbol.kind != "sensor":
+                    if name not in self.program.broken_names:
+                        what = f"`{name}` is {KIND_WORDS[symbol.kind]}" if symbol else f"there is no sensor `{name}`"
+                        self.sink.error("BN0503", decl.name.span,
+                                        f"`goal {name}` without an expression must name a sensor, and {what}",
+                                        hint=did_you_mean(name, [d.name.id for d in self.sensor_decls])
+                                        or f"declare `sensor {name}` or give the goal an expression")
+                    continue
+            elif not self._declare(decl.name, "goal", len(self.goal_decls), decl):
+                continue
+            self.goal_names[name] = len(self.goal_decls)
+            self.goal_decls.append(decl)
+
+        self.behavior_decls: list[ast.BehaviorDecl] = []
+        for decl in get(ast.BehaviorDecl):
+            if self._declare(decl.name, "behavior", len(self.behavior_decls), decl):
+                self.behavior_decls.append(decl)
+
+        # -- pass 2: constants, in declaration order ------------------------------------
+        for decl in get(ast.ConstDecl):
+            if decl.name.id in self.symbols:
+                self._declare(decl.name, "const", 0, decl)
+                continue
+            value = self.exprs.check(decl.value, CONSTANT_KINDS)
+            if value is not None and not isinstance(value, ir.Const):
+                self.sink.error("BN0209", decl.value.span, "a constant's value must be constant")
+                value = None
+            if value is None:
+                self.program = dataclasses.replace(
+                    self.program, broken_names=self.program.broken_names | {decl.name.id})
+                self.exprs.quiet_names = self.program.broken_names
+                continue
+            self.symbols[decl.name.id] = Symbol("const", 0, decl, type=value.type, value=value.value)
+
+        # -- pass 3: everything that reads expressions ----------------------------------
+        params = self._settings(get(ast.ParamsBlock), PARAMS, "params")
+        plan_blocks = get(ast.PlanBlock)
+        plan = self._settings(plan_blocks, PLAN, "plan") if plan_blocks else None
+        outputs = [self._output(d, i) for i, d in enumerate(self.output_decls)]
+        self.sensor_deps: dict[int, set[int]] = {}
+        sensors = [self._sensor(d, i) for i, d in enumerate(self.sensor_decls)]
+        goals = [self._goal(d) for d in self.goal_decls]
+        behaviors = [self._behavior(d) for d in self.behavior_decls]
+        init = self._init(get(ast.InitBlock))
+        order = self._sensor_order()
+        if self.sink.has_errors:
+            return None
+
+        network = ir.Network(
+            name=networks[0].name.id,
+            source=self.filename,
+            params=ir.Params(**params),
+            plan=ir.Plan(**plan) if plan is not None else None,
+            inputs=tuple(self.inputs),
+            outputs=tuple(outputs),
+            sensors=tuple(sensors),
+            goals=tuple(goals),
+            behaviors=tuple(behaviors),
+            init=init,
+            sensor_order=order,
+        )
+        self._warnings(network)
+        return network
+
+    # -- settings ---------------------------------------------------------------------
+    def _settings(self, blocks, catalogue: dict[str, SettingSpec], block_name: str) -> dict:
+        values = {name: spec.default for name, spec in catalogue.items()}
+        for extra in blocks[1:]:
+            self.sink.error("BN0405", extra.span, f"a file has at most one `{block_name}` block",
+                            secondary=blocks[0].span, secondary_message="first block here")
+        seen: dict[str, ast.Setting] = {}
+        for block in blocks[:1]:
+            for setting in block.settings:
+                name = setting.name.id
+                spec = catalogue.get(name)
+                if spec is None:
+                    self.sink.error("BN0401", setting.name.span, f"unknown {block_name} setting `{name}`",
+                                    hint=did_you_mean(name, catalogue) or f"the settings are {', '.join(catalogue)}")
+                    continue
+                if name in seen:
+                    self.sink.error("BN0404", setting.name.span, f"`{name}` is set twice",
+                                    secondary=seen[name].name.span, secondary_message="first set here")
+                    continue
+                seen[name] = setting
+                value = self._setting_value(setting, spec)
+                if value is not None:
+                    values[name] = value
+        if block_name == "plan" and values.get("score") == "default":
+            values["score"] = None
+        return values
+
+    def _setting_value(self, setting: ast.Setting, spec: SettingSpec):
+        node = setting.value
+        if spec.kind in ("word", "score") and isinstance(node, ast.Name) and node.id not in self.symbols:
+            if node.id in spec.words:
+                return node.id
+            if spec.kind == "word":
+                self.sink.error("BN0403", node.span, f"`{spec.name}` must be {spec.range_text()}, not `{node.id}`",
+                                hint=did_you_mean(node.id, spec.words))
+                return None
+        if spec.kind == "score":
+            return self.exprs.expect(node, ir.REAL_T, "the plan's `score`", RUNTIME_KINDS)
+        value = self.exprs.check(node, CONSTANT_KINDS)
+        if value is None:
+            return None
+        if not isinstance(value, ir.Const):
+            self.sink.error("BN0209", node.span, f"`{spec.name}` must be a constant")
+            return None
+        if spec.kind == "bool":
+            if value.type != ir.BOOL_T:
+                self.sink.error("BN0403", node.span, f"`{spec.name}` must be `true` or `false`")
+                return None
+            return bool(value.value)
+        if spec.kind == "word" or value.type != ir.REAL_T:
+            self.sink.error("BN0403", node.span, f"`{spec.name}` must be {spec.range_text()}")
+            return None
+        if not spec.accepts(value.value):
+            self.sink.error("BN0402", node.span, f"`{spec.name}` must be {spec.range_text()}, not {value.value:g}")
+            return None
+        return int(value.value) if spec.kind == "integer" else float(value.value)
+
+    # -- declarations that hold expressions --------------------------------------------
+    def _output(self, decl: ast.OutputDecl, index: int) -> ir.Output:
+        value_type = self.symbols[decl.name.id].type
+        default = self.exprs.expect(decl.default, value_type, f"the default of `{decl.name.id}`", CONSTANT_KINDS)
+        if default is not None and not isinstance(default, ir.Const):
+            self.sink.error("BN0209", decl.default.span, "an output's default must be constant")
+            default = None
+        value = default.value if default is not None else (False if value_type == ir.BOOL_T else 0.0)
+        return ir.Output(decl.name.id, value_type, value)
+
+    def _sensor(self, decl: ast.SensorDecl, index: int) -> ir.Sensor:
+        if decl.expr is None:
+            return ir.Sensor(decl.name.id, None)
+        deps = self.sensor_deps.setdefault(index, set())
+        expr = self.exprs.expect(decl.expr, ir.BOOL_T, f"sensor `{decl.name.id}`", RUNTIME_KINDS, deps.add)
+        return ir.Sensor(decl.name.id, expr if expr is not None else ir.Const(False, ir.BOOL_T))
+
+    def _goal(self, decl: ast.GoalDecl) -> ir.Goal:
+        if decl.expr is None:
+            return ir.Goal(decl.name.id, None, self.symbols[decl.name.id].index)
+        expr = self.exprs.check(decl.expr, RUNTIME_KINDS)
+        return ir.Goal(decl.name.id, expr if expr is not None else ir.Const(0.0, ir.REAL_T), None)
+
+    def _sensor_order(self) -> tuple[int, ...]:
+        sorter = TopologicalSorter({i: sorted(d) for i, d in self.sensor_deps.items()})
+        try:
+            order = list(sorter.static_order())
+        except CycleError as error:
+            cycle = error.args[1]
+            names = " → ".join(f"`{self.sensor_decls[i].name.id}`" for i in cycle)
+            first = self.sensor_decls[cycle[0]]
+            self.sink.error("BN0210", first.name.span, f"sensors are defined in a circle: {names}")
+            return ()
+        computed = set(self.sensor_deps)
+        return tuple(i for i in order if i in computed)
+
+    def _resolve_list(self, clause: ast.Clause, behavior: str):
+        """The sensors and goals a ``pre``/``add``/``del`` list names, each once."""
+        sensors: list[int] = []
+        goals: list[int] = []
+        seen: dict[str, ast.Name] = {}
+        for name in clause.names:
+            if name.id in seen:
+                self.sink.error("BN0307", name.span, f"`{name.id}` is listed twice in `{clause.kind}`",
+                                secondary=seen[name.id].span, secondary_message="first listed here")
+                continue
+            seen[name.id] = name
+            symbol = self.symbols.get(name.id)
+            if symbol is None:
+                if name.id not in self.program.broken_names:
+                    candidates = [n for n, s in self.symbols.items()
+                                  if s.kind == "sensor" or (clause.kind != "pre" and s.kind == "goal")]
+                    candidates += list(self.goal_names) if clause.kind != "pre" else []
+                    self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
+                                    hint=did_you_mean(name.id, candidates))
+                continue
+            if clause.kind == "pre" and symbol.kind != "sensor":
+                self.sink.error("BN0301", name.span,
+                                f"`{name.id}` is {KIND_WORDS[symbol.kind]}; a precondition must be a sensor",
+                                secondary=symbol.decl.name.span, secondary_message=f"`{name.id}` declared here")
+                continue
+            if symbol.kind not in ("sensor", "goal"):
+                self.sink.error("BN0302", name.span,
+                                f"`{name.id}` is {KIND_WORDS[symbol.kind]}; `{clause.kind}` lists sensors and goals",
+                                secondary=symbol.decl.name.span, secondary_message=f"`{name.id}` declared here")
+                continue
+            if symbol.kind == "sensor":
+                sensors.append(symbol.index)
+            goal = self.goal_names.get(name.id)
+            if goal is not None and clause.kind != "pre":
+                goals.append(goal)
+        return tuple(sensors), tuple(goals), seen
+
+    def _behavior(self, decl: ast.BehaviorDecl) -> ir.Behavior:
+        lists = {"pre": ((), (), {}), "add": ((), (), {}), "del": ((), (), {})}
+        actions: list[ir.Assign] = []
+        seen_clauses: dict[str, ast.Clause] = {}
+        for clause in decl.clauses:
+            if clause.kind in seen_clauses:
+                self.sink.error("BN0305", clause.span, f"behavior `{decl.name.id}` has two `{clause.kind}` clauses",
+                                secondary=seen_clauses[clause.kind].span, secondary_message="first one here",
+                                hint="list every name in one clause, separated by commas")
+                continue
+            seen_clauses[clause.kind] = clause
+            if clause.kind == "do":
+                actions = self._actions(clause)
+            else:
+                lists[clause.kind] = self._resolve_list(clause, decl.name.id)
+        for name_id, name in lists["add"][2].items():
+            if name_id in lists["del"][2]:
+                self.sink.error("BN0308", lists["del"][2][name_id].span,
+                                f"behavior `{decl.name.id}` both adds and deletes `{name_id}`",
+                                secondary=name.span, secondary_message="added here")
+        return ir.Behavior(
+            name=decl.name.id,
+            pre=lists["pre"][0],
+            add_sensors=lists["add"][0],
+            del_sensors=lists["del"][0],
+            add_goals=lists["add"][1],
+            del_goals=lists["del"][1],
+            actions=tuple(actions),
+        )
+
+    def _actions(self, clause: ast.Clause) -> list[ir.Assign]:
+        actions = []
+        assigned: dict[str, ast.Assignment] = {}
+        for assignment in clause.assignments:
+            target = assignment.target
+            symbol = self.symbols.get(target.id)
+            value_ok = True
+            if symbol is None or symbol.kind != "output":
+                if symbol is None:
+                    outputs = [d.name.id for d in self.output_decls]
+                    self.sink.error("BN0303", target.span, f"`{target.id}` is not an output",
+                                    hint=did_you_mean(target.id, outputs) or "declare it with `output NAME : real = 0`")
+                else:
+                    self.sink.error("BN0303", target.span,
+                                    f"`{target.id}` is {KIND_WORDS[symbol.kind]}; a `do` block assigns outputs only",
+                                    secondary=symbol.decl.name.span, secondary_message=f"`{target.id}` declared here")
+                self.exprs.check(assignment.value, RUNTIME_KINDS)
+                continue
+            if target.id in assigned:
+                self.sink.error("BN0306", target.span, f"`{target.id}` is assigned twice in one `do` block",
+                                secondary=assigned[target.id].span, secondary_message="first assigned here")
+                value_ok = False
+            assigned[target.id] = assignment
+            value = self.exprs.check(assignment.value, RUNTIME_KINDS)
+            if value is not None and value.type != symbol.type:
+                self.sink.error("BN0304", assignment.value.span,
+                                f"output `{target.id}` is {symbol.type}, but this value is {value.type}",
+                                secondary=symbol.decl.span, secondary_message=f"`{target.id}` declared here")
+                value = None
+            if value is not None and value_ok:
+                actions.append(ir.Assign(symbol.index, value))
+        return actions
+
+    def _init(self, blocks) -> tuple[int, ...]:
+        counts = [0] * len(self.sensor_decls)
+        for extra in blocks[1:]:
+            self.sink.error("BN0405", extra.span, "a file has at most one `init` block",
+                            secondary=blocks[0].span, secondary_message="first block here")
+        seen: dict[str, ast.InitEntry] = {}
+        for entry in (blocks[0].entries if blocks else ()):
+            name = entry.name
+            symbol = self.symbols.get(name.id)
+            if symbol is None:
+                if name.id not in self.program.broken_names:
+                    states = [d.name.id for d in self.sensor_decls if d.expr is None]
+                    self.sink.error("BN0104", name.span, f"unknown name `{name.id}`", hint=did_you_mean(name.id, states))
+                continue
+            if symbol.kind != "sensor" or self.sensor_decls[symbol.index].expr is not None:
+                what = KIND_WORDS[symbol.kind] if symbol.kind != "sensor" else "a sensor computed from the inputs"
+                self.sink.error("BN0501", name.span,
+                                f"`{name.id}` is {what}; `init` lists state propositions (sensors without `=`)",
+                                secondary=symbol.decl.name.span, secondary_message=f"`{name.id}` declared here")
+                continue
+            if name.id in seen:
+                self.sink.error("BN0503", name.span, f"`{name.id}` is listed twice in `init`",
+                                secondary=seen[name.id].span, secondary_message="first listed here",
+                                hint=f"write `{name.id} * N` for a count")
+                continue
+            seen[name.id] = entry
+            if entry.count < 1:
+                self.sink.error("BN0502", entry.span, f"the count of `{name.id}` must be at least 1")
+                continue
+            counts[symbol.index] = entry.count
+        return tuple(counts)
+
+    # -- pass 4: warnings ------------------------------------------------------------------
+    def _warnings(self, network: ir.Network) -> None:
+        added_goals = {g for b in network.behaviors for g in b.add_goals}
+        added_sensors = {s for b in network.behaviors for s in b.add_sensors}
+        preconditions = {s for b in network.behaviors for s in b.pre}
+        goal_targets = {g.sensor for g in network.goals if g.sensor is not None}
+        for index, goal in enumerate(network.goals):
+            if index not in added_goals:
+                decl = self.goal_decls[index]
+                self.sink.warning("BN1001", decl.name.span, f"no behavior adds goal `{goal.name}`",
+                                  hint=f"add `{goal.name}` to the `add` list of the behavior that achieves it")
+        for decl, behavior in zip(self.behavior_decls, network.behaviors):
+            if not behavior.add_sensors and not behavior.add_goals:
+                self.sink.warning("BN1002", decl.name.span, f"behavior `{behavior.name}` adds nothing",
+                                  hint="without an `add` list it receives no activation from goals or successors")
+            for s in behavior.pre:
+                sensor = network.sensors[s]
+                if sensor.is_state and s not in added_sensors and network.init[s] == 0:
+                    clause = next(c for c in decl.clauses if c.kind == "pre")
+                    name = next(n for n in clause.names if n.id == sensor.name)
+                    self.sink.warning("BN1004", name.span,
+                                      f"precondition `{sensor.name}` of `{behavior.name}` can never become true: "
+                                      "no behavior adds it and `init` does not set it")
+                elif isinstance(sensor.expr, ir.Const) and sensor.expr.value is False:
+                    clause = next(c for c in decl.clauses if c.kind == "pre")
+                    name = next(n for n in clause.names if n.id == sensor.name)
+                    self.sink.warning("BN1004", name.span,
+                                      f"precondition `{sensor.name}` of `{behavior.name}` is always false")
+        for index, decl in enumerate(self.sensor_decls):
+            if index not in preconditions and index not in self.exprs.read_sensors and index not in goal_targets:
+                self.sink.warning("BN1003", decl.name.span, f"nothing reads sensor `{decl.name.id}`",
+                                  hint="use it as a precondition, in an expression, or as a goal")
+        for index, item in enumerate(network.inputs):
+            if index not in self.exprs.read_inputs:
+                decl = self.symbols[item.name].decl
+                self.sink.warning("BN1005", decl.name.span, f"nothing reads input `{item.name}`")

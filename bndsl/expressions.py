@@ -1,0 +1,304 @@
+"""Type checking and constant folding of expressions: `ast.Expr` → typed `ir.Expr`.
+
+One `ExpressionChecker` per program holds the symbol table.  A sub-expression with an
+error is reported once and becomes ``None`` (a poison value), and every enclosing
+expression that meets ``None`` stays quiet, so one mistake gives one diagnostic.
+Constants are folded with the same IEEE-754 rules as the runtime (`fold_binary`), so
+``battery_max / 2`` is a number in the IR and ``x / 0`` is reported here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+from bndsl import ast, ir
+from bndsl.diagnostics import DiagnosticSink, did_you_mean
+
+#: Symbol kinds as they read in messages.
+KIND_WORDS = {
+    "input": "an input", "output": "an output", "const": "a constant", "sensor": "a sensor",
+    "goal": "a goal", "behavior": "a behavior", "network": "the network",
+}
+
+
+@dataclass(frozen=True)
+class Symbol:
+    kind: str
+    index: int
+    decl: object           # the declaring AST node (for "first declared here")
+    type: ir.ValueType | None = None
+    value: float | bool | None = None   # consts only
+
+
+def ieee_divide(a: float, b: float) -> float:
+    """IEEE-754 division, as C computes it: no exception for a zero divisor."""
+    if b != 0.0:
+        return a / b
+    if a != a or a == 0.0:
+        return math.nan
+    return math.copysign(math.inf, a) * math.copysign(1.0, b)
+
+
+def fold_binary(op: str, a, b):
+    if op == "+":
+        return a + b
+    if op == "-":
+        return a - b
+    if op == "*":
+        return a * b
+    if op == "/":
+        return ieee_divide(a, b)
+    if op == "<":
+        return a < b
+    if op == "<=":
+        return a <= b
+    if op == ">":
+        return a > b
+    if op == ">=":
+        return a >= b
+    if op == "==":
+        return a == b
+    if op == "!=":
+        return a != b
+    if op == "and":
+        return a and b
+    if op == "or":
+        return a or b
+    raise ValueError(op)
+
+
+def _real(x) -> ir.Const:
+    return ir.Const(float(x), ir.REAL_T)
+
+
+def _bool(x) -> ir.Const:
+    return ir.Const(bool(x), ir.BOOL_T)
+
+
+class ExpressionChecker:
+    """Checks expressions against the program's symbols.
+
+    ``allowed`` limits which symbol kinds an expression may read: constant contexts
+    (const declarations, output defaults, parameter values) allow ``const`` only.
+    """
+
+    def __init__(self, symbols: dict[str, Symbol], sink: DiagnosticSink, quiet_names: frozenset[str]):
+        self.symbols = symbols
+        self.sink = sink
+        self.quiet_names = quiet_names
+        self.read_sensors: set[int] = set()
+        self.read_inputs: set[int] = set()
+
+    # -- entry points ----------------------------------------------------------------
+    def check(self, expr: ast.Expr, allowed: frozenset[str], on_sensor: Callable[[int], None] | None = None):
+        self._allowed = allowed
+        self._on_sensor = on_sensor
+        result = self._visit(expr)
+        if result is not None and result.type.is_array:
+            self.sink.error("BN0203", expr.span, f"the array `{_array_name(expr)}` is used as a value",
+                            hint="index it (`x[0]`) or reduce it (`max(x)`, `min(x)`, `sum(x)`)")
+            return None
+        return result
+
+    def expect(self, expr: ast.Expr, want: ir.ValueType, what: str, allowed: frozenset[str],
+               on_sensor: Callable[[int], None] | None = None):
+        result = self.check(expr, allowed, on_sensor)
+        if result is not None and result.type != want:
+            self.sink.error("BN0201", expr.span, f"{what} must be {want}, but this expression is {result.type}")
+            return None
+        return result
+
+    # -- visitors (dispatch on the AST class) ----------------------------------------------
+    def _visit(self, node: ast.Expr):
+        return getattr(self, f"visit_{type(node).__name__}")(node)
+
+    def visit_Number(self, node: ast.Number):
+        if not math.isfinite(node.value):
+            self.sink.error("BN0214", node.span, "number is too large for a double")
+            return None
+        return _real(node.value)
+
+    def visit_Boolean(self, node: ast.Boolean):
+        return _bool(node.value)
+
+    def _lookup(self, name: ast.Name) -> Symbol | None:
+        symbol = self.symbols.get(name.id)
+        if symbol is None:
+            if name.id not in self.quiet_names:
+                if name.id in ir.BUILTINS:
+                    self.sink.error("BN0206", name.span, f"`{name.id}` is a function: call it as `{name.id}(…)`")
+                else:
+                    readable = [n for n, s in self.symbols.items() if s.kind in self._allowed]
+                    self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
+                                    hint=did_you_mean(name.id, readable))
+            return None
+        if symbol.kind not in self._allowed:
+            if symbol.kind in ("input", "sensor"):
+                self.sink.error("BN0209", name.span,
+                                f"this expression must be constant, but `{name.id}` is {KIND_WORDS[symbol.kind]}")
+            else:
+                self.sink.error("BN0211", name.span,
+                                f"`{name.id}` is {KIND_WORDS[symbol.kind]}, which cannot be read in an expression",
+                                secondary=symbol.decl.span, secondary_message=f"`{name.id}` declared here")
+            return None
+        return symbol
+
+    def visit_Name(self, node: ast.Name):
+        symbol = self._lookup(node)
+        if symbol is None:
+            return None
+        if symbol.kind == "const":
+            return ir.Const(symbol.value, symbol.type)
+        if symbol.kind == "input":
+            self.read_inputs.add(symbol.index)
+            return ir.InputRef(symbol.index, symbol.type)
+        self.read_sensors.add(symbol.index)
+        if self._on_sensor is not None:
+            self._on_sensor(symbol.index)
+        return ir.SensorRef(symbol.index)
+
+    def visit_Index(self, node: ast.Index):
+        symbol = self._lookup(node.base)
+        if symbol is None:
+            return None
+        if symbol.kind != "input" or not symbol.type.is_array:
+            self.sink.error("BN0203", node.base.span, f"`{node.base.id}` is not an array and cannot be indexed",
+                            secondary=symbol.decl.span, secondary_message=f"`{node.base.id}` declared here")
+            return None
+        index = self.check(node.index, frozenset({"const"}))
+        if index is None:
+            return None
+        if not isinstance(index, ir.Const) or index.type != ir.REAL_T:
+            self.sink.error("BN0205", node.index.span, "an index must be a constant integer")
+            return None
+        value = index.value
+        if value != int(value):
+            self.sink.error("BN0205", node.index.span, f"an index must be an integer, not {value:g}")
+            return None
+        if not 0 <= value < symbol.type.size:
+            self.sink.error("BN0204", node.index.span,
+                            f"index {int(value)} is out of range for `{node.base.id}` "
+                            f"(valid: 0..{symbol.type.size - 1})",
+                            secondary=symbol.decl.span, secondary_message=f"`{node.base.id}` declared here")
+            return None
+        self.read_inputs.add(symbol.index)
+        return ir.InputElem(symbol.index, int(value), symbol.type.element())
+
+    def visit_Unary(self, node: ast.Unary):
+        operand = self.check(node.operand, self._allowed, self._on_sensor)
+        if operand is None:
+            return None
+        want = ir.REAL_T if node.op == "-" else ir.BOOL_T
+        if operand.type != want:
+            self.sink.error("BN0201", node.operand.span,
+                            f"`{node.op}` needs a {want} operand, but this is {operand.type}")
+            return None
+        if isinstance(operand, ir.Const):
+            return _real(-operand.value) if node.op == "-" else _bool(not operand.value)
+        return ir.Unary(node.op, operand, want)
+
+    def visit_Binary(self, node: ast.Binary):
+        allowed, on_sensor = self._allowed, self._on_sensor
+        left = self.check(node.left, allowed, on_sensor)
+        right = self.check(node.right, allowed, on_sensor)
+        self._allowed, self._on_sensor = allowed, on_sensor
+        if left is None or right is None:
+            return None
+        op = node.op
+        if op in ir.LOGICAL_OPS:
+            operand_types, result = (ir.BOOL_T,), ir.BOOL_T
+        elif op in ("==", "!="):
+            operand_types, result = (ir.REAL_T, ir.BOOL_T), ir.BOOL_T
+        elif op in ir.COMPARISON_OPS:
+            operand_types, result = (ir.REAL_T,), ir.BOOL_T
+        else:
+            operand_types, result = (ir.REAL_T,), ir.REAL_T
+        for side, value in ((node.left, left), (node.right, right)):
+            if value.type not in operand_types:
+                self.sink.error("BN0201", side.span,
+                                f"`{op}` needs {' or '.join(map(str, operand_types))} operands, "
+                                f"but this is {value.type}")
+                return None
+        if left.type != right.type:
+            self.sink.error("BN0201", node.span, f"`{op}` compares {left.type} with {right.type}")
+            return None
+        if op == "/" and isinstance(right, ir.Const) and right.value == 0:
+            self.sink.error("BN0207", node.right.span, "division by zero")
+            return None
+        if isinstance(left, ir.Const) and isinstance(right, ir.Const):
+            value = fold_binary(op, left.value, right.value)
+            return _bool(value) if result == ir.BOOL_T else _real(value)
+        return ir.Binary(op, left, right, result)
+
+    def visit_IfElse(self, node: ast.IfElse):
+        allowed, on_sensor = self._allowed, self._on_sensor
+        cond = self.expect(node.cond, ir.BOOL_T, "the condition of `if`", allowed, on_sensor)
+        then = self.check(node.then, allowed, on_sensor)
+        otherwise = self.check(node.otherwise, allowed, on_sensor)
+        self._allowed, self._on_sensor = allowed, on_sensor
+        if cond is None or then is None or otherwise is None:
+            return None
+        if then.type != otherwise.type:
+            self.sink.error("BN0201", node.otherwise.span,
+                            f"the branches of `if` differ: `then` is {then.type}, `else` is {otherwise.type}")
+            return None
+        if isinstance(cond, ir.Const):
+            return then if cond.value else otherwise
+        return ir.IfElse(cond, then, otherwise, then.type)
+
+    def visit_Call(self, node: ast.Call):
+        func = node.func.id
+        if func not in ir.BUILTINS:
+            self.sink.error("BN0212", node.func.span, f"unknown function `{func}`",
+                            hint=did_you_mean(func, ir.BUILTINS) or f"the functions are {', '.join(ir.BUILTINS)}")
+            return None
+        element = ir.BOOL_T if func in ("any", "all") else ir.REAL_T
+        if not node.args:
+            self.sink.error("BN0206", node.span, f"`{func}` needs at least one argument")
+            return None
+        allowed, on_sensor = self._allowed, self._on_sensor
+        args = [self._visit_argument(a) for a in node.args]
+        self._allowed, self._on_sensor = allowed, on_sensor
+        if any(a is None for a in args):
+            return None
+        arrays = [a for a in args if a.type.is_array]
+        if func == "abs" and (len(args) != 1 or arrays):
+            self.sink.error("BN0206", node.span, "`abs` takes exactly one real number")
+            return None
+        if arrays and len(args) != 1:
+            self.sink.error("BN0206", node.span, f"`{func}` takes either one array or several numbers, not both")
+            return None
+        for source, arg in zip(node.args, args):
+            if arg.type.base != element.base:
+                self.sink.error("BN0206", source.span,
+                                f"`{func}` needs {element.base} arguments, but this is {arg.type}")
+                return None
+        if all(isinstance(a, ir.Const) for a in args):
+            values = [a.value for a in args]
+            folded = {"min": min, "max": max, "sum": _sum, "abs": lambda v: abs(v[0]),
+                      "any": any, "all": all}[func](values)
+            return _bool(folded) if element == ir.BOOL_T else _real(folded)
+        return ir.Call(func, tuple(args), element)
+
+    def _visit_argument(self, node: ast.Expr):
+        """An argument may be a whole array (the only place arrays are values)."""
+        if isinstance(node, ast.Name):
+            symbol = self.symbols.get(node.id)
+            if symbol is not None and symbol.kind == "input" and symbol.type.is_array and "input" in self._allowed:
+                self.read_inputs.add(symbol.index)
+                return ir.InputRef(symbol.index, symbol.type)
+        return self.check(node, self._allowed, self._on_sensor)
+
+
+def _sum(values) -> float:
+    """Left-to-right sum, the order the runtime and the C code use."""
+    total = 0.0
+    for v in values:
+        total += v
+    return total
+
+
+def _array_name(expr: ast.Expr) -> str:
+    return expr.id if isinstance(expr, ast.Name) else "value"
