@@ -15,7 +15,7 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from bndsl import ast
@@ -31,7 +31,7 @@ TOKEN_DESCRIPTIONS = {
     "LE": "`<=`", "GE": "`>=`", "EQ": "`==`", "NE": "`!=`", "LT": "`<`", "GT": "`>`",
     "PLUS": "`+`", "MINUS": "`-`", "STAR": "`*`", "SLASH": "`/`",
     "_ASSIGN": "`=`", "_COLON": "`:`", "_COMMA": "`,`", "_SEP": "`;`",
-    "_LBRACE": "`{`", "_RBRACE": "`}`", "_LBRACKET": "`[`", "_RBRACKET": "`]`",
+    "_LBRACE": "`{`", "RBRACE": "`}`", "_LBRACKET": "`[`", "_RBRACKET": "`]`",
     "_LPAR": "`(`", "_RPAR": "`)`", "$END": "end of file",
     **{kw.upper(): f"`{kw}`" for kw in TOP_LEVEL_KEYWORDS + (
         "pre", "add", "del", "do", "if", "then", "else", "and", "or", "not", "true", "false")},
@@ -42,148 +42,148 @@ _DECLARED_NAME = re.compile(r"^[ \t]*(?:input|output|const|sensor|goal|behavior)
 
 
 @lru_cache(maxsize=1)
-def _lark() -> Lark:
+def _lark() -> tuple[Lark, "_Builder"]:
+    """The parser with the AST builder inlined (LALR calls it while parsing, which skips
+    building a parse tree: about twice as fast on large files).  The builder's
+    ``offset`` is set before each parse."""
     grammar = (Path(__file__).parent / "grammar.lark").read_text()
-    return Lark(grammar, parser="lalr", lexer="basic", propagate_positions=True, maybe_placeholders=True)
+    builder = _Builder(0)
+    parser = Lark(grammar, parser="lalr", lexer="basic", maybe_placeholders=True, transformer=builder)
+    return parser, builder
 
 
-def _span(line_offset: int, item) -> Span:
-    if isinstance(item, Token):
-        return Span(item.line + line_offset, item.column, item.end_line + line_offset, item.end_column)
-    return Span(item.line + line_offset, item.column, item.end_line + line_offset, item.end_column)
+def _parse_text(text: str, line_offset: int) -> list:
+    parser, builder = _lark()
+    builder.offset = line_offset
+    return parser.parse(text)
 
 
 class _Builder(Transformer):
-    """Lark parse tree → AST, shifting every span by ``line_offset``."""
+    """Lark callbacks → AST nodes, shifting every span by ``offset`` lines.
 
-    def __init__(self, line_offset: int = 0):
+    Runs inline in the LALR parser (no parse tree is built), where lark offers no
+    ``Meta``; a node's span is computed from its first and last child instead.
+    """
+
+    def __init__(self, offset: int = 0):
         super().__init__()
-        self.offset = line_offset
+        self.offset = offset
 
-    def _s(self, item) -> Span:
-        return _span(self.offset, item)
+    def _s(self, *children) -> Span:
+        items = [c for c in children if c is not None and not (isinstance(c, (tuple, list)) and not c)]
+        first, last = items[0], items[-1]
+        first = first[0] if isinstance(first, (tuple, list)) else first
+        last = last[-1] if isinstance(last, (tuple, list)) else last
+        return Span(*self._start(first), *self._end(last))
+
+    def _start(self, item) -> tuple[int, int]:
+        if isinstance(item, Token):
+            return item.line + self.offset, item.column
+        return item.span.line, item.span.col
+
+    def _end(self, item) -> tuple[int, int]:
+        if isinstance(item, Token):
+            return item.end_line + self.offset, item.end_column
+        return item.span.end_line, item.span.end_col
 
     def _name(self, token: Token) -> ast.Name:
         return ast.Name(str(token), self._s(token))
 
     # expressions
-    @v_args(meta=True)
-    def number(self, meta, children):
-        return ast.Number(float(children[0]), self._s(meta))
+    def number(self, children):
+        return ast.Number(float(children[0]), self._s(*children))
 
-    @v_args(meta=True)
-    def boolean(self, meta, children):
-        return ast.Boolean(children[0].type == "TRUE", self._s(meta))
+    def boolean(self, children):
+        return ast.Boolean(children[0].type == "TRUE", self._s(*children))
 
     def name(self, children):
         return self._name(children[0])
 
-    @v_args(meta=True)
-    def index(self, meta, children):
-        return ast.Index(self._name(children[0]), children[1], self._s(meta))
+    def index(self, children):
+        # the closing bracket is filtered out: extend the span by one column for it
+        span = self._s(*children)
+        return ast.Index(self._name(children[0]), children[1], Span(span.line, span.col, span.end_line, span.end_col + 1))
 
-    @v_args(meta=True)
-    def call(self, meta, children):
+    def call(self, children):
         args = tuple(c for c in children[1:] if c is not None)
-        return ast.Call(self._name(children[0]), args, self._s(meta))
+        span = self._s(*children)
+        return ast.Call(self._name(children[0]), args, Span(span.line, span.col, span.end_line, span.end_col + 1))
 
-    @v_args(meta=True)
-    def unary(self, meta, children):
-        return ast.Unary(str(children[0]), children[1], self._s(meta))
+    def unary(self, children):
+        return ast.Unary(str(children[0]), children[1], self._s(*children))
 
-    @v_args(meta=True)
-    def binary(self, meta, children):
-        return ast.Binary(str(children[1]), children[0], children[2], self._s(meta))
+    def binary(self, children):
+        return ast.Binary(str(children[1]), children[0], children[2], self._s(*children))
 
-    @v_args(meta=True)
-    def if_else(self, meta, children):
+    def if_else(self, children):
         _, cond, _, then, _, otherwise = children
-        return ast.IfElse(cond, then, otherwise, self._s(meta))
+        return ast.IfElse(cond, then, otherwise, self._s(*children))
 
     # declarations
     def start(self, children):
         return list(children)
 
-    @v_args(meta=True)
-    def network_decl(self, meta, children):
-        return ast.NetworkDecl(self._name(children[1]), self._s(meta))
+    def network_decl(self, children):
+        return ast.NetworkDecl(self._name(children[1]), self._s(*children))
 
-    @v_args(meta=True)
-    def setting(self, meta, children):
-        return ast.Setting(self._name(children[0]), children[1], self._s(meta))
+    def setting(self, children):
+        return ast.Setting(self._name(children[0]), children[1], self._s(*children))
 
-    @v_args(meta=True)
-    def params_block(self, meta, children):
-        return ast.ParamsBlock(tuple(children[1:]), self._s(meta))
+    def params_block(self, children):
+        return ast.ParamsBlock(tuple(children[1:-1]), self._s(*children))
 
-    @v_args(meta=True)
-    def plan_block(self, meta, children):
-        return ast.PlanBlock(tuple(children[1:]), self._s(meta))
+    def plan_block(self, children):
+        return ast.PlanBlock(tuple(children[1:-1]), self._s(*children))
 
-    @v_args(meta=True)
-    def input_decl(self, meta, children):
+    def input_decl(self, children):
         _, name, dimension, type_name = children
-        size, size_span = (None, self._s(meta)) if dimension is None else dimension
-        return ast.InputDecl(self._name(name), size, self._name(type_name), self._s(meta), size_span)
+        size, size_span = (None, self._s(name)) if dimension is None else dimension
+        return ast.InputDecl(self._name(name), size, self._name(type_name), self._s(*children), size_span)
 
     def dimension(self, children):
         return int(children[0]), self._s(children[0])
 
-    @v_args(meta=True)
-    def output_decl(self, meta, children):
+    def output_decl(self, children):
         _, name, type_name, default = children
-        return ast.OutputDecl(self._name(name), self._name(type_name), default, self._s(meta))
+        return ast.OutputDecl(self._name(name), self._name(type_name), default, self._s(*children))
 
-    @v_args(meta=True)
-    def const_decl(self, meta, children):
-        return ast.ConstDecl(self._name(children[1]), children[2], self._s(meta))
+    def const_decl(self, children):
+        return ast.ConstDecl(self._name(children[1]), children[2], self._s(*children))
 
-    @v_args(meta=True)
-    def sensor_decl(self, meta, children):
-        return ast.SensorDecl(self._name(children[1]), children[2], self._s(meta))
+    def sensor_decl(self, children):
+        return ast.SensorDecl(self._name(children[1]), children[2], self._s(*children))
 
-    @v_args(meta=True)
-    def goal_decl(self, meta, children):
-        return ast.GoalDecl(self._name(children[1]), children[2], self._s(meta))
+    def goal_decl(self, children):
+        return ast.GoalDecl(self._name(children[1]), children[2], self._s(*children))
 
-    @v_args(meta=True)
-    def init_block(self, meta, children):
-        return ast.InitBlock(tuple(children[1:]), self._s(meta))
+    def init_block(self, children):
+        return ast.InitBlock(tuple(children[1:-1]), self._s(*children))
 
-    @v_args(meta=True)
-    def init_entry(self, meta, children):
+    def init_entry(self, children):
         name, _, count = children
-        return ast.InitEntry(self._name(name), 1 if count is None else int(count), self._s(meta))
+        return ast.InitEntry(self._name(name), 1 if count is None else int(count), self._s(*children))
 
-    @v_args(meta=True)
-    def behavior_decl(self, meta, children):
-        return ast.BehaviorDecl(self._name(children[1]), tuple(children[2:]), self._s(meta))
+    def behavior_decl(self, children):
+        return ast.BehaviorDecl(self._name(children[1]), tuple(children[2:-1]), self._s(*children))
 
     def name_list(self, children):
         return tuple(self._name(t) for t in children)
 
-    def _list_clause(self, kind, meta, children):
-        return ast.Clause(kind, names=children[1], span=self._s(meta))
+    def pre_clause(self, children):
+        return ast.Clause("pre", names=children[1], span=self._s(*children))
 
-    @v_args(meta=True)
-    def pre_clause(self, meta, children):
-        return self._list_clause("pre", meta, children)
+    def add_clause(self, children):
+        return ast.Clause("add", names=children[1], span=self._s(*children))
 
-    @v_args(meta=True)
-    def add_clause(self, meta, children):
-        return self._list_clause("add", meta, children)
+    def del_clause(self, children):
+        return ast.Clause("del", names=children[1], span=self._s(*children))
 
-    @v_args(meta=True)
-    def del_clause(self, meta, children):
-        return self._list_clause("del", meta, children)
+    def do_clause(self, children):
+        return ast.Clause("do", assignments=tuple(children[1:-1]), span=self._s(*children))
 
-    @v_args(meta=True)
-    def do_clause(self, meta, children):
-        return ast.Clause("do", assignments=tuple(children[1:]), span=self._s(meta))
+    def assignment(self, children):
+        return ast.Assignment(self._name(children[0]), children[1], self._s(*children))
 
-    @v_args(meta=True)
-    def assignment(self, meta, children):
-        return ast.Assignment(self._name(children[0]), children[1], self._s(meta))
 
 
 def _describe(terminals) -> str:
@@ -204,7 +204,8 @@ def _syntax_diagnostic(error: UnexpectedInput, text: str, line_offset: int, sink
         token = error.token
         found = TOKEN_DESCRIPTIONS.get(token.type, "")
         shown = f"`{token}`" if token.type in ("NAME", "INT", "NUMBER") else found
-        sink.error("BN0001", _span(line_offset, token), f"unexpected {shown}",
+        sink.error("BN0001", Span(token.line + line_offset, token.column, token.end_line + line_offset,
+                                  token.end_column), f"unexpected {shown}",
                    hint=f"expected {_describe(error.expected)}")
         return
     expected = getattr(error, "expected", None) or ()
@@ -236,7 +237,7 @@ def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Dia
                    "unexpected NUL character (is this a binary file?)")
         return ast.Program(()), sink.items
     try:
-        items = _Builder(0).transform(_lark().parse(source))
+        items = _parse_text(source, 0)
         return ast.Program(tuple(items)), []
     except UnexpectedInput:
         pass
@@ -244,7 +245,7 @@ def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Dia
     broken: set[str] = set()
     for offset, text in _declarations(source):
         try:
-            items.extend(_Builder(offset).transform(_lark().parse(text)))
+            items.extend(_parse_text(text, offset))
         except UnexpectedInput as error:
             _syntax_diagnostic(error, text, offset, sink)
             match = _DECLARED_NAME.match(text)
