@@ -39,9 +39,14 @@ def run(args: argparse.Namespace) -> int:
     return 1 if errors else 0
 
 
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'s' if n != 1 else ''}"
+
+
 def summary(filename: str, network, errors: int, warnings: int) -> str:
     if network is None:
-        return f"{filename}: {errors} error{'s' * (errors != 1)}, {warnings} warning{'s' * (warnings != 1)}"
-    return (f"{filename}: network `{network.name}` is valid: {len(network.behaviors)} behaviors, "
-            f"{len(network.sensors)} sensors, {len(network.goals)} goals, {len(network.inputs)} inputs, "
-            f"{len(network.outputs)} outputs ({warnings} warning{'s' * (warnings != 1)})")
+        return f"{filename}: {_count(errors, 'error')}, {_count(warnings, 'warning')}"
+    return (f"{filename}: network `{network.name}` is valid: {_count(len(network.behaviors), 'behavior')}, "
+            f"{_count(len(network.sensors), 'sensor')}, {_count(len(network.goals), 'goal')}, "
+            f"{_count(len(network.inputs), 'input')}, {_count(len(network.outputs), 'output')} "
+            f"({_count(warnings, 'warning')})")
