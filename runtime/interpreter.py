@@ -1,0 +1,526 @@
+"""The spreading-activation interpreter: one `Interpreter` per network, many `State`s.
+
+Shape, and why:
+
+- `Interpreter` is built once from an `ir.Network` (expressions compiled, link lists
+  prepared) and is stateless afterwards, so one interpreter serves the real run, the
+  planner's tree nodes and the tests at once.
+- `State` is everything that carries from one tick to the next (activation vector, θ,
+  state-proposition counts, tick counter); it is small and `copy()` is cheap, because the
+  planner holds one per tree node.
+- A tick is two pieces with one source of truth: `spread` (evaluate the inputs, run the
+  spreading rounds and the threshold loop; pure, the state is not touched) and `commit`
+  (select a behavior -- the network's own winner or a forced one -- reset it, restore θ,
+  compute the outputs; this writes the state).  `tick` is exactly ``commit(spread())``.
+  The planner expands a node with one `spread` and derives every child with `successor`.
+
+The normative rules are in `spec/semantics.md`; `runtime.spreading` holds the Δ terms.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from bndsl import ir
+from runtime import expressions
+from runtime.spreading import RULES, TickLinks, Topology
+
+TIE_TOLERANCE = 1e-9
+"""Two candidates whose activations differ by at most this fraction of the largest are
+tied; the earlier-declared behavior wins a tie (DESIGN.md section 3)."""
+
+_LINK_CACHE_SIZE = 512
+
+
+class InputValueError(ValueError):
+    """An input mapping does not fit the network's declared inputs (one-line message)."""
+
+
+@dataclass(eq=False)
+class State:
+    """What one tick hands to the next.
+
+    ``activation`` float64[B] (B behaviors, declaration order), ``theta`` the current
+    threshold, ``counts`` int64[S] the count of every sensor (only state propositions'
+    counts are read: true while positive), ``tick`` the number of ticks committed.
+    """
+
+    activation: np.ndarray
+    theta: float
+    counts: np.ndarray
+    tick: int = 0
+
+    def copy(self) -> "State":
+        return State(self.activation.copy(), self.theta, self.counts.copy(), self.tick)
+
+    def key(self) -> bytes:
+        """An exact, hashable summary (activation, θ and counts; not the tick number):
+        equal keys mean equal futures for equal inputs (the planner's transpositions)."""
+        return self.activation.tobytes() + struct.pack("<d", self.theta) + self.counts.tobytes()
+
+
+@dataclass(eq=False)
+class Spread:
+    """The outcome of one tick's spreading and threshold loop, before any selection.
+
+    ``theta`` is the threshold the last round was compared with (the winner beat it);
+    ``theta_after`` is θ after the loop (``theta`` when there is a winner, else lowered
+    once more by the last empty round).  ``activation`` is after the last round, before
+    any reset.  ``winner`` is the network's own choice (None when no round had a
+    candidate).  ``values`` are the converted inputs, kept so that `commit` can run the
+    selected behavior's `do` block on them.
+    """
+
+    tick: int
+    theta: float
+    theta_after: float
+    rounds: int
+    activation: np.ndarray
+    executable: np.ndarray
+    winner: int | None
+    truths: np.ndarray
+    goals: np.ndarray
+    counts: np.ndarray
+    values: tuple = field(repr=False, default=())
+
+
+@dataclass(eq=False)
+class TickResult(Spread):
+    """A committed tick: the `Spread` plus the behavior that ran and the outputs.
+
+    ``selected`` is the behavior that ran (the winner, or the forced behavior);
+    ``forced`` is True when it differs from the network's own ``winner``.
+    """
+
+    selected: int | None = None
+    outputs: dict[str, float | bool] = field(default_factory=dict)
+    forced: bool = False
+
+
+class Interpreter:
+    """Runs one network's ticks; see the module docstring for the shape."""
+
+    def __init__(self, network: ir.Network, rule: str | None = None):
+        self.network = network
+        self.params = params = network.params
+        self.rule = rule or params.rule or "mkc"
+        if self.rule not in RULES:
+            raise ValueError(f"unknown rule `{self.rule}` (expected one of {', '.join(RULES)})")
+        if params.max_rounds < 1:
+            raise ValueError("max_rounds must be at least 1")
+        self.topology = Topology(network, self.rule)
+        self.behavior_names = tuple(b.name for b in network.behaviors)
+        self.sensor_names = tuple(s.name for s in network.sensors)
+        self.goal_names = tuple(g.name for g in network.goals)
+        self.input_names = tuple(i.name for i in network.inputs)
+        self.output_names = tuple(o.name for o in network.outputs)
+        self._behavior_index = {name: i for i, name in enumerate(self.behavior_names)}
+        self._state_sensor_index = {s.name: i for i, s in enumerate(network.sensors) if s.is_state}
+        self._input_specs = tuple((i.name, i.type.base, i.type.size) for i in network.inputs)
+        self._input_set = frozenset(self.input_names)
+        self._cap = float(params.pi) * len(network.behaviors)
+        self._link_cache: dict[bytes, TickLinks] = {}
+        self._compile(network)
+        self._init_counts = np.array(list(network.init) or [0] * len(network.sensors), dtype=np.int64)
+        if len(self._init_counts) != len(network.sensors):
+            raise ValueError("network.init must give one count per sensor")
+        add = [np.array(sorted(set(b.add_sensors)), dtype=np.intp) for b in network.behaviors]
+        delete = [np.array(sorted(set(b.del_sensors)), dtype=np.intp) for b in network.behaviors]
+        self._effects = list(zip(add, delete))
+
+    # --- compilation ----------------------------------------------------------------------
+
+    def _compile(self, network: ir.Network) -> None:
+        """Compile sensors, goals and `do` blocks once into Python functions."""
+        to_py = expressions.to_python
+        order = list(network.sensor_order) or _sensor_order(network)
+        self._computed = np.array(order, dtype=np.intp)
+        reads_sensors = any(_reads_sensor(network.sensors[i].expr) for i in order) or any(
+            g.expr is not None and _reads_sensor(g.expr) for g in network.goals)
+        self._needs_truth_list = reads_sensors
+        lines = []
+        for i in order:
+            lines.append(f"x{i} = _bool({to_py(network.sensors[i].expr)})")
+            if reads_sensors:
+                lines.append(f"s[{i}] = x{i}")
+        lines.append("return [" + ", ".join(f"x{i}" for i in order) + "]")
+        self._sensor_fn = expressions.compile_function("sensors", "v, s", lines, f"<{network.name} sensors>")
+        goal_exprs = [(j, g) for j, g in enumerate(network.goals) if g.expr is not None]
+        self._goal_expr_index = np.array([j for j, _ in goal_exprs], dtype=np.intp)
+        self._goal_fn = expressions.compile_function(
+            "goals", "v, s", ["return [" + ", ".join(f"_clip({to_py(g.expr)})" for _, g in goal_exprs) + "]"],
+            f"<{network.name} goals>")
+        sensor_goals = [(j, g.sensor) for j, g in enumerate(network.goals) if g.expr is None]
+        self._goal_sensor_index = np.array([j for j, _ in sensor_goals], dtype=np.intp)
+        self._goal_sensor_target = np.array([s for _, s in sensor_goals], dtype=np.intp)
+        self._n_goals = len(network.goals)
+        self._defaults = {o.name: (bool(o.default) if o.type.base == ir.BOOL else float(o.default))
+                          for o in network.outputs}
+        self._do = []
+        self._do_reads_sensors = []
+        for k, behavior in enumerate(network.behaviors):
+            values = {name: (repr(value) if isinstance(value, bool) else expressions.real_literal(value))
+                      for name, value in self._defaults.items()}
+            for assign in behavior.actions:
+                output = network.outputs[assign.output]
+                cast = "_bool" if output.type.base == ir.BOOL else "_float"
+                values[output.name] = f"{cast}({to_py(assign.expr)})"
+            body = ["return {" + ", ".join(f"{name!r}: {code}" for name, code in values.items()) + "}"]
+            self._do.append(expressions.compile_function(f"do_{k}", "v, s", body, f"<{behavior.name} do>"))
+            self._do_reads_sensors.append(any(_reads_sensor(a.expr) for a in behavior.actions))
+
+    # --- states and inputs ----------------------------------------------------------------
+
+    def initial_state(self) -> State:
+        """All activations zero, θ at its initial value, counts from the program's `init`."""
+        return State(np.zeros(len(self.behavior_names)), float(self.params.theta), self._init_counts.copy(), 0)
+
+    def index(self, behavior: int | str) -> int:
+        """A behavior's index from its name or index."""
+        if isinstance(behavior, str):
+            try:
+                return self._behavior_index[behavior]
+            except KeyError:
+                raise ValueError(f"unknown behavior `{behavior}`") from None
+        index = int(behavior)
+        if not 0 <= index < len(self.behavior_names):
+            raise ValueError(f"behavior index {index} out of range")
+        return index
+
+    def convert_inputs(self, inputs: Mapping[str, Any]) -> tuple[tuple, dict[int, int]]:
+        """Check ``inputs`` against the declared inputs and convert them.
+
+        Returns the input values in declaration order (float / bool, tuples for arrays) and
+        the state-proposition counts the mapping sets: a key naming a state proposition
+        sets its count (``true`` -> 1, ``false`` -> 0, a non-negative integer -> that
+        count).  Raises `InputValueError` for a missing or unknown name, a wrong type or
+        a wrong array length.
+        """
+        values = []
+        for name, base, size in self._input_specs:
+            try:
+                value = inputs[name]
+            except KeyError:
+                raise InputValueError(f"missing input `{name}`") from None
+            values.append(_convert(name, base, size, value))
+        overrides: dict[int, int] = {}
+        if len(inputs) != len(self._input_specs):
+            for key, value in inputs.items():
+                if key in self._input_set:
+                    continue
+                index = self._state_sensor_index.get(key)
+                if index is None:
+                    raise InputValueError(f"unknown input `{key}`")
+                overrides[index] = _convert_count(key, value)
+        return tuple(values), overrides
+
+    # --- the tick -------------------------------------------------------------------------
+
+    def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sensor truths (bool[S]) and goal activations (float[G], in [0, 1]) for
+        converted input ``values`` and proposition ``counts``."""
+        truths = counts > 0
+        if len(self._computed):
+            s = truths.tolist() if self._needs_truth_list else None
+            truths[self._computed] = self._sensor_fn(values, s)
+        goals = np.zeros(self._n_goals)
+        if len(self._goal_expr_index):
+            s = truths.tolist() if self._needs_truth_list else None
+            goals[self._goal_expr_index] = self._goal_fn(values, s)
+        if len(self._goal_sensor_index):
+            goals[self._goal_sensor_index] = 1.0 - truths[self._goal_sensor_target]
+        return truths, goals
+
+    def links(self, truths: np.ndarray) -> TickLinks:
+        """The active links for one truth pattern, memoized (patterns repeat a lot)."""
+        key = truths.tobytes()
+        links = self._link_cache.get(key)
+        if links is None:
+            if len(self._link_cache) >= _LINK_CACHE_SIZE:
+                self._link_cache.clear()
+            links = self._link_cache[key] = self.topology.links(truths)
+        return links
+
+    def spread(self, state: State, inputs: Mapping[str, Any],
+               counts: Sequence[int] | np.ndarray | None = None) -> Spread:
+        """Run one tick's spreading and threshold loop from ``state``; ``state`` is not changed.
+
+        ``counts`` (one per sensor) replaces the state's proposition counts for this tick
+        (a world reporting them); state propositions named in ``inputs`` then override
+        single counts.  The counts used are in the result and become the state's on commit.
+        """
+        values, overrides = self.convert_inputs(inputs)
+        if counts is None:
+            tick_counts = state.counts
+        else:
+            tick_counts = np.asarray(counts, dtype=np.int64)
+            if tick_counts.shape != (len(self.sensor_names),):
+                raise InputValueError(f"counts must have one entry per sensor ({len(self.sensor_names)})")
+        if overrides:
+            tick_counts = tick_counts.copy()
+            for index, count in overrides.items():
+                tick_counts[index] = count
+        truths, goals = self.evaluate(values, tick_counts)
+        links = self.links(truths)
+        drive = links.state_drive + self.topology.goal_drive(goals)
+        activation, theta, theta_after, rounds, winner = self._threshold_loop(state.activation, state.theta,
+                                                                              links, drive)
+        return Spread(state.tick + 1, theta, theta_after, rounds, activation, links.executable, winner,
+                      truths, goals, tick_counts, values)
+
+    def spread_round(self, activation: np.ndarray, links: TickLinks, drive: np.ndarray) -> np.ndarray:
+        """One round: a' = max(0, a + (Δ1 + Δ2) + Δ3), then scaled down to a total of π·N."""
+        raw = activation + drive
+        raw += self.topology.internal(activation, links)
+        np.maximum(raw, 0.0, out=raw)
+        raw += 0.0  # turns -0.0 into 0.0, so traces never show "-0.0"
+        total = raw.sum()
+        if total > self._cap:
+            raw *= self._cap / total
+        return raw
+
+    def _threshold_loop(self, activation: np.ndarray, theta: float, links: TickLinks, drive: np.ndarray):
+        """Spread until an executable behavior exceeds θ or `max_rounds` rounds ran.
+
+        Every empty round lowers θ by the factor `theta_decay` (0.9), the last one too;
+        θ carries over to the next tick until a selection restores it.
+        """
+        executable = links.executable
+        decay = float(self.params.theta_decay)
+        for rounds in range(1, self.params.max_rounds + 1):
+            activation = self.spread_round(activation, links, drive)
+            candidates = activation > theta
+            candidates &= executable
+            if candidates.any():
+                return activation, theta, theta, rounds, select_winner(activation, candidates)
+            theta_checked = theta
+            theta = theta * decay
+        return activation, theta_checked, theta, rounds, None
+
+    def successor(self, state: State, spread: Spread, behavior: int | str | None) -> State:
+        """The state after ``spread`` commits ``behavior`` (None: nothing ran); pure.
+
+        A behavior that runs is reset as if selected: its activation becomes 0 and θ
+        returns to its initial value (each switchable by `reset_winner` / `reset_theta`).
+        Raises ValueError when ``behavior`` is not executable in this tick.
+        """
+        activation = spread.activation.copy()
+        theta = spread.theta_after
+        if behavior is not None:
+            index = self.index(behavior)
+            if not spread.executable[index]:
+                raise ValueError(f"behavior `{self.behavior_names[index]}` is not executable in this tick")
+            if self.params.reset_winner:
+                activation[index] = 0.0
+            if self.params.reset_theta:
+                theta = float(self.params.theta)
+        return State(activation, theta, spread.counts.copy(), spread.tick)
+
+    def commit(self, state: State, spread: Spread, behavior: int | str | None) -> TickResult:
+        """Make ``behavior`` the one that ran in ``spread``'s tick (None: nothing ran);
+        writes ``state``.  Pass ``spread.winner`` for an ordinary tick, another
+        executable behavior to force it (the planner's planned step)."""
+        selected = None if behavior is None else self.index(behavior)
+        new = self.successor(state, spread, selected)
+        state.activation, state.theta, state.counts, state.tick = new.activation, new.theta, new.counts, new.tick
+        return TickResult(spread.tick, spread.theta, spread.theta_after, spread.rounds, spread.activation,
+                          spread.executable, spread.winner, spread.truths, spread.goals, spread.counts,
+                          spread.values, selected, self.outputs_for(selected, spread), selected != spread.winner)
+
+    def tick(self, state: State, inputs: Mapping[str, Any], forced: int | str | None = None, *,
+             counts: Sequence[int] | None = None) -> TickResult:
+        """One whole tick: `spread` then `commit` (of ``forced`` when given)."""
+        spread = self.spread(state, inputs, counts)
+        return self.commit(state, spread, spread.winner if forced is None else forced)
+
+    def outputs_for(self, behavior: int | None, spread: Spread) -> dict[str, float | bool]:
+        """The outputs of a tick where ``behavior`` ran: defaults, then its `do` block."""
+        if behavior is None:
+            return dict(self._defaults)
+        s = spread.truths.tolist() if self._do_reads_sensors[behavior] else None
+        return self._do[behavior](spread.values, s)
+
+    def outputs(self, behavior: int | str | None, inputs: Mapping[str, Any]) -> dict[str, float | bool]:
+        """The outputs ``behavior``'s `do` block gives for ``inputs`` (a controller for
+        forward models), without spreading."""
+        values, overrides = self.convert_inputs(inputs)
+        if behavior is None:
+            return dict(self._defaults)
+        index = self.index(behavior)
+        s = None
+        if self._do_reads_sensors[index]:
+            counts = self._init_counts.copy()
+            for i, c in overrides.items():
+                counts[i] = c
+            s = self.evaluate(values, counts)[0].tolist()
+        return self._do[index](values, s)
+
+    def apply_effects(self, counts: Sequence[int] | np.ndarray, behavior: int | str) -> np.ndarray:
+        """Counts after ``behavior``'s add and delete lists act on ``counts`` (a new array).
+
+        Delete first (decrement, floored at 0), then add (increment): a proposition in
+        both lists ends true, as in STRIPS.  Only sensors in the lists change.
+        """
+        add, delete = self._effects[self.index(behavior)]
+        result = np.array(counts, dtype=np.int64)
+        result[delete] -= 1
+        np.maximum(result, 0, out=result)
+        result[add] += 1
+        return result
+
+    def terms(self, state: State, inputs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Δ1, Δ2 and Δ3 of the first round of a tick from ``state`` (for tests and tools)."""
+        values, overrides = self.convert_inputs(inputs)
+        counts = state.counts.copy()
+        for index, count in overrides.items():
+            counts[index] = count
+        truths, goals = self.evaluate(values, counts)
+        links = self.topology.links(truths)
+        return (links.state_drive.copy(), self.topology.goal_drive(goals),
+                self.topology.internal(state.activation, links))
+
+    def run(self, records: Iterable[Mapping[str, Any]], state: State | None = None) -> Iterator[TickResult]:
+        """Tick once per input mapping of ``records`` from ``state`` (default: initial)."""
+        state = state if state is not None else self.initial_state()
+        for inputs in records:
+            yield self.tick(state, inputs)
+
+
+def select_winner(activation: np.ndarray, candidates: np.ndarray) -> int:
+    """The candidate of largest activation; ties (within `TIE_TOLERANCE` relative) go to
+    the earliest-declared behavior.  ``candidates`` must have at least one True."""
+    best = activation[candidates].max()
+    near = activation >= best - TIE_TOLERANCE * best
+    near &= candidates
+    return int(near.argmax())
+
+
+# --- helpers -----------------------------------------------------------------------------
+
+_REAL_TYPES = (float, int)
+
+
+def _describe(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "a list"
+    if isinstance(value, dict):
+        return "an object"
+    return repr(value)
+
+
+def _convert(name: str, base: str, size: int | None, value: Any):
+    if size is None:
+        return _convert_scalar(name, base, value)
+    if isinstance(value, np.ndarray):
+        if value.ndim != 1:
+            raise InputValueError(f"input `{name}` needs a list of {size} {_plural(base)}, got a {value.ndim}-d array")
+        value = value.tolist()
+    elif not isinstance(value, (list, tuple)):
+        raise InputValueError(f"input `{name}` needs a list of {size} {_plural(base)}, got {_describe(value)}")
+    if len(value) != size:
+        raise InputValueError(f"input `{name}` needs {size} values, got {len(value)}")
+    kinds = set(map(type, value))
+    if base == ir.REAL:
+        if kinds <= {float}:
+            return tuple(value)
+        if kinds <= {float, int}:
+            return tuple(map(float, value))
+    elif kinds <= {bool}:
+        return tuple(value)
+    return tuple(_convert_scalar(f"{name}[{i}]", base, x, element=True) for i, x in enumerate(value))
+
+
+def _plural(base: str) -> str:
+    return "numbers" if base == ir.REAL else "booleans"
+
+
+def _convert_scalar(name: str, base: str, value: Any, element: bool = False):
+    what = "element" if element else "input"
+    kind = type(value)
+    if base == ir.REAL:
+        if kind is float:
+            return value
+        if kind is int or isinstance(value, (np.integer, np.floating)) or (
+                isinstance(value, int) and not isinstance(value, bool)):
+            try:
+                return float(value)
+            except OverflowError:
+                raise InputValueError(f"{what} `{name}` is too large for a real") from None
+        raise InputValueError(f"{what} `{name}` must be a number, got {_describe(value)}")
+    if kind is bool or isinstance(value, np.bool_):
+        return bool(value)
+    raise InputValueError(f"{what} `{name}` must be true or false, got {_describe(value)}")
+
+
+def _convert_count(name: str, value: Any) -> int:
+    if isinstance(value, (bool, np.bool_)):
+        return int(bool(value))
+    if isinstance(value, (int, np.integer)) and value >= 0:
+        return int(value)
+    raise InputValueError(f"state proposition `{name}` must be true, false or a count >= 0, got {_describe(value)}")
+
+
+def _reads_sensor(expr: ir.Expr | None) -> bool:
+    if expr is None:
+        return False
+    if isinstance(expr, ir.SensorRef):
+        return True
+    if isinstance(expr, ir.Unary):
+        return _reads_sensor(expr.operand)
+    if isinstance(expr, ir.Binary):
+        return _reads_sensor(expr.left) or _reads_sensor(expr.right)
+    if isinstance(expr, ir.IfElse):
+        return _reads_sensor(expr.cond) or _reads_sensor(expr.then) or _reads_sensor(expr.otherwise)
+    if isinstance(expr, ir.Call):
+        return any(_reads_sensor(a) for a in expr.args)
+    return False
+
+
+def _sensor_refs(expr: ir.Expr | None, into: set[int]) -> set[int]:
+    if isinstance(expr, ir.SensorRef):
+        into.add(expr.index)
+    elif isinstance(expr, ir.Unary):
+        _sensor_refs(expr.operand, into)
+    elif isinstance(expr, ir.Binary):
+        _sensor_refs(expr.left, into)
+        _sensor_refs(expr.right, into)
+    elif isinstance(expr, ir.IfElse):
+        for e in (expr.cond, expr.then, expr.otherwise):
+            _sensor_refs(e, into)
+    elif isinstance(expr, ir.Call):
+        for a in expr.args:
+            _sensor_refs(a, into)
+    return into
+
+
+def _sensor_order(network: ir.Network) -> list[int]:
+    """Computed sensors in dependency order, for IRs built without `sensor_order`."""
+    order: list[int] = []
+    done: set[int] = set()
+    visiting: set[int] = set()
+
+    def visit(i: int) -> None:
+        if i in done or network.sensors[i].is_state:
+            return
+        if i in visiting:
+            raise ValueError(f"sensor `{network.sensors[i].name}` depends on itself")
+        visiting.add(i)
+        for j in sorted(_sensor_refs(network.sensors[i].expr, set())):
+            visit(j)
+        visiting.discard(i)
+        done.add(i)
+        order.append(i)
+
+    for i in range(len(network.sensors)):
+        visit(i)
+    return order

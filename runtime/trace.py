@@ -1,0 +1,97 @@
+"""Trace records: the per-tick JSON Lines of `bnc step` (DESIGN.md section 4).
+
+One record per tick, keys in this order: ``tick``, ``theta``, ``rounds``, ``activation``
+(behavior name -> value after spreading, before the winner's reset), ``executable``
+(names, declaration order), ``selected`` (name or null), ``outputs`` (name -> value).
+`spec/trace.schema.json` is the schema.  Lines are ``json.dumps`` with its default
+separators, so floats are Python's shortest round-trip ``repr`` and the same run always
+gives the same bytes.  JSON has no nan or infinity: a non-finite real output is written
+as the string ``"NaN"``, ``"Infinity"`` or ``"-Infinity"``.
+
+Trace sinks share one small interface (`TraceSink`: ``write(record)``, ``flush()``),
+after BehaviorTree.CPP's loggers, so `bnc step`, `bnc run --trace` and tests can swap them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import IO, Any, Iterable, Iterator, Mapping, Protocol
+
+from bndsl import ir
+from runtime.interpreter import Interpreter, TickResult
+
+TRACE_KEYS = ("tick", "theta", "rounds", "activation", "executable", "selected", "outputs")
+
+
+def json_number(value: float) -> float | str:
+    """``value`` as JSON can hold it: finite floats as they are, others as strings."""
+    if math.isfinite(value):
+        return value
+    if value != value:
+        return "NaN"
+    return "Infinity" if value > 0 else "-Infinity"
+
+
+def trace_record(interpreter: Interpreter, result: TickResult) -> dict[str, Any]:
+    """The trace record of one committed tick."""
+    names = interpreter.behavior_names
+    outputs = {name: (value if isinstance(value, bool) else json_number(value))
+               for name, value in result.outputs.items()}
+    return {
+        "tick": result.tick,
+        "theta": float(result.theta),
+        "rounds": result.rounds,
+        "activation": dict(zip(names, result.activation.tolist())),
+        "executable": [names[i] for i in result.executable.nonzero()[0].tolist()],
+        "selected": None if result.selected is None else names[result.selected],
+        "outputs": outputs,
+    }
+
+
+def format_record(record: Mapping[str, Any]) -> str:
+    """One trace line (no newline)."""
+    return json.dumps(record, allow_nan=False)
+
+
+def run_trace(network: ir.Network, records: Iterable[Mapping[str, Any]],
+              rule: str | None = None) -> Iterator[dict[str, Any]]:
+    """The Python backend: trace records of ``network`` run on ``records`` (input mappings)."""
+    interpreter = Interpreter(network, rule)
+    state = interpreter.initial_state()
+    for inputs in records:
+        yield trace_record(interpreter, interpreter.tick(state, inputs))
+
+
+class TraceSink(Protocol):
+    """Where trace records go."""
+
+    def write(self, record: Mapping[str, Any]) -> None: ...
+
+    def flush(self) -> None: ...
+
+
+class JsonLinesSink:
+    """Writes each record as one JSON line to a text stream."""
+
+    def __init__(self, stream: IO[str]):
+        self.stream = stream
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        self.stream.write(format_record(record) + "\n")
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+
+class ListSink:
+    """Keeps the records (tests, and tools that post-process a run)."""
+
+    def __init__(self) -> None:
+        self.records: list[dict[str, Any]] = []
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        self.records.append(dict(record))
+
+    def flush(self) -> None:
+        pass
