@@ -16,11 +16,21 @@ __all__ = ["check_source", "check_file", "load", "loads", "CheckFailed", "Diagno
 
 def check_source(source: str, filename: str = "<input>"):
     """Parse and check ``source``: ``(network or None, diagnostics)``; never raises on bad input."""
+    import gc
+
     from bndsl.checker import check_program
     from bndsl.parser import parse
 
-    program, diagnostics = parse(source, filename)
-    network, more = check_program(program, filename) if program is not None else (None, [])
+    # Parsing allocates millions of small objects that all stay alive; the cyclic garbage
+    # collector would rescan them again and again (a third of the time on 10k behaviors).
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        program, diagnostics = parse(source, filename)
+        network, more = check_program(program, filename) if program is not None else (None, [])
+    finally:
+        if enabled:
+            gc.enable()
     diagnostics = diagnostics + more
     if any(d.is_error for d in diagnostics):
         network = None

@@ -70,24 +70,26 @@ class _Builder(Transformer):
         self.offset = offset
 
     def _s(self, *children) -> Span:
-        items = [c for c in children if c is not None and not (isinstance(c, (tuple, list)) and not c)]
-        first, last = items[0], items[-1]
-        first = first[0] if isinstance(first, (tuple, list)) else first
-        last = last[-1] if isinstance(last, (tuple, list)) else last
-        return Span(*self._start(first), *self._end(last))
-
-    def _start(self, item) -> tuple[int, int]:
-        if isinstance(item, Token):
-            return item.line + self.offset, item.column
-        return item.span.line, item.span.col
-
-    def _end(self, item) -> tuple[int, int]:
-        if isinstance(item, Token):
-            return item.end_line + self.offset, item.end_column
-        return item.span.end_line, item.span.end_col
+        """The span from the first to the last present child (a token, a node or a tuple)."""
+        first = last = None
+        for child in children:
+            if child is None or (type(child) is tuple and not child):
+                continue
+            if first is None:
+                first = child[0] if type(child) is tuple else child
+            last = child[-1] if type(child) is tuple else child
+        offset = self.offset
+        if type(first) is Token:
+            line, col = first.line + offset, first.column
+        else:
+            line, col = first.span.line, first.span.col
+        if type(last) is Token:
+            return Span(line, col, last.end_line + offset, last.end_column)
+        return Span(line, col, last.span.end_line, last.span.end_col)
 
     def _name(self, token: Token) -> ast.Name:
-        return ast.Name(str(token), self._s(token))
+        offset = self.offset
+        return ast.Name(str(token), Span(token.line + offset, token.column, token.end_line + offset, token.end_column))
 
     # expressions
     def number(self, children):
