@@ -188,8 +188,16 @@ class _Builder(Transformer):
 
 
 
+_EXPRESSION_START = {"NAME", "NUMBER", "INT", "TRUE", "FALSE", "_LPAR", "MINUS", "NOT", "IF"}
+
+
 def _describe(terminals) -> str:
-    names = sorted({TOKEN_DESCRIPTIONS.get(t, f"`{t.lower()}`") for t in terminals})
+    terminals = set(terminals)
+    prefix = []
+    if _EXPRESSION_START <= terminals:
+        terminals -= _EXPRESSION_START
+        prefix = ["an expression"]
+    names = prefix + sorted({TOKEN_DESCRIPTIONS.get(t, f"`{t.lower()}`") for t in terminals})
     if len(names) > 6:
         names = names[:6] + ["…"]
     return ", ".join(names)
