@@ -1,0 +1,356 @@
+"""The simulated Khepera world: a pymunk arena, the robot, its sensors and its battery.
+
+The world is the host of `examples/khepera.bn`: `observe()` returns exactly the inputs the
+program declares (``ir[8]``, ``light[8]``, ``battery``, ``light_dist``, ``in_area``) and
+`act()` consumes its outputs (``left``, ``right``, ``charge``) and advances one tick.
+
+Why it is built this way (DESIGN.md section 3b):
+
+* The robot is *driven*, never teleported: a kinematic control body carries the commanded
+  velocity and a `PivotJoint` plus a `GearJoint` (bias disabled, force limited, as ARGoS does
+  with Chipmunk) pull the robot's body along.  Contacts are solved together with the joints,
+  so a wall simply wins and the robot slides along it instead of sinking in.  Each tick is
+  `SUBSTEPS` physics steps so that one step's advance (at most 5 / SUBSTEPS mm) bounds how far
+  the robot can overlap a wall before the contact pushes back: penetration stays below 1 mm.
+* Chipmunk keeps hidden solver state (cached contact and joint impulses for warm starting,
+  and a pending position correction inside the body), none of which pymunk can read or
+  write.  `save()` therefore puts the world into a *canonical* state -- a fresh robot body,
+  shape and joints rebuilt from the saved numbers -- and `restore()` rebuilds the same
+  canonical state, so a restored world continues bit for bit like the original did after
+  the save.  That costs ~30 us instead of ~1.2 ms for `Space.copy()`, and only the robot
+  is rebuilt: the static arena is never touched.
+* Noise is a pure function of (seed, tick) (`khepera_noise`), so the snapshot is a handful
+  of floats and the tick counter.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+import pymunk
+
+from runtime.worlds.khepera_layouts import Box, Disc, Layout, get_layout
+from runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig, NoiseTable
+from runtime.worlds.khepera_sensors import (
+    IR_MAX,
+    IR_RANGE,
+    LIGHT_DARK,
+    ir_response,
+    light_response,
+    sensor_frames,
+)
+
+ROBOT_RADIUS = 27.5
+WHEEL_BASE = 53.0
+MOTOR_LIMIT = 10.0
+MM_PER_SPEED_UNIT = 0.5          # speed 10 is 5 mm per tick (Khepera Simulator 2.0)
+SUBSTEPS = 6
+ROBOT_MASS = 1.0
+DRIVE_FORCE = 100.0              # how hard the wheels pull the body towards the command
+TURN_TORQUE = 20000.0
+FRICTION = 0.3
+IR_INSET = 2.0                   # rays start this far inside the rim, so a sensor pressed
+IR_RAY = IR_RANGE + IR_INSET     # against a wall still sees it
+
+ROBOT_CATEGORY = 0b10
+SENSE_FILTER = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ ROBOT_CATEGORY)
+
+INPUT_NAMES = ("ir", "light", "battery", "light_dist", "in_area")
+OUTPUT_NAMES = ("left", "right", "charge")
+
+
+@dataclass(frozen=True)
+class Pose:
+    """The robot's centre (mm) and heading (radians, 0 along +x, counter-clockwise)."""
+
+    x: float
+    y: float
+    heading: float
+
+
+@dataclass(frozen=True)
+class BatteryModel:
+    """Battery bookkeeping, in battery units per tick.
+
+    Each tick the battery loses ``idle_drain`` plus ``motion_drain`` scaled by the wheel
+    effort (|left| + |right|) / 20, so it falls strictly while the robot is not charging;
+    while the robot's centre is in the recharge area and the ``charge`` output is on it also
+    gains ``charge_rate``.  The level stays within [0, capacity]; an empty battery stops the
+    motors."""
+
+    capacity: float = 1000.0
+    initial: float = 450.0
+    idle_drain: float = 0.005
+    motion_drain: float = 0.03
+    charge_rate: float = 2.0
+
+    def next_level(self, level: float, left: float, right: float, charging: bool) -> float:
+        level -= self.idle_drain + self.motion_drain * (abs(left) + abs(right)) / (2.0 * MOTOR_LIMIT)
+        if charging:
+            level += self.charge_rate
+        return min(self.capacity, max(0.0, level))
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """Everything that determines the world's future: the robot's motion state, the battery
+    and the tick (which also addresses the noise).  Plain floats, cheap to keep per node."""
+
+    x: float
+    y: float
+    angle: float
+    vx: float
+    vy: float
+    angular_velocity: float
+    battery: float
+    tick: int
+
+    @property
+    def pose(self) -> Pose:
+        return Pose(self.x, self.y, self.angle)
+
+
+def _clamp(value: float, low: float, high: float) -> float:
+    return low if value < low else high if value > high else value
+
+
+class KheperaWorld:
+    """A Khepera robot in a walled arena (see the module docstring for the design).
+
+    ``reset()`` places the robot (a given pose, or a random collision-free one drawn from
+    the seed); ``observe()`` reads the sensors of the current tick; ``act(outputs)`` runs one
+    tick; ``save()`` / ``restore()`` snapshot and rewind it exactly."""
+
+    input_names = INPUT_NAMES
+    output_names = OUTPUT_NAMES
+
+    def __init__(
+        self,
+        layout: str | Layout = "paper",
+        *,
+        seed: int = 0,
+        pose: Pose | None = None,
+        noise: NoiseConfig = DEFAULT_NOISE,
+        battery: BatteryModel = BatteryModel(),
+        substeps: int = SUBSTEPS,
+    ) -> None:
+        self.layout = get_layout(layout) if isinstance(layout, str) else layout
+        self.noise = noise
+        self.battery_model = battery
+        self.substeps = int(substeps)
+        self._dt = 1.0 / self.substeps
+        self._frames = sensor_frames(ROBOT_RADIUS)
+        self.space = self._build_arena()
+        self._control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self.space.add(self._control)
+        self._robot: tuple | None = None
+        self.reset(seed=seed, pose=pose)
+
+    # --- construction -------------------------------------------------------------------
+
+    def _build_arena(self) -> pymunk.Space:
+        space = pymunk.Space()
+        space.solver_mode = pymunk.space.SolverMode.BASELINE   # the same contact order everywhere
+        static = space.static_body
+        for item in self.layout.walls() + self.layout.obstacles:
+            if isinstance(item, Box):
+                shape = pymunk.Poly(static, item.vertices())
+            elif isinstance(item, Disc):
+                shape = pymunk.Circle(static, item.radius, (item.x, item.y))
+            else:  # pragma: no cover - layouts hold only boxes and discs
+                raise TypeError(f"unknown obstacle {item!r}")
+            shape.friction = FRICTION
+            space.add(shape)
+        return space
+
+    def _place_robot(self, x: float, y: float, angle: float, vx: float, vy: float, w: float) -> None:
+        """Replace the robot's body, shape and joints by fresh ones in the given motion state,
+        dropping every piece of Chipmunk's hidden warm-start state (see the module docstring)."""
+        if self._robot is not None:
+            self.space.remove(*self._robot)
+        body = pymunk.Body(ROBOT_MASS, pymunk.moment_for_circle(ROBOT_MASS, 0.0, ROBOT_RADIUS))
+        body.position = (x, y)
+        body.angle = angle
+        body.velocity = (vx, vy)
+        body.angular_velocity = w
+        shape = pymunk.Circle(body, ROBOT_RADIUS)
+        shape.friction = FRICTION
+        shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY)
+        control = self._control
+        control.position = (x, y)
+        control.angle = angle
+        pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
+        pivot.max_bias = 0.0
+        pivot.max_force = DRIVE_FORCE
+        gear = pymunk.GearJoint(control, body, 0.0, 1.0)
+        gear.error_bias = 0.0
+        gear.max_bias = 0.0
+        gear.max_force = TURN_TORQUE
+        self._robot = (body, shape, pivot, gear)
+        self._body = body
+        self._shape = shape
+        self.space.add(*self._robot)
+
+    # --- the host interface ---------------------------------------------------------------
+
+    def reset(self, seed: int | None = None, pose: Pose | None = None, battery: float | None = None) -> None:
+        """Start a new run: ``pose`` (or a random free pose drawn from ``seed``), a full
+        initial battery (or ``battery``), tick 0, and the noise stream of ``seed``."""
+        if seed is not None:
+            self.seed = int(seed)
+        elif not hasattr(self, "seed"):
+            self.seed = 0
+        if pose is None:
+            pose = start_poses(self.layout, 1, self.seed)[0]
+        self._noise_table = NoiseTable(self.seed)
+        self.battery = float(self.battery_model.initial if battery is None else battery)
+        self.tick = 0
+        self._observation: dict | None = None
+        self._place_robot(pose.x, pose.y, pose.heading, 0.0, 0.0, 0.0)
+
+    @property
+    def pose(self) -> Pose:
+        body = self._body
+        x, y = body.position
+        return Pose(x, y, math.atan2(math.sin(body.angle), math.cos(body.angle)))
+
+    def in_area(self) -> bool:
+        x, y = self._body.position
+        return self.layout.in_area(x, y)
+
+    def light_distance(self) -> float:
+        x, y = self._body.position
+        lx, ly = self.layout.light
+        return math.hypot(lx - x, ly - y)
+
+    def observe(self) -> dict:
+        """The program's inputs at the current tick (cached until the next `act`)."""
+        if self._observation is not None:
+            return self._observation
+        body = self._body
+        x, y = body.position
+        c, s = math.cos(body.angle), math.sin(body.angle)
+        lx, ly = self.layout.light
+        query = self.space.segment_query_first
+        ir: list[float] = []
+        light: list[float] = []
+        for mx, my, fx, fy in self._frames:
+            px, py = x + c * mx - s * my, y + s * mx + c * my
+            dx, dy = c * fx - s * fy, s * fx + c * fy
+            start = (px - dx * IR_INSET, py - dy * IR_INSET)
+            hit = query(start, (px + dx * IR_RANGE, py + dy * IR_RANGE), 0.0, SENSE_FILTER)
+            ir.append(0.0 if hit is None else ir_response(hit.alpha * IR_RAY - IR_INSET))
+            rx, ry = lx - px, ly - py
+            d = math.hypot(rx, ry)
+            light.append(light_response(d, (dx * rx + dy * ry) / d if d > 0.0 else 1.0))
+        noise = self.noise
+        if noise.ir > 0.0 or noise.light > 0.0:
+            row = self._noise_table.row(self.tick)
+            if noise.ir > 0.0:
+                ir = [_clamp(v + noise.ir * z, 0.0, IR_MAX) for v, z in zip(ir, row[0:8])]
+            if noise.light > 0.0:
+                light = [_clamp(v + noise.light * z, 0.0, LIGHT_DARK) for v, z in zip(light, row[8:16])]
+        self._observation = {
+            "ir": ir,
+            "light": light,
+            "battery": self.battery,
+            "light_dist": math.hypot(lx - x, ly - y),
+            "in_area": self.layout.in_area(x, y),
+        }
+        return self._observation
+
+    def act(self, outputs: Mapping[str, float | bool]) -> None:
+        """Apply the program's outputs for one tick: wheel speeds (clamped to -10..10, scaled
+        by motor noise, zero on an empty battery) and the charger; then advance the tick."""
+        left = _clamp(float(outputs.get("left", 0.0)), -MOTOR_LIMIT, MOTOR_LIMIT)
+        right = _clamp(float(outputs.get("right", 0.0)), -MOTOR_LIMIT, MOTOR_LIMIT)
+        if self.battery <= 0.0:
+            left = right = 0.0
+        elif self.noise.motor > 0.0:
+            row = self._noise_table.row(self.tick)
+            left *= 1.0 + self.noise.motor * row[16]
+            right *= 1.0 + self.noise.motor * row[17]
+        body = self._body
+        x, y = body.position
+        charging = bool(outputs.get("charge", False)) and self.layout.in_area(x, y)
+        speed = MM_PER_SPEED_UNIT * 0.5 * (left + right)
+        angle = body.angle
+        control = self._control
+        control.velocity = (speed * math.cos(angle), speed * math.sin(angle))
+        control.angular_velocity = MM_PER_SPEED_UNIT * (right - left) / WHEEL_BASE
+        step, dt = self.space.step, self._dt
+        for _ in range(self.substeps):
+            step(dt)
+        self.battery = self.battery_model.next_level(self.battery, left, right, charging)
+        self.tick += 1
+        self._observation = None
+
+    # --- snapshots ------------------------------------------------------------------------
+
+    def capture(self) -> Snapshot:
+        """The current state as a snapshot, without touching the simulation.  Restoring it
+        continues like this world *would after a `save()`*; use `save()` when the original
+        must continue identically too."""
+        body = self._body
+        x, y = body.position
+        vx, vy = body.velocity
+        return Snapshot(x, y, body.angle, vx, vy, body.angular_velocity, self.battery, self.tick)
+
+    def save(self) -> Snapshot:
+        """Snapshot the world and put it in the canonical state the snapshot restores to, so
+        that this world and any world restored from the snapshot continue identically."""
+        snapshot = self.capture()
+        self.restore(snapshot)
+        return snapshot
+
+    def restore(self, snapshot: Snapshot) -> None:
+        """Rewind to ``snapshot`` (taken from this world or another one of the same layout)."""
+        self._place_robot(snapshot.x, snapshot.y, snapshot.angle, snapshot.vx, snapshot.vy, snapshot.angular_velocity)
+        self.battery = snapshot.battery
+        self.tick = snapshot.tick
+        self._observation = None
+
+    # --- geometry queries used by tests, plots and the start-pose sampler -----------------
+
+    def clearance(self) -> float:
+        """Distance (mm) from the robot's rim to the nearest wall or obstacle; negative when
+        they overlap, capped at `IR_RANGE` when nothing is near."""
+        return obstacle_clearance(self.space, self._body.position, ROBOT_RADIUS)
+
+
+def obstacle_clearance(space: pymunk.Space, point: tuple[float, float], radius: float) -> float:
+    """Distance from a disc of ``radius`` at ``point`` to the nearest static shape (capped)."""
+    hit = space.point_query_nearest(point, IR_RANGE + radius, SENSE_FILTER)
+    return IR_RANGE if hit is None else hit.distance - radius
+
+
+def start_poses(layout: str | Layout, count: int, seed: int, *, margin: float = 40.0) -> list[Pose]:
+    """``count`` random start poses, the same for the same (layout, seed): the centre is at
+    least ``margin`` mm from every wall and obstacle and outside the recharge area, and the
+    heading is uniform.  This is the benchmark set of issue 5 (both experiment conditions
+    start from these poses)."""
+    layout = get_layout(layout) if isinstance(layout, str) else layout
+    probe = KheperaWorld.__new__(KheperaWorld)
+    probe.layout = layout
+    space = probe._build_arena()
+    rng = np.random.default_rng((int(seed), 0x5EED))
+    poses: list[Pose] = []
+    while len(poses) < count:
+        x, y, u = rng.uniform(0.0, 1.0, 3).tolist()
+        x, y = x * layout.size, y * layout.size
+        if layout.in_area(x, y):
+            continue
+        if obstacle_clearance(space, (x, y), ROBOT_RADIUS + margin) < 0.0:
+            continue
+        poses.append(Pose(x, y, (u * 2.0 - 1.0) * math.pi))
+    return poses
+
+
+def noise_free(world: KheperaWorld) -> KheperaWorld:
+    """A noise-free twin of ``world`` (same layout, battery model and physics), e.g. a
+    planner's model of it; its state is set with `restore(world.capture())`."""
+    return KheperaWorld(world.layout, seed=world.seed, noise=NO_NOISE, battery=world.battery_model,
+                        substeps=world.substeps, pose=world.pose)
