@@ -17,6 +17,7 @@ COMMANDS = (
     "check",
     "graph",
     "fmt",
+    "run", "plan",
 )
 
 

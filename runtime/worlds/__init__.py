@@ -31,6 +31,10 @@ WORLDS: dict[str, str] = {
 class World(ABC):
     """One environment a network runs in, one tick at a time."""
 
+    static: bool = False
+    """True when nothing but the selected behavior changes the world (a symbolic world):
+    then a tick with nothing executable repeats forever and the run loop stops there."""
+
     @abstractmethod
     def reset(self, seed: int) -> None:
         """Start a new run; the same seed gives the same run."""

@@ -1,0 +1,258 @@
+"""`bnc plan FILE [--state ...|--inputs ...] [--format text|dot|json]`: one behavior search tree.
+
+Builds the tree of one decision (Figure 2 of the paper) from the program's `init` state,
+or a given proposition state (``--state``), or given inputs (``--inputs``, the world then
+holding them fixed while the add and delete lists change the state propositions), or a
+world's start (``--world khepera --seed N``), and shows every node with the activation
+that put it in the tree, every leaf with its score, and the chosen path highlighted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from typing import Any
+
+from bndsl import ir
+from bndsl.cli import InputError, UsageError
+from bndsl.commands._load import ProgramInvalid, load_or_report
+from bndsl.commands.run import add_plan_overrides, make_interpreter, parse_world_options, plan_settings
+from runtime.planner import Planner, SearchNode, SearchTree
+from runtime.worlds import WORLDS, create_world
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("plan", help="build one behavior search tree and show it (Figure 2)")
+    parser.add_argument("file", help="the .bn program")
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument("--state", metavar="PROPS",
+                        help="true state propositions, e.g. 'hand_is_empty*2, operational' or a JSON object name->count")
+    source.add_argument("--inputs", metavar="JSON",
+                        help="input values as a JSON object, or @FILE holding one (first line of a .jsonl)")
+    source.add_argument("--world", choices=sorted(WORLDS), help="plan from this world's start state")
+    parser.add_argument("--seed", type=int, default=0, help="world seed with --world (default 0)")
+    parser.add_argument("--world-option", "-W", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--format", choices=("text", "dot", "json"), default="text")
+    parser.add_argument("--backend", choices=("py", "c"), default="py", help=argparse.SUPPRESS)
+    add_plan_overrides(parser)
+    parser.set_defaults(func=run, execute=None)
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        network = load_or_report(args.file)
+    except ProgramInvalid:
+        return 1
+    from runtime.worlds.symbolic import SymbolicModel
+
+    interpreter = make_interpreter(network, args.backend)
+    if args.world is not None:
+        try:
+            world = create_world(args.world, network, parse_world_options(args.world_option))
+        except ValueError as exc:
+            raise InputError(f"{args.file}: {exc}") from None
+        world.reset(args.seed)
+        model = world.forward_model()
+    else:
+        counts = parse_state(network, args.state) if args.state is not None else tuple(network.init)
+        inputs = parse_inputs(network, args.inputs) if args.inputs is not None else {}
+        missing = [i.name for i in network.inputs if i.name not in inputs]
+        if missing:
+            raise UsageError(f"`{network.name}` reads inputs ({', '.join(missing)}): give them with --inputs or use --world")
+        model = SymbolicModel(interpreter, counts, inputs)
+    planner = Planner(interpreter, model, plan_settings(network, args))
+    tree = planner.build(interpreter.initial_state())
+    if args.format == "json":
+        print(json.dumps(tree_json(network, planner, tree), indent=2))
+    elif args.format == "dot":
+        print(tree_dot(network, planner, tree), end="")
+    else:
+        print(tree_text(network, planner, tree), end="")
+    return 0
+
+
+def parse_state(network: ir.Network, text: str) -> tuple[int, ...]:
+    """Counts from ``name*2, other`` or a JSON object ``{"name": 2, "other": true}``."""
+    names = {s.name: i for i, s in enumerate(network.sensors)}
+    counts = [0] * len(network.sensors)
+    text = text.strip()
+    entries: list[tuple[str, Any]]
+    if text.startswith("{"):
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise UsageError(f"--state is not valid JSON: {exc.msg}") from None
+        if not isinstance(data, dict):
+            raise UsageError("--state JSON must be an object mapping proposition names to counts")
+        entries = list(data.items())
+    else:
+        entries = []
+        for part in text.replace(",", " ").split():
+            name, _, times = part.partition("*")
+            entries.append((name, times or "1"))
+    for name, value in entries:
+        if name not in names:
+            raise UsageError(f"--state: no sensor `{name}` in `{network.name}`")
+        if not network.sensors[names[name]].is_state:
+            raise UsageError(f"--state: `{name}` is computed from the inputs; give --inputs instead")
+        if isinstance(value, bool):
+            count = int(value)
+        else:
+            try:
+                count = int(value)
+            except (TypeError, ValueError):
+                raise UsageError(f"--state: count of `{name}` must be a non-negative integer, got `{value}`") from None
+        if count < 0:
+            raise UsageError(f"--state: count of `{name}` must be a non-negative integer, got `{value}`")
+        counts[names[name]] = count
+    return tuple(counts)
+
+
+def parse_inputs(network: ir.Network, text: str) -> dict[str, Any]:
+    """Input values from a JSON object (or ``@FILE`` whose first line is one)."""
+    if text.startswith("@"):
+        try:
+            with open(text[1:], encoding="utf-8") as handle:
+                text = handle.readline()
+        except OSError as exc:
+            raise InputError(f"cannot read `{text[1:]}`: {exc.strerror}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"--inputs is not valid JSON: {exc.msg}") from None
+    if not isinstance(data, dict):
+        raise InputError("--inputs must be a JSON object mapping input names to values")
+    declared = {i.name: i for i in network.inputs}
+    for name, value in data.items():
+        if name not in declared:
+            raise InputError(f"--inputs: no input `{name}` in `{network.name}`")
+        size = declared[name].type.size
+        if size is not None and (not isinstance(value, list) or len(value) != size):
+            raise InputError(f"--inputs: `{name}` needs a list of {size} values")
+        if size is None and isinstance(value, list):
+            raise InputError(f"--inputs: `{name}` is a scalar")
+    return data
+
+
+# --- views -----------------------------------------------------------------------------
+
+
+def _chosen(tree: SearchTree) -> set[int]:
+    return {id(node) for node in tree.best.path()} | {id(tree.root)}
+
+
+def _number(value: float) -> str:
+    return f"{value:.3f}".rstrip("0").rstrip(".") if math.isfinite(value) else str(value)
+
+
+def _score_text(score: Any) -> str:
+    if isinstance(score, tuple):
+        achieved, path, activation = score
+        return f"goals {achieved}, path {-path}, a {_number(activation)}"
+    return _number(float(score))
+
+
+def _header(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
+    p = planner.plan_settings
+    return (f"{network.name}: breadth {p.breadth}, depth {p.depth}, score {tree.score_mode}; "
+            f"{tree.nodes} nodes, {tree.expanded} expanded, {tree.leaves} leaves, "
+            f"{tree.transposition_hits} transpositions, {tree.seconds * 1000:.2f} ms")
+
+
+def tree_text(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
+    """The tree as indented lines; ``*`` marks the chosen path (py_trees style)."""
+    chosen = _chosen(tree)
+    names = [b.name for b in network.behaviors]
+    lines = [_header(network, planner, tree)]
+    goals = len(network.goals)
+
+    def label(node: SearchNode) -> str:
+        mark = "*" if id(node) in chosen else " "
+        name = "root" if node.behavior is None else names[node.behavior]
+        text = f"{mark} {name}"
+        if node.behavior is not None:
+            text += f"  a={_number(node.activation)}"
+        text += f"  goals {node.achieved}/{goals}"
+        if node.stop is not None:
+            text += f"  [{node.stop}]"
+            if node.score is not None:
+                text += f"  score {_score_text(node.score)}"
+        return text
+
+    def walk(node: SearchNode, prefix: str, last: bool, top: bool) -> None:
+        branch = "" if top else ("└── " if last else "├── ")
+        lines.append(prefix + branch + label(node))
+        child_prefix = prefix if top else prefix + ("    " if last else "│   ")
+        for i, child in enumerate(node.children):
+            walk(child, child_prefix, i == len(node.children) - 1, False)
+
+    walk(tree.root, "", True, True)
+    sequence = [names[b] for b in tree.sequence]
+    lines.append("chosen: " + (" -> ".join(sequence) if sequence else "(nothing executable)"))
+    return "\n".join(lines) + "\n"
+
+
+def tree_dot(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
+    """Graphviz DOT: one box per node (B_ij with a_ij), the chosen path bold."""
+    chosen = _chosen(tree)
+    names = [b.name for b in network.behaviors]
+    out = [f"digraph {json.dumps(network.name + '_plan')} {{",
+           f"  label={json.dumps(_header(network, planner, tree))};",
+           "  node [shape=box, fontname=Helvetica];"]
+    numbers: dict[int, int] = {}
+
+    def visit(node: SearchNode) -> None:
+        numbers[id(node)] = len(numbers)
+        name = "root" if node.behavior is None else names[node.behavior]
+        label = name if node.behavior is None else f"{name}\\na={_number(node.activation)}"
+        if node.stop is not None:
+            label += f"\\n[{node.stop}]"
+            if node.score is not None:
+                label += f"\\nscore {_score_text(node.score)}"
+        style = ', style="bold,filled", fillcolor="#ffe9a8"' if id(node) in chosen else ""
+        out.append(f'  n{numbers[id(node)]} [label="{label}"{style}];')
+        for child in node.children:
+            visit(child)
+            edge = " [penwidth=3]" if id(child) in chosen else ""
+            out.append(f"  n{numbers[id(node)]} -> n{numbers[id(child)]}{edge};")
+
+    visit(tree.root)
+    out.append("}")
+    return "\n".join(out) + "\n"
+
+
+def tree_json(network: ir.Network, planner: Planner, tree: SearchTree) -> dict[str, Any]:
+    chosen = _chosen(tree)
+    names = [b.name for b in network.behaviors]
+
+    def node_json(node: SearchNode) -> dict[str, Any]:
+        item: dict[str, Any] = {
+            "behavior": None if node.behavior is None else names[node.behavior],
+            "depth": node.depth,
+            "activation": node.activation,
+            "goals_achieved": node.achieved,
+            "chosen": id(node) in chosen,
+        }
+        if node.stop is not None:
+            item["stop"] = node.stop
+            if node.score is not None:
+                item["score"] = list(node.score) if isinstance(node.score, tuple) else node.score
+        if node.children:
+            item["children"] = [node_json(child) for child in node.children]
+        return item
+
+    p = planner.plan_settings
+    return {
+        "network": network.name,
+        "breadth": p.breadth,
+        "depth": p.depth,
+        "score": tree.score_mode,
+        "nodes": tree.nodes,
+        "expanded": tree.expanded,
+        "leaves": tree.leaves,
+        "transposition_hits": tree.transposition_hits,
+        "ms": round(tree.seconds * 1000, 3),
+        "sequence": [names[b] for b in tree.sequence],
+        "tree": node_json(tree.root),
+    }

@@ -1,0 +1,275 @@
+"""The behavior search tree (Min, Kim & Cho, Figure 2; DESIGN.md section 3).
+
+At a decision point the root holds the network's state and the forward model's state.
+Expanding a node runs the network's tick (spreading and the threshold loop, by the
+interpreter: the semantics live there once) on the node's predicted observation; its
+children are the ``breadth`` executable behaviors with the largest activation after
+that tick, best first, each child's network state being the parent's with that behavior
+committed (selected and reset) and its world state predicted by the forward model.
+Expansion stops at ``depth``, where nothing is executable, or where every goal is
+achieved.  The best leaf's path from the root is the plan.
+
+Leaf scores (``plan { score = ... }``):
+
+- an expression over the inputs, when the model predicts inputs (the paper ranks the
+  Khepera leaves by light);
+- otherwise the default, lexicographic: more goals achieved, then (when some goal is
+  achieved) a shorter path, then the larger activation of the leaf's behavior;
+- ``paper``: the literal f_goal + a_max, goals achieved plus the leaf's activation.
+
+The best leaf is the first one, in best-first depth-first order, whose score no later
+leaf beats strictly, so ties go to the path of better-ranked behaviors.  Every score
+depends on the leaf alone (its observation, depth and activation), never on the path
+above it: that is what makes the transposition table exact (see `SearchTree`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from dataclasses import dataclass, field
+from typing import Any, Hashable
+
+from bndsl import ir
+from runtime import expressions
+from runtime.forward_model import Controller, ForwardModel, Observation
+from runtime.interpreter import Interpreter, State, select_winner
+
+SCORE_LEXICOGRAPHIC = "lexicographic"
+SCORE_PAPER = "paper"
+SCORE_EXPRESSION = "expression"
+
+
+
+@dataclass(eq=False)
+class SearchNode:
+    """One node of the behavior search tree: B_ij of Figure 2 with its a_ij.
+
+    ``behavior`` is the behavior whose selection led here (None at the root) and
+    ``activation`` its activation in the parent's tick.  ``network_state`` is the
+    network after that selection was committed (`Interpreter.successor`),
+    ``model_state`` and ``observation`` the world the forward model predicts, ``goals``
+    the goal activations there.  ``tick`` is this node's own `Spread` once expanded.
+    """
+
+    parent: SearchNode | None
+    behavior: int | None
+    depth: int
+    network_state: State
+    model_state: Any
+    observation: Observation
+    activation: float
+    goals: tuple[float, ...]
+    tick: Any = None
+    children: list[SearchNode] = field(default_factory=list)
+    stop: str | None = None
+    """Why this node is a leaf: depth, dead_end, goals, or transposition."""
+    score: Any = None
+    twin: SearchNode | None = None
+    """For a transposition leaf, the earlier node with the same state and depth."""
+
+    @property
+    def achieved(self) -> int:
+        return sum(1 for g in self.goals if g == 0.0)
+
+    def path(self) -> list[SearchNode]:
+        """The nodes from the root's first child down to this one."""
+        nodes: list[SearchNode] = []
+        node: SearchNode | None = self
+        while node is not None and node.parent is not None:
+            nodes.append(node)
+            node = node.parent
+        return nodes[::-1]
+
+
+@dataclass
+class SearchTree:
+    """A built tree and its outcome.
+
+    With ``transpositions`` a node whose (network state, model state, depth) equals an
+    earlier node's is not expanded: its subtree would be a copy of the earlier one, every
+    leaf score depends on the leaf alone, so each copied leaf ties with its original,
+    which comes first and wins the tie.  The chosen leaf is therefore the plain tree's;
+    only the node count shrinks.
+    """
+
+    root: SearchNode
+    best: SearchNode
+    score_mode: str
+    nodes: int = 0
+    expanded: int = 0
+    leaves: int = 0
+    transposition_hits: int = 0
+    seconds: float = 0.0
+
+    @property
+    def sequence(self) -> tuple[int, ...]:
+        return tuple(node.behavior for node in self.best.path())  # type: ignore[misc]
+
+
+def rank_executable(activation, executable, limit: int) -> list[int]:
+    """The ``limit`` executable behaviors of largest activation, best first.
+
+    Applies the interpreter's selection rule (`select_winner`: largest activation, ties
+    within 1e-9 relative won by the earlier-declared behavior) again and again to the
+    behaviors not yet ranked, so the first entry is the behavior the network itself
+    selects whenever it selects one, and ties break exactly as in a real tick.
+    """
+    remaining = executable.copy()
+    ranked: list[int] = []
+    while len(ranked) < limit and remaining.any():
+        winner = select_winner(activation, remaining)
+        ranked.append(winner)
+        remaining[winner] = False
+    return ranked
+
+
+def goal_activations(interpreter: Interpreter, observation: Observation, counts) -> tuple[float, ...]:
+    """The goals' activations in ``observation``, without spreading; ``counts`` stand in
+    when the observation carries none (a world without state propositions)."""
+    values = interpreter.convert_inputs(observation.inputs)[0]
+    used = observation.counts if observation.counts else counts
+    return tuple(interpreter.evaluate(values, np.asarray(used, dtype=np.int64))[1].tolist())
+
+
+def score_mode(plan: ir.Plan, model: ForwardModel) -> str:
+    """Which leaf score a tree uses: an expression needs a model that predicts inputs."""
+    if plan.score == "paper":
+        return SCORE_PAPER
+    if plan.score is not None and not isinstance(plan.score, str) and model.predicts_inputs:
+        return SCORE_EXPRESSION
+    return SCORE_LEXICOGRAPHIC
+
+
+class Planner:
+    """Builds behavior search trees for one network against one forward model."""
+
+    def __init__(self, interpreter: Interpreter, model: ForwardModel, plan: ir.Plan | None = None):
+        self.interpreter = interpreter
+        self.network: ir.Network = interpreter.network
+        self.model = model
+        self.plan_settings = plan or self.network.plan or ir.Plan()
+        if self.plan_settings.breadth < 1 or self.plan_settings.depth < 1:
+            raise ValueError("plan breadth and depth must be at least 1")
+        self.score_mode = score_mode(self.plan_settings, model)
+        self._controllers: dict[int, Controller] = {}
+        self._score_fn = None
+        if self.score_mode == SCORE_EXPRESSION:
+            self._score_fn = expressions.compile_expression(self.plan_settings.score)
+
+    # --- scores ----------------------------------------------------------------------
+
+    def score(self, node: SearchNode):
+        """The leaf score of ``node`` (larger is better); see the module docstring."""
+        if self._score_fn is not None:
+            values = self.interpreter.convert_inputs(node.observation.inputs)[0]
+            truths = self.interpreter.evaluate(values, np.asarray(self._counts(node.observation), dtype=np.int64))[0]
+            value = float(self._score_fn(values, truths.tolist()))
+            return -math.inf if math.isnan(value) else value
+        achieved = node.achieved
+        if self.score_mode == SCORE_PAPER:
+            return achieved + node.activation
+        return (achieved, -node.depth if achieved else 0, node.activation)
+
+    # --- the tree --------------------------------------------------------------------
+
+    def controller(self, behavior: int) -> Controller:
+        """The `do` block of ``behavior`` as a function of the inputs (cached)."""
+        found = self._controllers.get(behavior)
+        if found is None:
+            interpreter = self.interpreter
+
+            def found(inputs, _b=behavior):
+                return interpreter.outputs(_b, inputs)
+
+            self._controllers[behavior] = found
+        return found
+
+    def _key(self, node: SearchNode) -> Hashable | None:
+        model_key = self.model.key(node.model_state)
+        if model_key is None:
+            return None
+        state = node.network_state
+        if node.observation.counts:
+            # The model supplies the counts of every tick, so the state's own copy of the
+            # previous tick's counts has no future: leave it out of the key.
+            return (node.depth, state.activation.tobytes(), state.theta, model_key)
+        return (node.depth, state.key(), model_key)
+
+    def _counts(self, observation: Observation):
+        """The proposition counts of an observation (the network state's when it has none)."""
+        return observation.counts if observation.counts else self._no_counts
+
+    def goal_activations(self, observation: Observation) -> tuple[float, ...]:
+        return goal_activations(self.interpreter, observation, self._no_counts)
+
+    def build(self, network_state: State, model_state: Any | None = None, root_tick: Any = None) -> SearchTree:
+        """The tree from ``network_state`` and the model's current (or given) state.
+
+        ``root_tick`` may pass the real tick of this decision when the caller has
+        already run it on the same state and observation (it is reused, not rerun).
+        """
+        started = time.perf_counter()
+        settings = self.plan_settings
+        if model_state is None:
+            model_state = self.model.initial()
+        observation = self.model.observe(model_state)
+        self._no_counts = tuple(network_state.counts.tolist())
+        root = SearchNode(None, None, 0, network_state, model_state, observation, 0.0,
+                          self.goal_activations(observation))
+        tree = SearchTree(root=root, best=root, score_mode=self.score_mode)
+        table: dict[Hashable, SearchNode] | None = {} if settings.transpositions else None
+        best_score: list[Any] = [None]
+        all_goals = len(self.network.goals)
+
+        def leaf(node: SearchNode, why: str) -> None:
+            node.stop = why
+            tree.leaves += 1
+            if why == "transposition":
+                return                   # ties its twin's subtree, which came first
+            node.score = self.score(node)
+            if best_score[0] is None or node.score > best_score[0]:
+                best_score[0] = node.score
+                tree.best = node
+
+        def grow(node: SearchNode, tick: Any = None) -> None:
+            tree.nodes += 1
+            if all_goals and node.achieved == all_goals:
+                return leaf(node, "goals")
+            if node.depth >= settings.depth:
+                return leaf(node, "depth")
+            if table is not None:
+                key = self._key(node)
+                if key is not None:
+                    twin = table.get(key)
+                    if twin is not None:
+                        node.twin = twin
+                        tree.transposition_hits += 1
+                        return leaf(node, "transposition")
+                    table[key] = node
+            if tick is None:
+                observation = node.observation
+                tick = self.interpreter.spread(node.network_state, observation.inputs,
+                                               observation.counts or None)
+            node.tick = tick
+            tree.expanded += 1
+            ranked = rank_executable(tick.activation, tick.executable, settings.breadth)
+            if not ranked:
+                return leaf(node, "dead_end")
+            for behavior in ranked:
+                child_model = self.model.predict(node.model_state, behavior, self.controller(behavior))
+                child_observation = self.model.observe(child_model)
+                child = SearchNode(
+                    node, behavior, node.depth + 1,
+                    self.interpreter.successor(node.network_state, tick, behavior),
+                    child_model, child_observation, float(tick.activation[behavior]),
+                    self.goal_activations(child_observation),
+                )
+                node.children.append(child)
+                grow(child)
+
+        grow(root, root_tick)
+        tree.seconds = time.perf_counter() - started
+        return tree

@@ -1,0 +1,126 @@
+"""Symbolic worlds: a network run against its own add and delete lists (DESIGN.md section 3).
+
+The world is nothing but the count of every state proposition (`sensor NAME` without
+an expression), starting from the program's `init` block.  Selecting a behavior applies
+its effects through the interpreter (`Interpreter.apply_effects`: add increments, delete
+decrements, true while positive), so the world and the network agree on the meaning of
+a proposition by construction.  The same counts are the states of the symbolic forward
+model and of the breadth-first baseline `shortest_plan`, which gives the optimum the
+planner is measured against.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+from typing import Any, Hashable, Mapping
+
+from bndsl import ir
+from runtime.forward_model import Controller, ForwardModel, Observation, Outputs
+from runtime.interpreter import Interpreter
+from runtime.worlds import World
+
+Counts = tuple[int, ...]
+
+
+class SymbolicModel(ForwardModel):
+    """The symbolic forward model: a state is a counts tuple, a behavior its effects.
+
+    ``inputs``, when given, are held fixed in every predicted state (`bnc plan --inputs`
+    on a network with computed sensors): the model predicts no *change* of inputs, so
+    it does not claim to predict them and the leaves are scored by goals and activation.
+    """
+
+    predicts_inputs = False
+
+    def __init__(self, interpreter: Interpreter, counts: Counts, inputs: Mapping[str, Any] | None = None):
+        self.interpreter = interpreter
+        self.counts = tuple(counts)
+        self.inputs = dict(inputs or {})
+
+    def initial(self) -> Counts:
+        return self.counts
+
+    def predict(self, state: Counts, behavior: int, controller: Controller) -> Counts:
+        return tuple(self.interpreter.apply_effects(state, behavior).tolist())
+
+    def observe(self, state: Counts) -> Observation:
+        return Observation(self.inputs, state)
+
+    def key(self, state: Counts) -> Hashable:
+        return state
+
+
+class SymbolicWorld(World):
+    """`bnc run --world symbolic`: the counts, changed by the selected behavior's effects.
+
+    Nothing else changes the world, so a tick where nothing is executable will repeat
+    forever: `static` tells the run loop it may stop there.
+    """
+
+    static = True
+
+    def __init__(self, network: ir.Network, options: Mapping[str, str] | None = None):
+        if network.inputs:
+            names = ", ".join(i.name for i in network.inputs)
+            raise ValueError(f"the symbolic world supplies no inputs, but `{network.name}` declares: {names}")
+        if options:
+            raise ValueError(f"the symbolic world takes no options (got: {', '.join(sorted(options))})")
+        self.network = network
+        self.interpreter = Interpreter(network)
+        self.counts: Counts = tuple(network.init)
+
+    def reset(self, seed: int) -> None:
+        self.counts = tuple(self.network.init)
+
+    def observe(self) -> Observation:
+        return Observation({}, self.counts)
+
+    def act(self, outputs: Outputs, selected: int | None) -> None:
+        if selected is not None:
+            self.counts = tuple(self.interpreter.apply_effects(self.counts, selected).tolist())
+
+    def forward_model(self) -> SymbolicModel:
+        return SymbolicModel(self.interpreter, self.counts)
+
+    def summary(self) -> dict:
+        true = [s.name for s, c in zip(self.network.sensors, self.counts) if s.is_state and c > 0]
+        return {"true": true}
+
+
+def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 200_000) -> tuple[int, ...] | None:
+    """The shortest behavior sequence from ``counts`` that achieves every goal, by
+    breadth-first search over symbolic states (behaviors tried in declaration order, so
+    the first shortest sequence found is also the lexicographically smallest by index).
+
+    None when no sequence exists among the first ``max_states`` distinct states (counts
+    can grow without bound, so the space need not be finite).  The empty sequence when
+    the goals already hold; None too for a network without goals
+    or with inputs (a symbolic state does not determine its sensors).
+    """
+    network = interpreter.network
+    if not network.goals or network.inputs:
+        return None
+    start = tuple(counts)
+    parents: dict[Counts, tuple[Counts, int] | None] = {start: None}
+    queue: deque[Counts] = deque([start])
+    while queue:
+        state = queue.popleft()
+        truths, goals = interpreter.evaluate((), np.array(state, dtype=np.int64))
+        if not goals.any():
+            sequence: list[int] = []
+            step = parents[state]
+            while step is not None:
+                state, behavior = step
+                sequence.append(behavior)
+                step = parents[state]
+            return tuple(reversed(sequence))
+        for behavior in np.flatnonzero(interpreter.topology.executable(truths)).tolist():
+            successor = tuple(interpreter.apply_effects(state, behavior).tolist())
+            if successor not in parents:
+                if len(parents) >= max_states:
+                    return None
+                parents[successor] = (state, behavior)
+                queue.append(successor)
+    return None
