@@ -265,12 +265,19 @@ class Interpreter:
             for index, count in overrides.items():
                 tick_counts[index] = count
         truths, goals = self.evaluate(values, tick_counts)
+        return self.spread_evaluated(state, truths, goals, tick_counts, values)
+
+    def spread_evaluated(self, state: State, truths: np.ndarray, goals: np.ndarray,
+                         counts: np.ndarray | None = None, values: tuple = ()) -> Spread:
+        """`spread` from already evaluated sensor truths (bool[S]) and goal activations
+        (float[G]): for hosts that predict propositions rather than inputs, and for tests
+        that drive the spreading rules directly."""
         links = self.links(truths)
         drive = links.state_drive + self.topology.goal_drive(goals)
         activation, theta, theta_after, rounds, winner = self._threshold_loop(state.activation, state.theta,
                                                                               links, drive)
         return Spread(state.tick + 1, theta, theta_after, rounds, activation, links.executable, winner,
-                      truths, goals, tick_counts, values)
+                      truths, goals, state.counts if counts is None else counts, values)
 
     def spread_round(self, activation: np.ndarray, links: TickLinks, drive: np.ndarray) -> np.ndarray:
         """One round: a' = max(0, a + (Δ1 + Δ2) + Δ3), then scaled down to a total of π·N."""

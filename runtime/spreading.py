@@ -34,6 +34,14 @@ _EMPTY_I = np.zeros(0, dtype=np.intp)
 _EMPTY_F = np.zeros(0, dtype=np.float64)
 
 
+def _sum_by(index: np.ndarray, weights: np.ndarray, length: int) -> np.ndarray:
+    """float64[length]: ``weights`` summed by ``index`` (`np.bincount`, which returns
+    int64 for an empty index; the spreading arithmetic needs floats throughout)."""
+    if len(index):
+        return np.bincount(index, weights=weights, minlength=length)
+    return np.zeros(length)
+
+
 def _entries(lists: list[tuple[int, ...]]) -> tuple[np.ndarray, np.ndarray]:
     """(owner index, item index) arrays of every entry of ``lists`` (duplicates removed)."""
     owners: list[int] = []
@@ -145,7 +153,7 @@ class Topology:
             for i, (b, g) in enumerate(zip(goals_b.tolist(), goals_g.tolist())):
                 if (b, network.goals[g].sensor) in listed:
                     extra[i] = 0.0  # the same proposition, already counted as a sensor entry
-            return size + np.bincount(goals_b, weights=extra, minlength=B)
+            return size + _sum_by(goals_b, extra, B)
 
         n_pre = np.bincount(self.pre_b, minlength=B).astype(np.float64)
         n_add = list_size(self.adds_b, self.adds_s, self.addg_b, self.addg_g)
@@ -177,18 +185,18 @@ class Topology:
     def executable(self, truths: np.ndarray) -> np.ndarray:
         """A behavior is executable when none of its preconditions is false."""
         false = (~truths).astype(np.float64)
-        return np.bincount(self.pre_b, weights=false[self.pre_s], minlength=self.n_behaviors) == 0
+        return _sum_by(self.pre_b, false[self.pre_s], self.n_behaviors) == 0
 
     def links(self, truths: np.ndarray) -> TickLinks:
         """The active links and Δ1 for one sensor-truth pattern (``truths``: bool[S])."""
         B = self.n_behaviors
         true = truths.astype(np.float64)
         false = 1.0 - true
-        executable = np.bincount(self.pre_b, weights=false[self.pre_s], minlength=B) == 0
+        executable = _sum_by(self.pre_b, false[self.pre_s], B) == 0
         if self.rule == "mkc":
-            state_drive = self.phi * np.bincount(self.pre_b, weights=true[self.pre_s], minlength=B)
-            pa = np.bincount(self.pa_entry_pair, weights=false[self.pa_entry_prop], minlength=self.n_pa) > 0
-            pd = np.bincount(self.pd_entry_pair, weights=true[self.pd_entry_prop], minlength=self.n_pd) > 0
+            state_drive = self.phi * _sum_by(self.pre_b, true[self.pre_s], B)
+            pa = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop], self.n_pa) > 0
+            pd = _sum_by(self.pd_entry_pair, true[self.pd_entry_prop], self.n_pd) > 0
             successor = pa & executable[self.pa_give]
             src = np.concatenate([self.pa_need[pa], self.pa_give[successor], self.pd_need[pd]])
             dst = np.concatenate([self.pa_give[pa], self.pa_need[successor], self.pd_give[pd]])
@@ -196,17 +204,15 @@ class Topology:
                                      np.full(int(successor.sum()), self.phi / self.gamma),
                                      np.full(int(pd.sum()), -self.delta / self.gamma)])
             return TickLinks(executable, state_drive, src, dst, weight)
-        state_drive = np.bincount(self.pre_b, weights=true[self.pre_s] * self.pre_w, minlength=B)
-        backward = np.bincount(self.pa_entry_pair, weights=false[self.pa_entry_prop] * self.bw_entry_w,
-                               minlength=self.n_pa)
-        forward = np.bincount(self.pa_entry_pair, weights=false[self.pa_entry_prop] * self.fw_entry_w,
-                              minlength=self.n_pa) * executable[self.pa_give]
+        state_drive = _sum_by(self.pre_b, true[self.pre_s] * self.pre_w, B)
+        backward = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop] * self.bw_entry_w, self.n_pa)
+        forward = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop] * self.fw_entry_w,
+                          self.n_pa) * executable[self.pa_give]
         bw, fw = backward > 0, forward > 0
         src = np.concatenate([self.pa_need[bw], self.pa_give[fw]])
         dst = np.concatenate([self.pa_give[bw], self.pa_need[fw]])
         weight = np.concatenate([backward[bw], forward[fw]])
-        take = np.bincount(self.pd_entry_pair, weights=true[self.pd_entry_prop] * self.cf_entry_w,
-                           minlength=self.n_pd)
+        take = _sum_by(self.pd_entry_pair, true[self.pd_entry_prop] * self.cf_entry_w, self.n_pd)
         active = take > 0
         reverse = self.pd_reverse
         mutual = (reverse >= 0) & (take[np.maximum(reverse, 0)] > 0) if self.n_pd else active
@@ -224,19 +230,19 @@ class Topology:
         """
         B = self.n_behaviors
         if self.rule == "mkc":
-            return np.bincount(self.goal_b, weights=self.goal_w * goals[self.goal_g], minlength=B)
-        gain = np.bincount(self.addg_b, weights=self.addg_w * goals[self.addg_g], minlength=B)
-        loss = np.bincount(self.delg_b, weights=self.delg_w * (1.0 - goals[self.delg_g]), minlength=B)
+            return _sum_by(self.goal_b, self.goal_w * goals[self.goal_g], B)
+        gain = _sum_by(self.addg_b, self.addg_w * goals[self.addg_g], B)
+        loss = _sum_by(self.delg_b, self.delg_w * (1.0 - goals[self.delg_g]), B)
         return gain - loss
 
     def internal(self, activation: np.ndarray, links: TickLinks) -> np.ndarray:
         """Δ3: what the other behaviors' activations ``activation`` spread into each behavior."""
         B = self.n_behaviors
-        delta = np.bincount(links.dst, weights=links.weight * activation[links.src], minlength=B)
+        delta = _sum_by(links.dst, links.weight * activation[links.src], B)
         if len(links.inhibitor):
             giver = activation[links.inhibitor]
             holder = activation[links.inhibited]
             taken = np.minimum(giver * links.inhibit_weight, holder)
             taken[links.inhibit_mutual & (giver < holder)] = 0.0
-            delta -= np.bincount(links.inhibited, weights=taken, minlength=B)
+            delta -= _sum_by(links.inhibited, taken, B)
         return delta
