@@ -70,9 +70,11 @@ class SearchNode:
     twin: SearchNode | None = None
     """For a transposition leaf, the earlier node with the same state and depth."""
 
-    @property
-    def achieved(self) -> int:
-        return sum(1 for g in self.goals if g == 0.0)
+    achieved: int = field(init=False)
+    """How many goals are achieved (activation 0) here."""
+
+    def __post_init__(self) -> None:
+        self.achieved = self.goals.count(0.0)
 
     def path(self) -> list[SearchNode]:
         """The nodes from the root's first child down to this one."""

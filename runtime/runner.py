@@ -15,12 +15,12 @@ state and observation, so the real tick is reused as the root's tick.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Mapping, Protocol
 
 from bndsl import ir
 from runtime.interpreter import Interpreter, Spread, State, TickResult
 from runtime.planner import Planner, SearchTree, goal_activations
-from runtime.forward_model import ForwardModel
+from runtime.forward_model import ForwardModel, Observation
 from runtime.worlds import World
 
 STOP_GOALS = "goals"
@@ -165,5 +165,89 @@ def run(
                 break
     if record.stop != STOP_GOALS:
         goals = goal_activations(interpreter, world.observe(), state.counts)
+    record.goals = {g.name: float(v) for g, v in zip(network.goals, goals)}
+    return record
+
+
+class Stepper(Protocol):
+    """A backend driven one tick at a time (`bnc run --backend c`): it keeps its own
+    network state and returns the tick's trace record (the keys of `bnc step`)."""
+
+    def step(self, inputs: Mapping[str, Any]) -> Mapping[str, Any]: ...
+
+
+class InterpreterStepper:
+    """The Python interpreter as a `Stepper`: the reference the other backends match."""
+
+    def __init__(self, network: ir.Network):
+        self.interpreter = Interpreter(network)
+        self.state = self.interpreter.initial_state()
+
+    def step(self, inputs: Mapping[str, Any]) -> dict[str, Any]:
+        from runtime.trace import trace_record
+
+        return trace_record(self.interpreter, self.interpreter.tick(self.state, inputs))
+
+
+def stepper_inputs(network: ir.Network, observation: Observation) -> dict[str, Any]:
+    """One input mapping carrying the observation's inputs and its state-proposition
+    counts by name (the way `bnc step` input lines set counts)."""
+    inputs = dict(observation.inputs)
+    for sensor, count in zip(network.sensors, observation.counts):
+        if sensor.is_state:
+            inputs[sensor.name] = int(count)
+    return inputs
+
+
+def run_stepped(
+    network: ir.Network,
+    world: World,
+    stepper: Stepper,
+    *,
+    seed: int = 0,
+    max_ticks: int = 1000,
+    until: int | None = None,
+    on_record: Callable[[Mapping[str, Any]], None] | None = None,
+) -> RunRecord:
+    """`run` without planning, with the ticks computed by ``stepper`` (another backend).
+
+    Goals and stop conditions are evaluated by the Python interpreter (the same
+    expressions, so the same values); the selection and the outputs are the stepper's.
+    """
+    interpreter = Interpreter(network)
+    names = {b.name: i for i, b in enumerate(network.behaviors)}
+    world.reset(seed)
+    record = RunRecord()
+    counts = tuple(network.init)
+    while True:
+        observation = world.observe()
+        goals = goal_activations(interpreter, observation, counts)
+        if until is None and goals and not any(goals):
+            record.stop, record.achieved = STOP_GOALS, True
+            break
+        reason = world.stop_reason()
+        if reason is not None:
+            record.stop = reason
+            break
+        if record.ticks >= max_ticks:
+            record.stop = STOP_MAX_TICKS
+            break
+        line = stepper.step(stepper_inputs(network, observation))
+        if world.static and not line["executable"]:
+            record.stop = STOP_STUCK
+            break
+        if on_record is not None:
+            on_record(line)
+        selected = None if line["selected"] is None else names[line["selected"]]
+        world.act(dict(line["outputs"]), selected)
+        record.ticks += 1
+        if selected is not None:
+            record.selections += 1
+            record.sequence.append(line["selected"])
+            if selected == until:
+                record.stop, record.achieved = STOP_UNTIL, True
+                break
+    if record.stop != STOP_GOALS:
+        goals = goal_activations(interpreter, world.observe(), counts)
     record.goals = {g.name: float(v) for g, v in zip(network.goals, goals)}
     return record

@@ -17,7 +17,8 @@ from typing import Any
 from bndsl import ir
 from bndsl.cli import InputError, UsageError
 from bndsl.commands._load import ProgramInvalid, load_or_report
-from bndsl.commands.run import add_plan_overrides, make_interpreter, parse_world_options, plan_settings
+from bndsl.commands.run import add_plan_overrides, parse_world_options, plan_settings
+from runtime.interpreter import InputValueError, Interpreter
 from runtime.planner import Planner, SearchNode, SearchTree
 from runtime.worlds import WORLDS, create_world
 
@@ -34,7 +35,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=0, help="world seed with --world (default 0)")
     parser.add_argument("--world-option", "-W", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--format", choices=("text", "dot", "json"), default="text")
-    parser.add_argument("--backend", choices=("py", "c"), default="py", help=argparse.SUPPRESS)
     add_plan_overrides(parser)
     parser.set_defaults(func=run, execute=None)
 
@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         return 1
     from runtime.worlds.symbolic import SymbolicModel
 
-    interpreter = make_interpreter(network, args.backend)
+    interpreter = Interpreter(network)
     if args.world is not None:
         try:
             world = create_world(args.world, network, parse_world_options(args.world_option))
@@ -57,9 +57,13 @@ def run(args: argparse.Namespace) -> int:
     else:
         counts = parse_state(network, args.state) if args.state is not None else tuple(network.init)
         inputs = parse_inputs(network, args.inputs) if args.inputs is not None else {}
-        missing = [i.name for i in network.inputs if i.name not in inputs]
-        if missing:
-            raise UsageError(f"`{network.name}` reads inputs ({', '.join(missing)}): give them with --inputs or use --world")
+        if network.inputs and args.inputs is None:
+            names = ", ".join(i.name for i in network.inputs)
+            raise UsageError(f"`{network.name}` reads inputs ({names}): give them with --inputs or use --world")
+        try:
+            interpreter.convert_inputs(inputs)
+        except InputValueError as exc:
+            raise InputError(f"--inputs: {exc}") from None
         model = SymbolicModel(interpreter, counts, inputs)
     planner = Planner(interpreter, model, plan_settings(network, args))
     tree = planner.build(interpreter.initial_state())
@@ -123,15 +127,6 @@ def parse_inputs(network: ir.Network, text: str) -> dict[str, Any]:
         raise InputError(f"--inputs is not valid JSON: {exc.msg}") from None
     if not isinstance(data, dict):
         raise InputError("--inputs must be a JSON object mapping input names to values")
-    declared = {i.name: i for i in network.inputs}
-    for name, value in data.items():
-        if name not in declared:
-            raise InputError(f"--inputs: no input `{name}` in `{network.name}`")
-        size = declared[name].type.size
-        if size is not None and (not isinstance(value, list) or len(value) != size):
-            raise InputError(f"--inputs: `{name}` needs a list of {size} values")
-        if size is None and isinstance(value, list):
-            raise InputError(f"--inputs: `{name}` is a scalar")
     return data
 
 

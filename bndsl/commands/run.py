@@ -35,7 +35,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--backend", choices=("py", "c"), default="py", help="interpreter backend (default py)")
     add_plan_overrides(parser)
     parser.add_argument("--world-option", "-W", action="append", default=[], metavar="KEY=VALUE",
-                        help="an option for the world (repeatable), e.g. -W layout=maze")
+                        help="an option for the world (repeatable), e.g. -W noise=off")
+    parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT)")
     parser.set_defaults(func=run)
 
 
@@ -79,16 +80,31 @@ def parse_world_options(pairs: list[str]) -> dict[str, str]:
     return options
 
 
-def make_interpreter(network: ir.Network, backend: str):
-    """The interpreter for ``backend``; the C backend plugs in through the interpreter."""
-    from runtime.interpreter import Interpreter
+def make_stepper(network: ir.Network, backend: str):
+    """A tick-by-tick `Stepper` of a compiled backend: ``stepper(network)`` from the
+    backend's module (`runtime.backends.BACKENDS` names it), e.g. the C backend's ctypes
+    wrapper.  Planning always uses the Python interpreter, so this is for runs without
+    ``--plan``."""
+    import importlib
 
-    if backend == "py":
-        return Interpreter(network)
+    from runtime.backends import BACKENDS
+
+    module_name = BACKENDS[backend].partition(":")[0]
     try:
-        return Interpreter(network, backend=backend)
-    except (ImportError, RuntimeError, ValueError, TypeError) as exc:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
         raise InputError(f"backend `{backend}` is not available: {exc}") from None
+    check = getattr(module, "available", None)
+    if check is not None and not check():
+        reason = getattr(module, "unavailable_reason", lambda: "not available on this machine")()
+        raise InputError(f"backend `{backend}` is not available: {reason}")
+    factory = getattr(module, "stepper", None)
+    if factory is None:
+        raise InputError(f"backend `{backend}` cannot be driven tick by tick yet ({module_name} defines no `stepper`)")
+    try:
+        return factory(network)
+    except (RuntimeError, OSError, ValueError) as exc:
+        raise InputError(f"backend `{backend}`: {exc}") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -102,27 +118,41 @@ def run(args: argparse.Namespace) -> int:
         if args.until not in names:
             raise UsageError(f"--until: no behavior `{args.until}` in `{network.name}` (behaviors: {', '.join(names)})")
         until = names.index(args.until)
+    if args.backend != "py" and args.plan:
+        raise UsageError("--plan needs --backend py (the planner forces selections through the Python interpreter)")
+    options = parse_world_options(args.world_option)
+    if args.layout is not None:
+        options["layout"] = args.layout
     try:
-        world = create_world(args.world, network, parse_world_options(args.world_option))
+        world = create_world(args.world, network, options)
     except ValueError as exc:
         raise InputError(f"{args.file}: {exc}") from None
-    interpreter = make_interpreter(network, args.backend)
-    plan = plan_settings(network, args)
+    from runtime.interpreter import Interpreter
     from runtime.runner import run as run_network
+    from runtime.runner import run_stepped
     from runtime.trace import format_record, trace_record
 
+    interpreter = Interpreter(network)
     trace = _open(args.trace) if args.trace else None
     progress = _progress(args.max_ticks)
+    activations: list | None = [] if args.plot else None
 
-    def on_tick(result):
+    def on_line(line) -> None:
         if trace is not None:
-            trace.write(format_record(trace_record(interpreter, result)) + "\n")
+            trace.write(format_record(line) + "\n")
+        if activations is not None:
+            activations.append([line["activation"][b.name] for b in network.behaviors])
         if progress is not None:
             progress.update(1)
 
     try:
-        record = run_network(network, world, interpreter=interpreter, plan=plan, planning=args.plan,
-                             seed=args.seed, max_ticks=args.max_ticks, until=until, on_tick=on_tick)
+        if args.backend == "py":
+            record = run_network(network, world, interpreter=interpreter, plan=plan_settings(network, args),
+                                 planning=args.plan, seed=args.seed, max_ticks=args.max_ticks, until=until,
+                                 on_tick=lambda result: on_line(trace_record(interpreter, result)))
+        else:
+            record = run_stepped(network, world, make_stepper(network, args.backend), seed=args.seed,
+                                 max_ticks=args.max_ticks, until=until, on_record=on_line)
     finally:
         if trace is not None:
             trace.close()
@@ -130,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
             progress.close()
     summary = summary_json(network, args, world, record, interpreter)
     if args.plot:
-        _plot(args.plot, network, world, record)
+        _plot(args.plot, network, world, record, activations)
     if not args.json:
         print(describe(network, record, summary))
     else:
@@ -176,13 +206,16 @@ def describe(network: ir.Network, record, summary: dict) -> str:
     return "\n".join(lines)
 
 
-def _plot(path: str, network, world, record) -> None:
+def _plot(path: str, network, world, record, activations) -> None:
+    """`runtime.plots.plot_run` draws the run (Figures 6-9 of the paper for Khepera)."""
     try:
         from runtime.plots import plot_run
     except ImportError as exc:
         raise InputError(f"--plot is not available: {exc}") from None
+    import numpy as np
+
     try:
-        plot_run(path, network, world, record)
+        plot_run(path, network, world, record, activations=[np.array(a) for a in activations])
     except (OSError, ValueError) as exc:
         raise InputError(f"cannot plot to `{path}`: {exc}") from None
 

@@ -89,7 +89,7 @@ class SymbolicWorld(World):
         return {"true": true}
 
 
-def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 200_000) -> tuple[int, ...] | None:
+def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 50_000) -> tuple[int, ...] | None:
     """The shortest behavior sequence from ``counts`` that achieves every goal, by
     breadth-first search over symbolic states (behaviors tried in declaration order, so
     the first shortest sequence found is also the lexicographically smallest by index).
