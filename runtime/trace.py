@@ -95,3 +95,49 @@ class ListSink:
 
     def flush(self) -> None:
         pass
+
+
+class PrettySink:
+    """A per-tick table for people (``bnc step --pretty``), after py_trees' tree view:
+    one row per behavior with an executable mark, its activation as a number and a bar,
+    the threshold as ``┆`` on the bar's scale, and ``▶`` at the one that ran."""
+
+    BAR = 32
+
+    def __init__(self, stream: IO[str], interpreter: Interpreter | None = None):
+        self.stream = stream
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        self.stream.write(render_pretty(record, self.BAR) + "\n")
+
+    def flush(self) -> None:
+        self.stream.flush()
+
+
+def render_pretty(record: Mapping[str, Any], width: int = 32) -> str:
+    activation: dict[str, float] = record["activation"]
+    executable = set(record["executable"])
+    theta = record["theta"]
+    selected = record["selected"]
+    scale = max([theta, *activation.values()]) or 1.0
+    name_width = max([len(n) for n in activation] + [4])
+    mark_at = min(width - 1, int(round(theta / scale * width)))
+    lines = [f"tick {record['tick']}  θ={theta:.4g}  rounds={record['rounds']}  "
+             f"selected: {selected if selected is not None else '(none)'}"]
+    for name, value in activation.items():
+        filled = int(round(value / scale * width))
+        bar = ["█" if i < filled else " " for i in range(width)]
+        if bar[mark_at] == " ":
+            bar[mark_at] = "┆"
+        pointer = "▶" if name == selected else " "
+        check = "✓" if name in executable else "·"
+        lines.append(f"  {pointer} {check} {name:<{name_width}} {value:10.4f} {''.join(bar).rstrip()}")
+    outputs = "  ".join(f"{k}={_show(v)}" for k, v in record["outputs"].items())
+    lines.append(f"    outputs: {outputs}" if outputs else "    outputs: (none)")
+    return "\n".join(lines)
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)

@@ -1,0 +1,93 @@
+"""`bnc step FILE --inputs IN.jsonl [--rule mkc|maes89] [--pretty] [--backend py|c]`.
+
+Runs a network tick by tick on recorded inputs and prints the trace (DESIGN.md section 4,
+`spec/trace.schema.json`): one JSON line per tick, or with ``--pretty`` a table for people.
+Every input line is checked before the first tick runs, so a bad line gives one
+``FILE:LINE: message`` error (exit 1) and no partial trace; the checking is the Python
+interpreter's, whichever backend runs the ticks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any, Iterator
+
+from bndsl import check_file
+from bndsl.cli import InputError, UsageError
+from bndsl.diagnostics import render_all
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("step", help="run a network tick by tick on recorded inputs and print the trace")
+    parser.add_argument("file", help="the .bn program")
+    parser.add_argument("--inputs", required=True, metavar="IN.jsonl",
+                        help="one JSON object per tick mapping input names to values ('-' reads stdin)")
+    parser.add_argument("--rule", choices=("mkc", "maes89"), help="spreading dialect (default: the program's)")
+    parser.add_argument("--pretty", action="store_true", help="a readable per-tick table instead of JSON lines")
+    parser.add_argument("--backend", default="py", help="py (the interpreter, default) or c (compiled)")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from runtime.backends import BackendUnavailable, backend
+    from runtime.interpreter import Interpreter
+    from runtime.trace import JsonLinesSink, PrettySink
+
+    network, diagnostics, source = check_file(args.file)
+    if diagnostics:
+        print(render_all(diagnostics, args.file, source), file=sys.stderr)
+    if network is None:
+        return 1
+    try:
+        runner = backend(args.backend)
+    except BackendUnavailable as exc:
+        raise UsageError(str(exc)) from None
+    interpreter = Interpreter(network, args.rule)
+    records = list(read_inputs(args.inputs, interpreter))
+    sink = PrettySink(sys.stdout, interpreter) if args.pretty else JsonLinesSink(sys.stdout)
+    for record in runner(network, records, args.rule):
+        sink.write(record)
+    sink.flush()
+    return 0
+
+
+def read_inputs(path: str, interpreter) -> Iterator[dict[str, Any]]:
+    """The input mappings of ``path``, each checked against the network's inputs.
+
+    Blank lines are skipped (they are not ticks).  Raises `InputError` naming the file
+    and line for unreadable files, malformed JSON, non-objects and bad values.
+    """
+    from runtime.interpreter import InputValueError
+
+    name = "<stdin>" if path == "-" else path
+    try:
+        stream = sys.stdin if path == "-" else open(path, encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot read `{path}`: {exc.strerror or exc}") from None
+    try:
+        for number, line in enumerate(_lines(stream, name), start=1):
+            if not line.strip():
+                continue
+            try:
+                record = json.loads(line.rstrip("\r\n"))
+            except json.JSONDecodeError as exc:
+                raise InputError(f"{name}:{number}: malformed JSON: {exc.msg} (column {exc.colno})") from None
+            if not isinstance(record, dict):
+                raise InputError(f"{name}:{number}: expected a JSON object mapping input names to values")
+            try:
+                interpreter.convert_inputs(record)
+            except InputValueError as exc:
+                raise InputError(f"{name}:{number}: {exc}") from None
+            yield record
+    finally:
+        if stream is not sys.stdin:
+            stream.close()
+
+
+def _lines(stream, name: str) -> Iterator[str]:
+    try:
+        yield from stream
+    except UnicodeDecodeError:
+        raise InputError(f"{name}: not valid UTF-8") from None

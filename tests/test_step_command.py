@@ -1,0 +1,153 @@
+"""`bnc step`: the trace contract (DESIGN.md section 4), the schema, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from bndsl.cli import main
+from runtime import Agent
+from runtime.trace import TRACE_KEYS
+
+ROOT = Path(__file__).resolve().parent.parent
+KHEPERA = ROOT / "spec" / "conformance" / "khepera" / "network.bn"
+SCHEMA = json.loads((ROOT / "spec" / "trace.schema.json").read_text())
+GOOD = {"ir": [0] * 8, "light": [480.0] * 8, "battery": 300, "light_dist": 900, "in_area": False}
+
+
+def step(tmp_path, capsys, lines, *extra, program=KHEPERA):
+    inputs = tmp_path / "in.jsonl"
+    inputs.write_text("".join(line + "\n" for line in lines))
+    status = main(["step", str(program), "--inputs", str(inputs), *extra])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def validate(instance, schema) -> None:
+    """The subset of JSON Schema that spec/trace.schema.json uses."""
+    if "oneOf" in schema:
+        matches = 0
+        for option in schema["oneOf"]:
+            try:
+                validate(instance, option)
+                matches += 1
+            except AssertionError:
+                pass
+        assert matches == 1, (instance, schema)
+        return
+    kind = schema.get("type")
+    checks = {"object": dict, "array": list, "string": str, "null": type(None), "boolean": bool}
+    if kind == "number":
+        assert isinstance(instance, (int, float)) and not isinstance(instance, bool) and math.isfinite(instance)
+    elif kind == "integer":
+        assert isinstance(instance, int) and not isinstance(instance, bool)
+    elif kind is not None:
+        assert isinstance(instance, checks[kind]), (instance, kind)
+    if "minimum" in schema:
+        assert instance >= schema["minimum"]
+    if "enum" in schema:
+        assert instance in schema["enum"]
+    if kind == "object":
+        for key in schema.get("required", ()):
+            assert key in instance
+        props = schema.get("properties", {})
+        for key, value in instance.items():
+            if key in props:
+                validate(value, props[key])
+            else:
+                extra = schema.get("additionalProperties", True)
+                assert extra is not False, key
+                if isinstance(extra, dict):
+                    validate(value, extra)
+    if kind == "array":
+        for item in instance:
+            validate(item, schema.get("items", {}))
+
+
+def test_trace_lines_follow_the_contract_and_the_schema(tmp_path, capsys):
+    status, out, err = step(tmp_path, capsys, [json.dumps(GOOD)] * 3)
+    assert status == 0 and err == ""
+    lines = out.splitlines()
+    assert len(lines) == 3
+    for number, line in enumerate(lines, start=1):
+        record = json.loads(line)
+        assert tuple(record) == TRACE_KEYS
+        assert record["tick"] == number
+        validate(record, SCHEMA)
+
+
+def test_every_golden_trace_satisfies_the_schema():
+    for golden in (ROOT / "spec" / "conformance").glob("*/expected.jsonl"):
+        for line in golden.read_text().splitlines():
+            validate(json.loads(line), SCHEMA)
+
+
+def test_a_non_finite_output_breaks_the_schema_unless_it_is_a_string():
+    with pytest.raises(AssertionError):
+        validate({"x": math.inf}, SCHEMA["properties"]["outputs"])
+    validate({"x": "Infinity"}, SCHEMA["properties"]["outputs"])
+
+
+def test_rule_option_changes_the_dialect(tmp_path, capsys):
+    conflict = ROOT / "spec" / "conformance" / "conflict" / "network.bn"
+    line = json.dumps({"want_paint": 1.0, "want_polish": 0.2})
+    _, mkc, _ = step(tmp_path, capsys, [line], program=conflict)
+    _, maes, _ = step(tmp_path, capsys, [line], "--rule", "maes89", program=conflict)
+    assert json.loads(mkc)["activation"] != json.loads(maes)["activation"]
+
+
+def test_pretty_view_shows_every_behavior_and_the_winner(tmp_path, capsys):
+    status, out, _ = step(tmp_path, capsys, [json.dumps(GOOD)], "--pretty")
+    assert status == 0
+    assert "tick 1" in out and "▶" in out
+    for name in ("recharge_battery", "follow_light", "avoid_obstacles", "go_straight"):
+        assert name in out
+
+
+@pytest.mark.parametrize("line, message", [
+    ('{"ir": [1, 2]' + json.dumps(GOOD)[len('{"ir": [0, 0, 0, 0, 0, 0, 0, 0]'):],
+     "in.jsonl:2: input `ir` needs 8 values, got 2"),
+    (json.dumps({k: v for k, v in GOOD.items() if k != "battery"}), "in.jsonl:2: missing input `battery`"),
+    (json.dumps({**GOOD, "battery": "full"}), "in.jsonl:2: input `battery` must be a number, got a string"),
+    (json.dumps({**GOOD, "in_area": 1}), "in.jsonl:2: input `in_area` must be true or false, got 1"),
+    (json.dumps({**GOOD, "ir": [0] * 7 + [True]}), "in.jsonl:2: element `ir[7]` must be a number, got true"),
+    (json.dumps({**GOOD, "speed": 1}), "in.jsonl:2: unknown input `speed`"),
+    ('{"ir": [1, 2,', "in.jsonl:2: malformed JSON: Expecting value (column 14)"),
+    ("[1, 2]", "in.jsonl:2: expected a JSON object mapping input names to values"),
+])
+def test_bad_inputs_give_one_line_with_file_and_line(tmp_path, capsys, line, message):
+    status, out, err = step(tmp_path, capsys, [json.dumps(GOOD), line])
+    assert status == 1
+    assert out == ""                      # no partial trace
+    assert err.strip().endswith(message)
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_missing_inputs_file_and_unknown_backend(tmp_path, capsys):
+    assert main(["step", str(KHEPERA), "--inputs", str(tmp_path / "none.jsonl")]) == 1
+    assert "cannot read" in capsys.readouterr().err
+    inputs = tmp_path / "in.jsonl"
+    inputs.write_text(json.dumps(GOOD) + "\n")
+    assert main(["step", str(KHEPERA), "--inputs", str(inputs), "--backend", "fortran"]) == 2
+    assert "unknown backend" in capsys.readouterr().err
+
+
+def test_an_invalid_program_reports_its_diagnostics(tmp_path, capsys):
+    program = tmp_path / "bad.bn"
+    program.write_text("network bad\nbehavior b { pre nowhere }\n")
+    status, out, err = step(tmp_path, capsys, ["{}"], program=program)
+    assert status == 1 and out == "" and "error[" in err
+
+
+def test_the_agent_matches_the_trace(tmp_path, capsys):
+    _, out, _ = step(tmp_path, capsys, [json.dumps(GOOD)] * 2)
+    agent = Agent(KHEPERA)
+    for line in out.splitlines():
+        record = json.loads(line)
+        result = agent.step(GOOD)
+        assert result.selected == record["selected"]
+        assert result.activation == record["activation"]
+        assert result.outputs == record["outputs"]
