@@ -18,6 +18,7 @@ COMMANDS = (
     "graph",
     "fmt",
     "run", "plan",
+    "sweep",
     "step",
 )
 

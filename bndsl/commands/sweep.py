@@ -1,0 +1,198 @@
+"""`bnc sweep FILE --world W --param NAME=VALUES ... --out DIR`: tune settings over many episodes.
+
+Every (setting, trial) pair is one episode, run as a task on local processes
+(``--workers W``, default one per CPU), on a Dask cluster (``--scheduler tcp://HOST:PORT``)
+or in this process (``--workers 0``); see `runtime.sweep` and `runtime.execution`.
+Results stream into ``DIR/results.csv`` and ``DIR/results.json``; at the end a table of
+the best settings goes to stdout and a plot to ``DIR/sweep.png``.
+
+Everything is checked before ``DIR`` is created — the program, each ``--param`` against
+the settings catalogue, the output directory, the scheduler's reachability — so bad
+input leaves nothing behind: exit 1 for an invalid program (as `bnc check`), exit 2 with
+one line for bad usage.  The sweep's exit status is 0 when every task succeeded, 1 when
+some failed (each reported with its setting and seed; ``--resume`` retries them), 130
+when interrupted (``--resume`` runs the rest).
+
+`add_execution_options` and `open_executor_from_args` are shared with `bnc experiment`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import sys
+import time
+from pathlib import Path
+
+from bndsl.cli import InputError, UsageError
+from bndsl.commands._load import ProgramInvalid, load_or_report
+from bndsl.commands.run import _positive, parse_world_options
+from runtime.worlds import WORLDS
+
+PLOT_NAME = "sweep.png"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser("sweep", help="run a network over a grid of params/plan settings, many trials each")
+    parser.add_argument("file", help="the .bn program")
+    parser.add_argument("--world", required=True, choices=sorted(WORLDS), help="the world to run in")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUES",
+                        help="a setting to sweep (repeatable): a list 2,4,8 or an inclusive range START:STOP[:STEP]; "
+                             "NAME is any params or plan setting (phi, gamma, ..., breadth, depth, ...)")
+    parser.add_argument("--trials", type=_non_negative, default=1, help="episodes per setting (default 1)")
+    parser.add_argument("--seed", type=_non_negative, default=0, help="the sweep's seed; trial t of every setting "
+                                                                      "runs with the same world seed (default 0)")
+    parser.add_argument("--out", required=True, metavar="DIR", help="where results.csv, results.json and the plot go")
+    parser.add_argument("--resume", action="store_true", help="finish the sweep already in DIR: run only the "
+                                                              "missing or failed episodes")
+    parser.add_argument("--plan", action="store_true", help="select by the behavior search tree (needed to sweep "
+                                                            "plan settings)")
+    parser.add_argument("--max-ticks", type=_positive, default=1000, help="stop each episode after N ticks (default 1000)")
+    parser.add_argument("--until", metavar="BEHAVIOR", help="stop each episode once BEHAVIOR has been selected")
+    parser.add_argument("--metric", choices=("selections", "ticks", "achieved"), default="selections",
+                        help="what ranks the settings after the achieved rate (default selections)")
+    parser.add_argument("--world-option", "-W", action="append", default=[], metavar="KEY=VALUE",
+                        help="an option for the world (repeatable), e.g. -W layout=maze")
+    parser.add_argument("--top", type=_positive, default=5, help="settings shown in the table (default 5)")
+    add_execution_options(parser)
+    parser.set_defaults(func=run)
+
+
+def add_execution_options(parser: argparse.ArgumentParser) -> None:
+    """``--workers W | --scheduler ADDRESS``, for every command that runs tasks."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=_non_negative, metavar="W",
+                       help="local worker processes (default: one per CPU; 0 runs in this process)")
+    group.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run on the Dask cluster whose scheduler listens at tcp://HOST:PORT")
+    parser.add_argument("--connect-timeout", type=float, default=10.0, metavar="SECONDS",
+                        help="how long to wait for the scheduler and its first worker (default 10)")
+
+
+def open_executor_from_args(args: argparse.Namespace):
+    """The executor for the parsed ``--workers`` / ``--scheduler``; UsageError (exit 2) when
+    the scheduler address is malformed or unreachable."""
+    from runtime.execution import ExecutionError, open_executor
+
+    try:
+        return open_executor(workers=args.workers, scheduler=args.scheduler, connect_timeout=args.connect_timeout)
+    except ExecutionError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from runtime.sweep import ResultStore, SweepDefinition, SweepError, parse_parameter
+
+    try:
+        network = load_or_report(args.file)
+    except ProgramInvalid:
+        return 1
+    world_options = parse_world_options(args.world_option)
+    _check_world(args, network, world_options)
+    try:
+        parameters = tuple(parse_parameter(text) for text in args.param)
+        definition = SweepDefinition(
+            program=args.file, program_sha256=_sha256(args.file), network=network, world=args.world,
+            parameters=parameters, trials=args.trials, seed=args.seed, planning=args.plan,
+            max_ticks=args.max_ticks, until=args.until, world_options=tuple(sorted(world_options.items())),
+            metric=args.metric)
+        store = ResultStore.prepare(args.out, definition, args.resume)
+    except SweepError as exc:
+        raise UsageError(str(exc)) from None
+    with open_executor_from_args(args) as executor:
+        return _sweep(args, store, executor)
+
+
+def _sweep(args: argparse.Namespace, store, executor) -> int:
+    from tqdm import tqdm
+
+    from runtime.sweep import run_sweep
+    from runtime.sweep_report import format_table, plot_summary, summarize
+
+    definition = store.definition
+    done = len(store.rows)
+    total = definition.task_count
+    names = [p.name for p in definition.parameters]
+    settings = definition.settings
+    progress = tqdm(total=total, initial=done, unit="episode", file=sys.stderr, disable=None,
+                    dynamic_ncols=True, desc="sweep")
+    failures = 0
+
+    def on_row(row) -> None:
+        nonlocal failures
+        progress.update(1)
+        if not row.ok:
+            failures += 1
+            setting = " ".join(f"{n}={_show(v)}" for n, v in zip(names, settings[row.setting_index]))
+            where = f"{setting} " if setting else ""
+            tqdm.write(f"bnc: task failed: {where}trial {row.trial} seed {row.seed}: {row.error}", file=sys.stderr)
+
+    started = time.perf_counter()
+    print(f"bnc sweep: {len(settings)} setting{'s' if len(settings) != 1 else ''} x {definition.trials} "
+          f"trial{'s' if definition.trials != 1 else ''} = {total} episodes on {executor.description}"
+          + (f" ({done} already in {args.out})" if done else ""), file=sys.stderr)
+    try:
+        new_rows = run_sweep(store, executor, on_row=on_row)
+    except KeyboardInterrupt:
+        progress.close()
+        finished = sum(r.ok for r in store.rows.values())
+        print(f"bnc sweep: interrupted with {finished} of {total} episodes in {args.out}; "
+              f"run the same command with --resume to finish", file=sys.stderr)
+        return 130
+    except OSError as exc:
+        progress.close()
+        raise InputError(f"cannot write to `{args.out}`: {exc.strerror or exc}") from None
+    progress.close()
+    seconds = time.perf_counter() - started
+    summary = summarize(store)
+    print(f"{definition.network.name} in the {definition.world} world"
+          f"{' with planning' if definition.planning else ''}: {len(store.rows) - failures} of {total} episodes"
+          f"{f', {failures} failed' if failures else ''}; {len(new_rows)} ran in {seconds:.1f} s "
+          f"({len(new_rows) / seconds if seconds > 0 else 0:.1f}/s)")
+    print(format_table(summary, definition.parameters, top=args.top))
+    plot_path = Path(args.out) / PLOT_NAME
+    title = f"{definition.network.name}: {definition.trials} trial{'s' if definition.trials != 1 else ''} per setting"
+    try:
+        plotted = plot_summary(plot_path, summary, definition.parameters, title)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot plot to `{plot_path}`: {exc}") from None
+    print(f"results: {store.csv_path}, {store.json_path}" + (f"; plot: {plot_path}" if plotted else ""))
+    if failures:
+        print(f"bnc sweep: {failures} episode{'s' if failures != 1 else ''} failed; --resume runs them again",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+def _check_world(args: argparse.Namespace, network, options: dict[str, str]) -> None:
+    """Build the world once here so that a network or option that does not fit it is one
+    error now (exit 1, as `bnc run`), not one failure per task later."""
+    from runtime.worlds import create_world
+
+    try:
+        create_world(args.world, network, options)
+    except ValueError as exc:
+        raise InputError(f"{args.file}: {exc}") from None
+
+
+def _sha256(path: str) -> str:
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError as exc:
+        raise InputError(f"cannot read `{path}`: {exc.strerror}") from None
+
+
+def _show(value) -> str:
+    from runtime.sweep import format_value
+
+    return format_value(value)
+
+
+def _non_negative(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got `{text}`") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected 0 or more, got `{text}`")
+    return value

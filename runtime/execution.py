@@ -1,0 +1,349 @@
+"""Running many independent tasks: in this process, on local processes, or on a Dask cluster.
+
+`bnc sweep` and `bnc experiment` both turn their work into *tasks* — one episode each,
+independent of one another — and hand them to an `Executor`, which runs them wherever
+it was told to and yields each `Outcome` as soon as that task finishes, in whatever
+order they finish.  The callers write results as they stream in, so an interrupted run
+keeps everything that finished.
+
+Three executors, one interface:
+
+* `ProcessExecutor` (the default, ``--workers W``): a pool of W local processes.  Needs
+  nothing set up.  When a worker process dies (killed, out of memory) the pool is
+  rebuilt and the tasks that were running are run again, a few times at most.
+* `DaskExecutor` (``--scheduler tcp://HOST:PORT``): the same tasks submitted to a running
+  Dask distributed scheduler, so a sweep can use the workers of many machines.  Dask
+  itself reruns the tasks of a worker that dies.
+* `InlineExecutor` (``--workers 0``): in this process, one after the other; for
+  debugging (a breakpoint works) and for reference runs in tests.
+
+Determinism.  A task's result must depend on its arguments only — never on which worker
+ran it, in which order or next to what — so its randomness comes from a seed that is part
+of its arguments, derived from the run's seed and the task's position by `task_seed`.
+Then the same seed gives the same results on any number of workers or machines, and a
+resumed run gives what an uninterrupted one would have.
+
+A task that raises is an `Outcome` with ``error`` set (one line, exception type first),
+not an exception out of `Executor.run`: one bad setting must not cost the other results.
+
+The function a task runs must be importable by name on the workers (a module-level
+function of an installed module, e.g. ``runtime.sweep.run_task``).  Every call receives a
+``shared`` value first — what all tasks have in common (the checked network, the world's
+name, ...) — which is sent to each local worker once, and to Dask with every task.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import re
+import signal
+from abc import ABC, abstractmethod
+from collections import deque
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable, Iterator
+
+import numpy as np
+
+DEFAULT_CONNECT_TIMEOUT = 10.0
+"""Seconds to wait for a Dask scheduler to answer and to have at least one worker."""
+
+MAX_POOL_RESTARTS = 3
+"""How often `ProcessExecutor` rebuilds its pool after worker deaths before it reports
+the tasks that were running as failed (a task that kills its worker every time would
+otherwise loop forever)."""
+
+_ADDRESS = re.compile(r"^(tcp|tls)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
+
+
+class ExecutionError(Exception):
+    """An executor cannot be set up (bad or unreachable scheduler address); one line."""
+
+
+@dataclass(frozen=True)
+class Task:
+    """One unit of work: ``function(shared, *args)`` on some worker.
+
+    ``key`` names the task uniquely and stably (it is the Dask key, so two clients that
+    submit the same task share its result); ``args`` must be picklable.
+    """
+
+    key: str
+    args: tuple
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """A finished task: its ``value``, or the one-line ``error`` it failed with."""
+
+    task: Task
+    value: Any = None
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+def task_seed(seed: int, *path: int) -> int:
+    """A seed for the task at ``path`` (e.g. ``trial``) of a run seeded ``seed``.
+
+    numpy's `SeedSequence` mixes the numbers with a hash that is the same on every
+    platform and numpy version, so the seed of a task does not depend on where or when it
+    runs, and neighbouring seeds (0, 1, 2 ...) give unrelated task seeds.  The result fits
+    in 31 bits, so it can be passed to ``bnc run --seed`` to replay the task.
+    """
+    if seed < 0 or any(p < 0 for p in path):
+        raise ValueError("seeds and task positions must be non-negative")
+    return int(np.random.SeedSequence([seed, *path]).generate_state(1, np.uint32)[0] >> 1)
+
+
+def describe_error(exc: BaseException) -> str:
+    """``"TypeName: first line of the message"``, at most 300 characters."""
+    text = str(exc).strip().splitlines()
+    line = f"{type(exc).__name__}: {text[0]}" if text else type(exc).__name__
+    return line if len(line) <= 300 else line[:297] + "..."
+
+
+class Executor(ABC):
+    """Runs tasks and yields their outcomes as they finish (see the module docstring)."""
+
+    description: str = ""
+    """How the tasks run, for messages: ``"2 local processes"``, ``"Dask at tcp://..."``."""
+
+    @abstractmethod
+    def run(self, function: Callable[..., Any], shared: Any, tasks: Iterable[Task]) -> Iterator[Outcome]:
+        """Yield one `Outcome` per task, in the order they finish.
+
+        Closing the iterator early (``break``, an exception such as KeyboardInterrupt in
+        the consumer) cancels the tasks that have not finished.
+        """
+
+    def close(self) -> None:
+        """Release the workers or the connection."""
+
+    def __enter__(self) -> "Executor":
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+
+class InlineExecutor(Executor):
+    """Tasks in this process, one after the other, in the order given."""
+
+    description = "this process"
+
+    def run(self, function, shared, tasks):
+        for task in tasks:
+            try:
+                yield Outcome(task, function(shared, *task.args))
+            except Exception as exc:  # a failed task is an outcome, not the end of the run
+                yield Outcome(task, error=describe_error(exc))
+
+
+# --- local processes ---------------------------------------------------------------------
+
+_worker_shared: Any = None
+
+
+def _init_worker(shared: Any) -> None:
+    """Runs once in each pool process: keep ``shared``, and leave Ctrl-C to the parent
+    (which cancels the run cleanly) instead of printing a traceback per worker."""
+    global _worker_shared
+    _worker_shared = shared
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _call_in_worker(function: Callable[..., Any], args: tuple) -> Any:
+    return function(_worker_shared, *args)
+
+
+class ProcessExecutor(Executor):
+    """A pool of ``workers`` local processes (see the module docstring).
+
+    Processes come from a *forkserver*: forking the caller directly would copy whatever
+    threads it runs (a Dask client's event loop, a progress bar's monitor) in an unknown
+    state, and spawning a fresh interpreter per worker costs more start-up.  At most a few
+    tasks per worker are in flight, so cancelling is quick and memory stays flat however
+    many tasks there are.
+    """
+
+    def __init__(self, workers: int):
+        if workers < 1:
+            raise ValueError("a process pool needs at least one worker")
+        self.workers = workers
+        self.description = f"{workers} local process{'es' if workers > 1 else ''}"
+        self.restarts = 0
+        self._pool: cf.ProcessPoolExecutor | None = None
+
+    def _start(self, function: Callable[..., Any], shared: Any) -> cf.ProcessPoolExecutor:
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload([function.__module__])
+        return cf.ProcessPoolExecutor(self.workers, mp_context=context, initializer=_init_worker, initargs=(shared,))
+
+    def worker_pids(self) -> list[int]:
+        """The process ids of the current workers (tests kill one to check recovery)."""
+        processes = getattr(self._pool, "_processes", None) or {}
+        return sorted(processes)
+
+    def run(self, function, shared, tasks):
+        pending: deque[Task] = deque(tasks)
+        window = 4 * self.workers
+        running: dict[cf.Future, Task] = {}
+        self._pool = self._start(function, shared)
+        try:
+            while pending or running:
+                while pending and len(running) < window:
+                    task = pending.popleft()
+                    try:
+                        running[self._pool.submit(_call_in_worker, function, task.args)] = task
+                    except cf.process.BrokenProcessPool:
+                        pending.appendleft(task)
+                        break
+                done, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED) if running else (set(), None)
+                broken: list[Task] = []
+                for future in done:
+                    task = running.pop(future)
+                    try:
+                        value = future.result()
+                    except cf.process.BrokenProcessPool:
+                        broken.append(task)
+                        continue
+                    except Exception as exc:
+                        yield Outcome(task, error=describe_error(exc))
+                        continue
+                    yield Outcome(task, value)
+                if broken or self._pool_is_broken():
+                    # A worker died: every task still in flight is lost with the pool.
+                    broken.extend(running.values())
+                    running.clear()
+                    self._pool.shutdown(wait=False, cancel_futures=True)
+                    self.restarts += 1
+                    if self.restarts > MAX_POOL_RESTARTS:
+                        for task in broken:
+                            yield Outcome(task, error=f"WorkerDied: a worker process died running it "
+                                                      f"(pool restarted {MAX_POOL_RESTARTS} times)")
+                        broken = []
+                    pending.extendleft(reversed(broken))
+                    self._pool = self._start(function, shared)
+        finally:
+            self._stop()
+
+    def _pool_is_broken(self) -> bool:
+        return bool(getattr(self._pool, "_broken", False))
+
+    def _stop(self) -> None:
+        """Cancel what has not started and end the workers now (not after their tasks)."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            if process.is_alive():
+                process.terminate()
+        for process in processes:
+            process.join(timeout=5)
+
+    def close(self) -> None:
+        self._stop()
+
+
+# --- Dask ----------------------------------------------------------------------------------
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` if it looks like ``tcp://HOST:PORT`` (or ``tls://``), else ExecutionError."""
+    match = _ADDRESS.match(address)
+    if match is None or not 0 < int(match.group(3)) < 65536:
+        raise ExecutionError(f"--scheduler: expected tcp://HOST:PORT, got `{address}`")
+    return address
+
+
+class DaskExecutor(Executor):
+    """Tasks submitted to the Dask distributed scheduler at ``address``.
+
+    The connection is made (and checked to have workers) here, so that an unreachable
+    scheduler is reported before the caller creates any output.  Up to a few tasks per
+    worker thread are submitted at a time and the rest as those finish: the scheduler
+    never holds a huge graph, and cancelling leaves little behind.  When a worker dies,
+    Dask reruns its tasks elsewhere; a task that has killed several workers comes back as
+    a ``KilledWorker`` error outcome.
+    """
+
+    def __init__(self, address: str, connect_timeout: float = DEFAULT_CONNECT_TIMEOUT):
+        check_scheduler_address(address)
+        try:
+            from distributed import Client
+        except ImportError as exc:  # pragma: no cover - a dependency of the package
+            raise ExecutionError(f"--scheduler needs dask[distributed]: {exc}") from None
+        self.address = address
+        self.description = f"the Dask scheduler at {address}"
+        try:
+            self.client = Client(address, timeout=connect_timeout, set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            raise ExecutionError(f"cannot reach the Dask scheduler at {address}: {describe_error(exc)}") from None
+        try:
+            self.client.wait_for_workers(1, timeout=connect_timeout)
+        except (OSError, TimeoutError):
+            self.client.close()
+            raise ExecutionError(f"the Dask scheduler at {address} has no workers "
+                                 f"(start some with `dask worker {address}`)") from None
+
+    def _window(self) -> int:
+        threads = sum(self.client.nthreads().values())
+        return max(16, 4 * threads)
+
+    def run(self, function, shared, tasks):
+        from distributed import as_completed
+
+        pending: deque[Task] = deque(tasks)
+        window = self._window()
+        running: dict[str, tuple[Task, Any]] = {}
+        stream = as_completed([], loop=self.client.loop, with_results=False)
+
+        def submit() -> None:
+            while pending and len(running) < window:
+                task = pending.popleft()
+                future = self.client.submit(function, shared, *task.args, key=task.key, pure=False)
+                running[future.key] = (task, future)
+                stream.add(future)
+
+        try:
+            submit()
+            for future in stream:
+                task, _ = running.pop(future.key)
+                if future.status == "finished":
+                    outcome = Outcome(task, future.result())
+                else:
+                    exc = future.exception()
+                    outcome = Outcome(task, error=describe_error(exc) if exc else f"task {future.status}")
+                future.release()
+                yield outcome
+                submit()
+        finally:
+            if running:
+                self.client.cancel([future for _, future in running.values()])
+
+    def close(self) -> None:
+        self.client.close()
+
+
+def open_executor(workers: int | None = None, scheduler: str | None = None,
+                  connect_timeout: float = DEFAULT_CONNECT_TIMEOUT) -> Executor:
+    """The executor for ``--workers W`` / ``--scheduler ADDRESS`` (not both).
+
+    ``workers`` None means one process per CPU; 0 runs in this process.  Raises
+    `ExecutionError` (one line) when the scheduler is malformed or unreachable.
+    """
+    if scheduler is not None:
+        if workers is not None:
+            raise ExecutionError("--workers and --scheduler exclude each other (the cluster has its own workers)")
+        return DaskExecutor(scheduler, connect_timeout)
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if workers < 0:
+        raise ExecutionError(f"--workers: expected 0 or more, got {workers}")
+    return InlineExecutor() if workers == 0 else ProcessExecutor(workers)
