@@ -105,11 +105,71 @@ def examples_table() -> None:
               f"{on * 1000:>8.2f} {shared.transposition_hits:>5}")
 
 
+def selections(record) -> str:
+    """A run's selections to reach every goal, or why it did not."""
+    return str(record.selections) if record.achieved else f"fails ({record.stop} {record.ticks})"
+
+
+def comparison_table(max_ticks: int = 100) -> None:
+    """Selections to reach every goal: the network alone, the planner with the default
+    (lexicographic) score and with `score = paper`, against the breadth-first optimum.
+    Printed as Markdown: spec/planner.md and the README carry this table."""
+    from runtime.runner import run
+    from runtime.worlds.symbolic import SymbolicWorld, shortest_plan
+
+    print()
+    print(f"selections to reach every goal (symbolic worlds; the examples' breadth/depth; fails = not within {max_ticks} ticks)")
+    print()
+    print("| example | b/d | optimum (BFS) | network alone | plan, default, sequence | plan, default, first "
+          "| plan, paper, sequence | plan, paper, first |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name in ("chain", "two_handed_robot", "blocks_world", "khepera_symbolic"):
+        network = bndsl.load(EXAMPLES / f"{name}.bn")
+        plan = network.plan or ir.Plan()
+        best = shortest_plan(Interpreter(network), network.init)
+        cells = [str(len(best)) if best is not None else "none",
+                 selections(run(network, SymbolicWorld(network), max_ticks=max_ticks))]
+        for score in (None, "paper"):
+            for execute in ("sequence", "first"):
+                changed = dataclasses.replace(plan, score=score, execute=execute)
+                cells.append(selections(run(network, SymbolicWorld(network), planning=True, plan=changed,
+                                            max_ticks=max_ticks)))
+        print(f"| {name} | {plan.breadth}/{plan.depth} | " + " | ".join(cells) + " |")
+
+
+def robot_sweep(max_ticks: int = 100) -> None:
+    """The two-handed robot over breadth 2-3 and depth 4-8, both scores, both execute modes."""
+    from runtime.runner import run
+    from runtime.worlds.symbolic import SymbolicWorld
+
+    network = bndsl.load(EXAMPLES / "two_handed_robot.bn")
+    depths = (4, 5, 6, 7, 8)
+    for execute in ("sequence", "first"):
+        print()
+        print(f"two_handed_robot, execute = {execute}: selections, default score / paper score "
+              f"(optimum 6, network alone 7; fails = not within {max_ticks} ticks)")
+        print()
+        print("| breadth | " + " | ".join(f"depth {d}" for d in depths) + " |")
+        print("|---|" + "---|" * len(depths))
+        for breadth in (2, 3):
+            cells = []
+            for depth in depths:
+                pair = []
+                for score in (None, "paper"):
+                    plan = ir.Plan(breadth=breadth, depth=depth, score=score, execute=execute)
+                    record = run(network, SymbolicWorld(network), planning=True, plan=plan, max_ticks=max_ticks)
+                    pair.append(str(record.selections) if record.achieved else "fails")
+                cells.append(" / ".join(pair))
+            print(f"| {breadth} | " + " | ".join(cells) + " |")
+
+
 def main() -> int:
     networks = khepera_networks()
     decision_table(networks)
     growth_table(networks["full tree"])
     examples_table()
+    comparison_table()
+    robot_sweep()
     return 0
 
 

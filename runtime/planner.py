@@ -51,7 +51,9 @@ class SearchNode:
     ``activation`` its activation in the parent's tick.  ``network_state`` is the
     network after that selection was committed (`Interpreter.successor`),
     ``model_state`` and ``observation`` the world the forward model predicts, ``goals``
-    the goal activations there.  ``tick`` is this node's own `Spread` once expanded.
+    the goal activations there (``evaluation`` keeps the converted inputs, counts, sensor
+    truths and goals, computed once per node and reused by its tick and its score).
+    ``tick`` is this node's own `Spread` once expanded.
     """
 
     parent: SearchNode | None
@@ -62,6 +64,7 @@ class SearchNode:
     observation: Observation
     activation: float
     goals: tuple[float, ...]
+    evaluation: tuple | None = field(default=None, repr=False)
     tick: Any = None
     children: list[SearchNode] = field(default_factory=list)
     stop: str | None = None
@@ -166,8 +169,7 @@ class Planner:
     def score(self, node: SearchNode):
         """The leaf score of ``node`` (larger is better); see the module docstring."""
         if self._score_fn is not None:
-            values = self.interpreter.convert_inputs(node.observation.inputs)[0]
-            truths = self.interpreter.evaluate(values, np.asarray(self._counts(node.observation), dtype=np.int64))[0]
+            values, _, truths, _ = node.evaluation or self.evaluate(node.observation)
             value = float(self._score_fn(values, truths.tolist()))
             return -math.inf if math.isnan(value) else value
         achieved = node.achieved
@@ -200,12 +202,30 @@ class Planner:
             return (node.depth, state.activation.tobytes(), state.theta, model_key)
         return (node.depth, state.key(), model_key)
 
-    def _counts(self, observation: Observation):
-        """The proposition counts of an observation (the network state's when it has none)."""
-        return observation.counts if observation.counts else self._no_counts
+    def evaluate(self, observation: Observation) -> tuple:
+        """``(values, counts, truths, goals)`` of an observation, as `Interpreter.spread`
+        computes them: converted inputs, the counts (the observation's, else the root
+        state's, then any state proposition named in the inputs), sensor truths, goals."""
+        inputs = observation.inputs
+        if inputs is self._last_inputs:
+            values, overrides = self._last_conversion
+        else:
+            values, overrides = self._last_conversion = self.interpreter.convert_inputs(inputs)
+            self._last_inputs = inputs
+        counts = np.asarray(observation.counts, dtype=np.int64) if observation.counts else self._no_counts
+        if overrides:
+            counts = counts.copy()
+            for index, count in overrides.items():
+                counts[index] = count
+        truths, goals = self.interpreter.evaluate(values, counts)
+        return values, counts, truths, goals
 
-    def goal_activations(self, observation: Observation) -> tuple[float, ...]:
-        return goal_activations(self.interpreter, observation, self._no_counts)
+    def _node(self, parent: SearchNode | None, behavior: int | None, depth: int, network_state: State,
+              model_state: Any, activation: float) -> SearchNode:
+        observation = self.model.observe(model_state)
+        evaluation = self.evaluate(observation)
+        return SearchNode(parent, behavior, depth, network_state, model_state, observation, activation,
+                          tuple(evaluation[3].tolist()), evaluation)
 
     def build(self, network_state: State, model_state: Any | None = None, root_tick: Any = None) -> SearchTree:
         """The tree from ``network_state`` and the model's current (or given) state.
@@ -217,10 +237,9 @@ class Planner:
         settings = self.plan_settings
         if model_state is None:
             model_state = self.model.initial()
-        observation = self.model.observe(model_state)
-        self._no_counts = tuple(network_state.counts.tolist())
-        root = SearchNode(None, None, 0, network_state, model_state, observation, 0.0,
-                          self.goal_activations(observation))
+        self._no_counts = network_state.counts.copy()
+        self._last_inputs, self._last_conversion = None, None
+        root = self._node(None, None, 0, network_state, model_state, 0.0)
         tree = SearchTree(root=root, best=root, score_mode=self.score_mode)
         table: dict[Hashable, SearchNode] | None = {} if settings.transpositions else None
         best_score: list[Any] = [None]
@@ -252,23 +271,18 @@ class Planner:
                         return leaf(node, "transposition")
                     table[key] = node
             if tick is None:
-                observation = node.observation
-                tick = self.interpreter.spread(node.network_state, observation.inputs,
-                                               observation.counts or None)
+                values, counts, truths, goals = node.evaluation
+                tick = self.interpreter.spread_evaluated(node.network_state, truths, goals, counts, values)
             node.tick = tick
             tree.expanded += 1
             ranked = rank_executable(tick.activation, tick.executable, settings.breadth)
             if not ranked:
                 return leaf(node, "dead_end")
             for behavior in ranked:
-                child_model = self.model.predict(node.model_state, behavior, self.controller(behavior))
-                child_observation = self.model.observe(child_model)
-                child = SearchNode(
-                    node, behavior, node.depth + 1,
-                    self.interpreter.successor(node.network_state, tick, behavior),
-                    child_model, child_observation, float(tick.activation[behavior]),
-                    self.goal_activations(child_observation),
-                )
+                child = self._node(node, behavior, node.depth + 1,
+                                   self.interpreter.successor(node.network_state, tick, behavior),
+                                   self.model.predict(node.model_state, behavior, self.controller(behavior)),
+                                   float(tick.activation[behavior]))
                 node.children.append(child)
                 grow(child)
 

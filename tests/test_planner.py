@@ -250,3 +250,30 @@ def test_root_with_goals_already_achieved_plans_nothing(breadth, depth):
     finished = tuple(1 if s.name == "finished" else 0 for s in network.sensors)
     _, _, tree = build(network, ir.Plan(breadth=breadth, depth=depth), finished)
     assert tree.sequence == () and tree.root.stop == "goals" and tree.nodes == 1
+
+
+@FAST
+@given(symbolic_networks(), plan_settings)
+def test_node_ticks_equal_the_interpreters_own_spread(network, plan):
+    """The planner evaluates each node once and spreads from that evaluation; the result
+    must be exactly `Interpreter.spread` on the node's observation."""
+    interpreter, _, tree = build(network, plan)
+    for node in nodes(tree):
+        if node.tick is None:
+            continue
+        again = interpreter.spread(node.network_state, node.observation.inputs, node.observation.counts)
+        assert again.activation.tobytes() == node.tick.activation.tobytes()
+        assert (again.winner, again.rounds, again.theta) == (node.tick.winner, node.tick.rounds, node.tick.theta)
+
+
+def test_fixed_inputs_and_named_state_propositions_evaluate_like_spread():
+    network = example("khepera")
+    inputs = {"ir": [800.0] + [0.0] * 7, "light": [480.0] * 8, "battery": 300.0, "light_dist": 900.0,
+              "in_area": False}
+    interpreter = Interpreter(network)
+    planner = Planner(interpreter, SymbolicModel(interpreter, network.init, inputs), ir.Plan(breadth=2, depth=3))
+    tree = planner.build(interpreter.initial_state())
+    for node in nodes(tree):
+        if node.tick is not None:
+            again = interpreter.spread(node.network_state, inputs, node.observation.counts)
+            assert again.activation.tobytes() == node.tick.activation.tobytes()
