@@ -24,6 +24,7 @@ def _span() -> Span:
 class Number:
     value: float
     span: Span = _span()
+    text: str = field(default="", compare=False, repr=False)   # as written, for `bnc fmt`
 
 
 @dataclass(frozen=True)
@@ -192,3 +193,9 @@ class Program:
     items: tuple[Item, ...]
     broken_names: frozenset[str] = field(default=frozenset(), compare=False, repr=False)
     """Names declared by declarations that failed to parse (the checker ignores them)."""
+    complete: bool = field(default=True, compare=False, repr=False)
+    """False when some declaration failed to parse: usage warnings would be misleading."""
+
+
+BROKEN_NETWORK = "<network>"
+"""In `Program.broken_names` when the `network` declaration itself failed to parse."""

@@ -23,6 +23,23 @@ TYPE_NAMES = ("real", "bool")
 MAX_ARRAY = 1 << 16
 
 
+def _names_in(node) -> list[str]:
+    """Every name an AST expression reads."""
+    if isinstance(node, ast.Name):
+        return [node.id]
+    if isinstance(node, ast.Index):
+        return [node.base.id] + _names_in(node.index)
+    if isinstance(node, ast.Call):
+        return [n for a in node.args for n in _names_in(a)]
+    if isinstance(node, ast.Unary):
+        return _names_in(node.operand)
+    if isinstance(node, ast.Binary):
+        return _names_in(node.left) + _names_in(node.right)
+    if isinstance(node, ast.IfElse):
+        return _names_in(node.cond) + _names_in(node.then) + _names_in(node.otherwise)
+    return []
+
+
 def check_program(program: ast.Program, filename: str = "<input>") -> tuple[ir.Network | None, list[Diagnostic]]:
     checker = _Checker(program, filename)
     network = checker.run()
@@ -65,7 +82,7 @@ class _Checker:
 
         networks = get(ast.NetworkDecl)
         if not networks:
-            if not self.program.broken_names and "network" not in self.program.broken_names:
+            if ast.BROKEN_NETWORK not in self.program.broken_names:
                 self.sink.error("BN0101", Span(1, 1, 1, 2), "missing `network NAME` declaration",
                                 hint="start the file with `network my_robot`")
         for extra in networks[1:]:
@@ -121,21 +138,20 @@ class _Checker:
             if self._declare(decl.name, "behavior", len(self.behavior_decls), decl):
                 self.behavior_decls.append(decl)
 
-        # -- pass 2: constants, in declaration order ------------------------------------
+        # -- pass 2: constants, each after the constants it reads -----------------------
+        self.const_decls: dict[str, ast.ConstDecl] = {}
         for decl in get(ast.ConstDecl):
-            if decl.name.id in self.symbols:
-                self._declare(decl.name, "const", 0, decl)
+            if decl.name.id in self.symbols or decl.name.id in self.const_decls:
+                first = self.symbols.get(decl.name.id)
+                first_decl = first.decl if first else self.const_decls[decl.name.id]
+                self.sink.error("BN0103", decl.name.span, f"`{decl.name.id}` is already declared as "
+                                f"{KIND_WORDS[first.kind] if first else 'a constant'}",
+                                secondary=first_decl.name.span, secondary_message="first declared here")
                 continue
-            value = self.exprs.check(decl.value, CONSTANT_KINDS)
-            if value is not None and not isinstance(value, ir.Const):
-                self.sink.error("BN0209", decl.value.span, "a constant's value must be constant")
-                value = None
-            if value is None:
-                self.program = dataclasses.replace(
-                    self.program, broken_names=self.program.broken_names | {decl.name.id})
-                self.exprs.quiet_names = self.program.broken_names
-                continue
-            self.symbols[decl.name.id] = Symbol("const", 0, decl, type=value.type, value=value.value)
+            self.const_decls[decl.name.id] = decl
+        self.const_state: dict[str, str] = {}
+        for name in self.const_decls:
+            self._const(name, [])
 
         # -- pass 3: everything that reads expressions ----------------------------------
         params = self._settings(get(ast.ParamsBlock), PARAMS, "params")
@@ -148,7 +164,7 @@ class _Checker:
         behaviors = [self._behavior(d) for d in self.behavior_decls]
         init = self._init(get(ast.InitBlock))
         order = self._sensor_order()
-        if self.sink.has_errors:
+        if self.sink.has_errors or not networks:
             return None
 
         network = ir.Network(
@@ -164,8 +180,45 @@ class _Checker:
             init=init,
             sensor_order=order,
         )
-        self._warnings(network)
+        if self.program.complete:
+            self._warnings(network)
         return network
+
+    def _const(self, name: str, chain: list[str]) -> None:
+        """Evaluate constant ``name`` after the constants its value reads (any order)."""
+        state = self.const_state.get(name)
+        if state in ("done", "failed"):
+            return
+        decl = self.const_decls[name]
+        if state == "busy":
+            cycle = chain[chain.index(name):] + [name]
+            self.sink.error("BN0215", decl.name.span,
+                            "constants are defined in a circle: " + " → ".join(f"`{n}`" for n in cycle))
+            for member in cycle:
+                self.const_state[member] = "failed"
+            self._quiet(*cycle)
+            return
+        self.const_state[name] = "busy"
+        for used in _names_in(decl.value):
+            if used in self.const_decls:
+                self._const(used, chain + [name])
+        if self.const_state.get(name) == "failed":
+            return
+        value = self.exprs.check(decl.value, CONSTANT_KINDS)
+        if value is not None and not isinstance(value, ir.Const):
+            self.sink.error("BN0209", decl.value.span, "a constant's value must be constant")
+            value = None
+        if value is None:
+            self.const_state[name] = "failed"
+            self._quiet(name)
+            return
+        self.const_state[name] = "done"
+        self.symbols[name] = Symbol("const", 0, decl, type=value.type, value=value.value)
+
+    def _quiet(self, *names: str) -> None:
+        """Names whose declaration is broken: reading them raises no further error."""
+        self.program = dataclasses.replace(self.program, broken_names=self.program.broken_names | set(names))
+        self.exprs.quiet_names = self.program.broken_names
 
     # -- settings ---------------------------------------------------------------------
     def _settings(self, blocks, catalogue: dict[str, SettingSpec], block_name: str) -> dict:
@@ -305,7 +358,8 @@ class _Checker:
             if clause.kind in seen_clauses:
                 self.sink.error("BN0305", clause.span, f"behavior `{decl.name.id}` has two `{clause.kind}` clauses",
                                 secondary=seen_clauses[clause.kind].span, secondary_message="first one here",
-                                hint="list every name in one clause, separated by commas")
+                                hint="put every assignment in one `do` block" if clause.kind == "do"
+                                else "list every name in one clause, separated by commas")
                 continue
             seen_clauses[clause.kind] = clause
             if clause.kind == "do":
@@ -335,7 +389,9 @@ class _Checker:
             symbol = self.symbols.get(target.id)
             value_ok = True
             if symbol is None or symbol.kind != "output":
-                if symbol is None:
+                if symbol is None and target.id in self.program.broken_names:
+                    pass
+                elif symbol is None:
                     outputs = [d.name.id for d in self.output_decls]
                     self.sink.error("BN0303", target.span, f"`{target.id}` is not an output",
                                     hint=did_you_mean(target.id, outputs) or "declare it with `output NAME : real = 0`")
@@ -381,7 +437,7 @@ class _Checker:
                                 secondary=symbol.decl.name.span, secondary_message=f"`{name.id}` declared here")
                 continue
             if name.id in seen:
-                self.sink.error("BN0503", name.span, f"`{name.id}` is listed twice in `init`",
+                self.sink.error("BN0504", name.span, f"`{name.id}` is listed twice in `init`",
                                 secondary=seen[name.id].span, secondary_message="first listed here",
                                 hint=f"write `{name.id} * N` for a count")
                 continue

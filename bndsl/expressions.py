@@ -93,9 +93,13 @@ class ExpressionChecker:
 
     # -- entry points ----------------------------------------------------------------
     def check(self, expr: ast.Expr, allowed: frozenset[str], on_sensor: Callable[[int], None] | None = None):
+        saved = getattr(self, "_allowed", None), getattr(self, "_on_sensor", None)
         self._allowed = allowed
         self._on_sensor = on_sensor
-        result = self._visit(expr)
+        try:
+            result = self._visit(expr)
+        finally:
+            self._allowed, self._on_sensor = saved
         if result is not None and result.type.is_array:
             self.sink.error("BN0203", expr.span, f"the array `{_array_name(expr)}` is used as a value",
                             hint="index it (`x[0]`) or reduce it (`max(x)`, `min(x)`, `sum(x)`)")
@@ -203,7 +207,6 @@ class ExpressionChecker:
         allowed, on_sensor = self._allowed, self._on_sensor
         left = self.check(node.left, allowed, on_sensor)
         right = self.check(node.right, allowed, on_sensor)
-        self._allowed, self._on_sensor = allowed, on_sensor
         if left is None or right is None:
             return None
         op = node.op
@@ -237,7 +240,6 @@ class ExpressionChecker:
         cond = self.expect(node.cond, ir.BOOL_T, "the condition of `if`", allowed, on_sensor)
         then = self.check(node.then, allowed, on_sensor)
         otherwise = self.check(node.otherwise, allowed, on_sensor)
-        self._allowed, self._on_sensor = allowed, on_sensor
         if cond is None or then is None or otherwise is None:
             return None
         if then.type != otherwise.type:
@@ -258,9 +260,7 @@ class ExpressionChecker:
         if not node.args:
             self.sink.error("BN0206", node.span, f"`{func}` needs at least one argument")
             return None
-        allowed, on_sensor = self._allowed, self._on_sensor
         args = [self._visit_argument(a) for a in node.args]
-        self._allowed, self._on_sensor = allowed, on_sensor
         if any(a is None for a in args):
             return None
         arrays = [a for a in args if a.type.is_array]
@@ -277,7 +277,7 @@ class ExpressionChecker:
                 return None
         if all(isinstance(a, ir.Const) for a in args):
             values = [a.value for a in args]
-            folded = {"min": min, "max": max, "sum": _sum, "abs": lambda v: abs(v[0]),
+            folded = {"min": _nan_min, "max": _nan_max, "sum": _sum, "abs": lambda v: abs(v[0]),
                       "any": any, "all": all}[func](values)
             return _bool(folded) if element == ir.BOOL_T else _real(folded)
         return ir.Call(func, tuple(args), element)
@@ -298,6 +298,17 @@ def _sum(values) -> float:
     for v in values:
         total += v
     return total
+
+
+def _nan_min(values) -> float:
+    """min that skips nan unless every value is nan (C's fmin; spec/semantics.md)."""
+    numbers = [v for v in values if v == v]
+    return min(numbers) if numbers else math.nan
+
+
+def _nan_max(values) -> float:
+    numbers = [v for v in values if v == v]
+    return max(numbers) if numbers else math.nan
 
 
 def _array_name(expr: ast.Expr) -> str:

@@ -9,6 +9,7 @@ at the end of a line stays at the end of that element's line.
 
 from __future__ import annotations
 
+import math
 import re
 
 from bndsl import ast
@@ -29,6 +30,8 @@ def format_number(value: float) -> str:
 
 def format_expr(node: ast.Expr, context: int = 0) -> str:
     if isinstance(node, ast.Number):
+        if not math.isfinite(node.value):   # an invalid literal (BN0214): keep it as written
+            return node.text or repr(node.value)
         return format_number(node.value)
     if isinstance(node, ast.Boolean):
         return "true" if node.value else "false"
@@ -80,10 +83,13 @@ class _Comments:
         self.written_up_to = max(self.written_up_to, line - 1)
         return out
 
-    def after(self, line: int) -> str:
-        comment = self.trailing.pop(line, None)
+    def after(self, line: int, end_line: int | None = None) -> str:
+        """Trailing comments of ``line`` (through ``end_line`` for an element that spans
+        several lines), joined onto the element's one formatted line."""
+        end_line = line if end_line is None else end_line
+        found = [self.trailing.pop(n) for n in range(line, end_line + 1) if n in self.trailing]
         self.written_up_to = max(self.written_up_to, line)
-        return f"  {comment}" if comment else ""
+        return "".join(f"  {c}" for c in found)
 
     def rest(self) -> list[str]:
         lines = [self.own_line[n] for n in sorted(self.own_line)]
@@ -120,9 +126,12 @@ def format_program(program: ast.Program, source: str = "") -> str:
     return re.sub(r"\n{3,}", "\n\n", text) + "\n"
 
 
-def _line(text: str, node, comments: _Comments, indent: str = "") -> list[str]:
+def _line(text: str, node, comments: _Comments, indent: str = "", leaf: bool = True) -> list[str]:
+    """``text`` on one line with the comments that belong to ``node``.  A leaf element
+    (everything but a block's opening line) takes the trailing comments of every line it spans."""
     lines = comments.before(node.span.line, indent)
-    return lines + [indent + text + comments.after(node.span.line)]
+    end_line = node.span.end_line if leaf else None
+    return lines + [indent + text + comments.after(node.span.line, end_line)]
 
 
 def _format_item(item, comments: _Comments) -> list[str]:
@@ -130,7 +139,7 @@ def _format_item(item, comments: _Comments) -> list[str]:
         return _line(f"network {item.name.id}", item, comments)
     if isinstance(item, (ast.ParamsBlock, ast.PlanBlock)):
         keyword = "params" if isinstance(item, ast.ParamsBlock) else "plan"
-        lines = _line(keyword + " {", item, comments)
+        lines = _line(keyword + " {", item, comments, leaf=False)
         width = max((len(s.name.id) for s in item.settings), default=0)
         for setting in item.settings:
             text = f"{setting.name.id.ljust(width)} = {format_expr(setting.value)}"
@@ -152,10 +161,10 @@ def _format_item(item, comments: _Comments) -> list[str]:
         entries = ", ".join(e.name.id + (f" * {e.count}" if e.count != 1 else "") for e in item.entries)
         return _line(f"init {{ {entries} }}" if entries else "init { }", item, comments)
     if isinstance(item, ast.BehaviorDecl):
-        lines = _line(f"behavior {item.name.id} {{", item, comments)
+        lines = _line(f"behavior {item.name.id} {{", item, comments, leaf=False)
         for clause in item.clauses:
             if clause.kind == "do":
-                lines += _line("do {", clause, comments, INDENT)
+                lines += _line("do {", clause, comments, INDENT, leaf=False)
                 for assignment in clause.assignments:
                     text = f"{assignment.target.id} = {format_expr(assignment.value)}"
                     lines += _line(text, assignment, comments, INDENT * 2)

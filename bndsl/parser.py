@@ -93,7 +93,7 @@ class _Builder(Transformer):
 
     # expressions
     def number(self, children):
-        return ast.Number(float(children[0]), self._s(*children))
+        return ast.Number(float(children[0]), self._s(*children), text=str(children[0]))
 
     def boolean(self, children):
         return ast.Boolean(children[0].type == "TRUE", self._s(*children))
@@ -208,7 +208,8 @@ def _syntax_diagnostic(error: UnexpectedInput, text: str, line_offset: int, sink
         char = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
         shown = repr(char) if not char.isprintable() or char == "" else f"`{char}`"
         sink.error("BN0002", Span.point(error.line + line_offset, error.column),
-                   f"unexpected character {shown}")
+                   f"unexpected character {shown}",
+                   hint="is this a binary file?" if char == "\x00" else None)
         return
     if isinstance(error, UnexpectedToken) and error.token.type != "$END":
         token = error.token
@@ -219,12 +220,23 @@ def _syntax_diagnostic(error: UnexpectedInput, text: str, line_offset: int, sink
                    hint=f"expected {_describe(error.expected)}")
         return
     expected = getattr(error, "expected", None) or ()
-    lines = text.rstrip().splitlines() or [""]
-    line = len(lines)
-    col = len(lines[-1]) + 1
+    line, col = _end_of_last_token(text)
     sink.error("BN0003", Span.point(line + line_offset, col),
                "unexpected end of declaration" if line_offset or text.strip() else "unexpected end of file",
                hint=f"expected {_describe(expected)}" if expected else None)
+
+
+def _end_of_last_token(text: str) -> tuple[int, int]:
+    """Where the last real token of ``text`` ends (comments and blank lines skipped)."""
+    last = None
+    try:
+        for last in _lark()[0].lex(text):
+            pass
+    except UnexpectedInput:
+        pass
+    if last is None:
+        return 1, 1
+    return last.end_line, last.end_column
 
 
 def _declarations(source: str) -> list[tuple[int, str]]:
@@ -242,10 +254,6 @@ def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Dia
     """Parse ``source``.  Returns the program (every declaration that parsed) and the syntax
     diagnostics; ``program.broken_names`` lists the names of declarations that failed."""
     sink = DiagnosticSink()
-    if "\x00" in source:
-        sink.error("BN0002", Span.point(source[: source.index("\x00")].count("\n") + 1, 1),
-                   "unexpected NUL character (is this a binary file?)")
-        return ast.Program(()), sink.items
     try:
         items = _parse_text(source, 0)
         return ast.Program(tuple(items)), []
@@ -261,4 +269,6 @@ def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Dia
             match = _DECLARED_NAME.match(text)
             if match:
                 broken.add(match.group(1))
-    return ast.Program(tuple(items), frozenset(broken)), sink.items
+            elif text.lstrip().startswith("network"):
+                broken.add(ast.BROKEN_NETWORK)
+    return ast.Program(tuple(items), frozenset(broken), complete=False), sink.items
