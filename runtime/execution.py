@@ -42,7 +42,7 @@ import signal
 from abc import ABC, abstractmethod
 from collections import deque
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Iterator
+from typing import Any, Callable, Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -273,7 +273,8 @@ class DaskExecutor(Executor):
     a ``KilledWorker`` error outcome.
     """
 
-    def __init__(self, address: str, connect_timeout: float = DEFAULT_CONNECT_TIMEOUT):
+    def __init__(self, address: str, connect_timeout: float = DEFAULT_CONNECT_TIMEOUT,
+                 requires: Sequence[str] = ()):
         check_scheduler_address(address)
         try:
             from distributed import Client
@@ -291,6 +292,20 @@ class DaskExecutor(Executor):
             self.client.close()
             raise ExecutionError(f"the Dask scheduler at {address} has no workers "
                                  f"(start some with `dask worker {address}`)") from None
+        if requires:
+            self._check_workers(requires)
+
+    def _check_workers(self, modules: Sequence[str]) -> None:
+        """ExecutionError unless every worker can import ``modules`` — a worker without
+        bndsl installed would otherwise fail every task it is given, one by one."""
+        answers = self.client.run(_import_problem, *modules, on_error="return")
+        for worker, answer in sorted(answers.items()):
+            if isinstance(answer, BaseException):
+                answer = describe_error(answer)
+            if answer is not None:
+                self.client.close()
+                raise ExecutionError(f"the Dask worker {worker} cannot run bndsl tasks ({answer}); install this "
+                                     f"bndsl on every worker machine")
 
     def _window(self) -> int:
         threads = sum(self.client.nthreads().values())
@@ -331,17 +346,31 @@ class DaskExecutor(Executor):
         self.client.close()
 
 
+def _import_problem(*modules: str) -> str | None:
+    """Runs on a Dask worker: None when every module imports there, else the first error."""
+    import importlib
+
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except Exception as exc:
+            return describe_error(exc)
+    return None
+
+
 def open_executor(workers: int | None = None, scheduler: str | None = None,
-                  connect_timeout: float = DEFAULT_CONNECT_TIMEOUT) -> Executor:
+                  connect_timeout: float = DEFAULT_CONNECT_TIMEOUT, requires: Sequence[str] = ()) -> Executor:
     """The executor for ``--workers W`` / ``--scheduler ADDRESS`` (not both).
 
-    ``workers`` None means one process per CPU; 0 runs in this process.  Raises
-    `ExecutionError` (one line) when the scheduler is malformed or unreachable.
+    ``workers`` None means one process per CPU; 0 runs in this process.  ``requires``
+    names the modules the tasks' functions live in; a Dask cluster is checked to import
+    them on every worker.  Raises `ExecutionError` (one line) when the scheduler is
+    malformed or unreachable, or has no workers, or workers that cannot run the tasks.
     """
     if scheduler is not None:
         if workers is not None:
             raise ExecutionError("--workers and --scheduler exclude each other (the cluster has its own workers)")
-        return DaskExecutor(scheduler, connect_timeout)
+        return DaskExecutor(scheduler, connect_timeout, requires)
     if workers is None:
         workers = os.cpu_count() or 1
     if workers < 0:

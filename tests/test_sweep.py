@@ -191,6 +191,12 @@ def test_sweep_completes_when_a_dask_worker_is_killed(cluster, tmp_path):
     assert files(tmp_path / "dask") == files(tmp_path / "inline")
 
 
+def test_workers_that_cannot_import_the_tasks_are_refused_up_front(cluster):
+    with pytest.raises(ExecutionError, match=r"cannot run bndsl tasks \(ModuleNotFoundError: No module named "
+                                             r"'runtime_missing'\); install this bndsl on every worker"):
+        DaskExecutor(cluster.scheduler_address, connect_timeout=60, requires=("runtime.sweep", "runtime_missing"))
+
+
 def _closed_port() -> int:
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))

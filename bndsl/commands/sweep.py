@@ -69,13 +69,15 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
                         help="how long to wait for the scheduler and its first worker (default 10)")
 
 
-def open_executor_from_args(args: argparse.Namespace):
+def open_executor_from_args(args: argparse.Namespace, requires: tuple[str, ...] = ("runtime.sweep",)):
     """The executor for the parsed ``--workers`` / ``--scheduler``; UsageError (exit 2) when
-    the scheduler address is malformed or unreachable."""
+    the scheduler address is malformed or unreachable (``requires``: see
+    `runtime.execution.open_executor`; name the module of your task function)."""
     from runtime.execution import ExecutionError, open_executor
 
     try:
-        return open_executor(workers=args.workers, scheduler=args.scheduler, connect_timeout=args.connect_timeout)
+        return open_executor(workers=args.workers, scheduler=args.scheduler, connect_timeout=args.connect_timeout,
+                             requires=requires)
     except ExecutionError as exc:
         raise UsageError(str(exc)) from None
 

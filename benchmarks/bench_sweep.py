@@ -1,0 +1,84 @@
+"""Sweep throughput: episodes per second on 1 and 2 local worker processes, and the speed-up.
+
+The workload is a real sweep (`runtime.sweep.run_sweep`, results written to a temporary
+directory as `bnc sweep` does): the Khepera battery network, no planning, three values of
+θ × N trials, each episode 300 ticks of the pymunk world (~0.1 s).  Times are wall-clock
+for the whole sweep, pool start-up included, best of two.  Also shown: the same sweep in
+this process (the cost of one episode without any task overhead) and, with ``--dask``, on
+a Dask `LocalCluster` of two worker processes on 127.0.0.1 (the scale-out path's overhead).
+Target (issue 7): speed-up 2 workers / 1 worker >= 1.7 on the 2-core machine; the machine
+is shared, so other load lowers it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import bndsl
+from runtime.execution import DaskExecutor, InlineExecutor, ProcessExecutor
+from runtime.sweep import ResultStore, SweepDefinition, parse_parameter, run_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+PROGRAM = ROOT / "examples" / "khepera.bn"
+
+
+def workload(trials: int) -> SweepDefinition:
+    return SweepDefinition(program=str(PROGRAM), program_sha256="bench", network=bndsl.load(str(PROGRAM)),
+                           world="khepera", parameters=(parse_parameter("theta=30,45,60"),), trials=trials,
+                           seed=1, max_ticks=300)
+
+
+def time_sweep(definition: SweepDefinition, make_executor) -> tuple[float, list]:
+    """Wall time of one full sweep (executor start-up included) and its rows."""
+    with tempfile.TemporaryDirectory() as tmp:
+        store = ResultStore.prepare(Path(tmp) / "out", definition, resume=False)
+        start = time.perf_counter()
+        with make_executor() as executor:
+            run_sweep(store, executor)
+        return time.perf_counter() - start, store.ordered_rows()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=12, help="trials per setting (3 settings)")
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--dask", action="store_true", help="also time a LocalCluster of 2 workers")
+    args = parser.parse_args()
+    definition = workload(args.trials)
+    episodes = definition.task_count
+    print(f"bnc sweep throughput: khepera.bn, theta=30,45,60 x {args.trials} trials = {episodes} episodes "
+          f"of 300 ticks, best of {args.repeats}")
+    print(f"{'executor':<28} {'seconds':>8} {'episodes/s':>11}")
+    configurations = [("in this process", InlineExecutor), ("1 local worker", lambda: ProcessExecutor(1)),
+                      ("2 local workers", lambda: ProcessExecutor(2))]
+    best: dict[str, float] = {}
+    reference = None
+    for _ in range(args.repeats):           # interleaved, so a burst of other load hits every row alike
+        for name, make in configurations:
+            seconds, rows = time_sweep(definition, make)
+            reference = reference or rows
+            assert rows == reference, f"{name} gave other results"
+            best[name] = min(best.get(name, float("inf")), seconds)
+    if args.dask:
+        from distributed import LocalCluster
+
+        name = "Dask LocalCluster, 2 workers"
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                          dashboard_address=None) as cluster:
+            for _ in range(args.repeats):
+                seconds, rows = time_sweep(definition, lambda: DaskExecutor(cluster.scheduler_address))
+                assert rows == reference, "Dask gave other results"
+                best[name] = min(best.get(name, float("inf")), seconds)
+    rates = {name: episodes / seconds for name, seconds in best.items()}
+    for name, seconds in best.items():
+        print(f"{name:<28} {seconds:>8.2f} {rates[name]:>11.1f}")
+    speedup = rates["2 local workers"] / rates["1 local worker"]
+    print(f"speed-up 2 workers / 1 worker: {speedup:.2f}  (target >= 1.7: {'met' if speedup >= 1.7 else 'NOT met'})")
+    print(f"task overhead, 1 worker vs in this process: {rates['in this process'] / rates['1 local worker']:.2f}x")
+
+
+if __name__ == "__main__":
+    main()
