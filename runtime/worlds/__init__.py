@@ -25,6 +25,7 @@ from runtime.forward_model import ForwardModel, Observation, Outputs
 
 WORLDS: dict[str, str] = {
     "symbolic": "runtime.worlds.symbolic:SymbolicWorld",
+    "khepera": "runtime.worlds.khepera_host:create",
 }
 
 

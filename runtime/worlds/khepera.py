@@ -14,11 +14,13 @@ Why it is built this way (DESIGN.md section 3b):
   the robot can overlap a wall before the contact pushes back: penetration stays below 1 mm.
 * Chipmunk keeps hidden solver state (cached contact and joint impulses for warm starting,
   and a pending position correction inside the body), none of which pymunk can read or
-  write.  `save()` therefore puts the world into a *canonical* state -- a fresh robot body,
-  shape and joints rebuilt from the saved numbers -- and `restore()` rebuilds the same
-  canonical state, so a restored world continues bit for bit like the original did after
-  the save.  That costs ~30 us instead of ~1.2 ms for `Space.copy()`, and only the robot
-  is rebuilt: the static arena is never touched.
+  write.  `save()` therefore puts the world into a *canonical* state -- the robot's shape
+  re-inserted, new joints, the body's pending correction cleared, from the saved numbers --
+  and `restore()` builds the same canonical state, so a restored world continues bit for
+  bit like the original did after the save.  That costs ~20 us instead of ~1.2 ms for
+  `Space.copy()`, and only the robot is touched: the static arena never is.
+* IR rays are cast only when some obstacle is within reach of one (a single nearest-point
+  query first): in open floor every reading is exactly 0 without eight ray casts.
 * Noise is a pure function of (seed, tick) (`khepera_noise`), so the snapshot is a handful
   of floats and the tick counter.
 """
@@ -54,6 +56,7 @@ TURN_TORQUE = 20000.0
 FRICTION = 0.3
 IR_INSET = 2.0                   # rays start this far inside the rim, so a sensor pressed
 IR_RAY = IR_RANGE + IR_INSET     # against a wall still sees it
+IR_REACH = ROBOT_RADIUS + IR_RANGE + 0.5   # no ray end is farther than this from the centre
 
 ROBOT_CATEGORY = 0b10
 SENSE_FILTER = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ ROBOT_CATEGORY)
@@ -167,19 +170,27 @@ class KheperaWorld:
         return space
 
     def _place_robot(self, x: float, y: float, angle: float, vx: float, vy: float, w: float) -> None:
-        """Replace the robot's body, shape and joints by fresh ones in the given motion state,
-        dropping every piece of Chipmunk's hidden warm-start state (see the module docstring)."""
-        if self._robot is not None:
-            self.space.remove(*self._robot)
-        body = pymunk.Body(ROBOT_MASS, pymunk.moment_for_circle(ROBOT_MASS, 0.0, ROBOT_RADIUS))
+        """Put the robot in the given motion state with none of Chipmunk's hidden solver
+        state left over (see the module docstring): the shape is taken out of the space and
+        put back (which drops its cached contacts), the joints are new (no accumulated
+        impulses to warm-start from), and a zero-length position update applies and clears
+        the body's pending position correction without moving it."""
+        space, control = self.space, self._control
+        if self._robot is None:
+            body = pymunk.Body(ROBOT_MASS, pymunk.moment_for_circle(ROBOT_MASS, 0.0, ROBOT_RADIUS))
+            shape = pymunk.Circle(body, ROBOT_RADIUS)
+            shape.friction = FRICTION
+            shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY)
+            space.add(body)
+            self._body, self._shape = body, shape
+        else:
+            body, shape = self._body, self._shape
+            space.remove(*self._robot)
         body.position = (x, y)
         body.angle = angle
         body.velocity = (vx, vy)
         body.angular_velocity = w
-        shape = pymunk.Circle(body, ROBOT_RADIUS)
-        shape.friction = FRICTION
-        shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY)
-        control = self._control
+        pymunk.Body.update_position(body, 0.0)
         control.position = (x, y)
         control.angle = angle
         pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
@@ -189,10 +200,8 @@ class KheperaWorld:
         gear.error_bias = 0.0
         gear.max_bias = 0.0
         gear.max_force = TURN_TORQUE
-        self._robot = (body, shape, pivot, gear)
-        self._body = body
-        self._shape = shape
-        self.space.add(*self._robot)
+        self._robot = (shape, pivot, gear)
+        space.add(*self._robot)
 
     # --- the host interface ---------------------------------------------------------------
 
@@ -235,14 +244,18 @@ class KheperaWorld:
         c, s = math.cos(body.angle), math.sin(body.angle)
         lx, ly = self.layout.light
         query = self.space.segment_query_first
+        in_reach = self.space.point_query_nearest((x, y), IR_REACH, SENSE_FILTER) is not None
         ir: list[float] = []
         light: list[float] = []
         for mx, my, fx, fy in self._frames:
             px, py = x + c * mx - s * my, y + s * mx + c * my
             dx, dy = c * fx - s * fy, s * fx + c * fy
-            start = (px - dx * IR_INSET, py - dy * IR_INSET)
-            hit = query(start, (px + dx * IR_RANGE, py + dy * IR_RANGE), 0.0, SENSE_FILTER)
-            ir.append(0.0 if hit is None else ir_response(hit.alpha * IR_RAY - IR_INSET))
+            if in_reach:
+                start = (px - dx * IR_INSET, py - dy * IR_INSET)
+                hit = query(start, (px + dx * IR_RANGE, py + dy * IR_RANGE), 0.0, SENSE_FILTER)
+                ir.append(0.0 if hit is None else ir_response(hit.alpha * IR_RAY - IR_INSET))
+            else:
+                ir.append(0.0)
             rx, ry = lx - px, ly - py
             d = math.hypot(rx, ry)
             light.append(light_response(d, (dx * rx + dy * ry) / d if d > 0.0 else 1.0))

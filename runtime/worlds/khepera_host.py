@@ -1,0 +1,191 @@
+"""`bnc run --world khepera`: the Khepera simulator as a `World` for the run loop.
+
+The host checks that the program's inputs and outputs are ones the robot has, turns the
+simulator's readings into `Observation`s, keeps the run's history (poses, battery, the
+selected behavior and whether the robot charged, per tick) for the summary and the plots,
+and hands the planner a `KheperaModel` started from the real world's current state.
+
+World options (``-W KEY=VALUE``):
+
+* ``layout``  -- arena name (`khepera_layouts.LAYOUTS`), default ``paper``;
+* ``noise``   -- ``on`` (default: `DEFAULT_NOISE`) or ``off``;
+* ``battery`` -- the initial battery level (default `BatteryModel.initial`);
+* ``pose``    -- ``X,Y,HEADING_DEG`` start pose; by default a random free pose from the seed;
+* ``plan_step`` -- ticks a planned behavior runs per plan step in the forward model
+  (default `PLAN_STEP_TICKS`; see `khepera_model`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+from bndsl import ir
+from runtime.forward_model import Observation, Outputs
+from runtime.worlds import World
+from runtime.worlds.khepera import BatteryModel, KheperaWorld, Pose, noise_free
+from runtime.worlds.khepera_layouts import LAYOUTS, get_layout
+from runtime.worlds.khepera_model import KheperaModel
+from runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig
+
+INPUT_TYPES = {
+    "ir": ir.ValueType(ir.REAL, 8),
+    "light": ir.ValueType(ir.REAL, 8),
+    "battery": ir.ValueType(ir.REAL),
+    "light_dist": ir.ValueType(ir.REAL),
+    "in_area": ir.ValueType(ir.BOOL),
+}
+OUTPUT_TYPES = {"left": ir.REAL, "right": ir.REAL, "charge": ir.BOOL}
+OPTIONS = ("layout", "noise", "battery", "pose", "plan_step")
+PLAN_STEP_TICKS = 4
+STOP_BATTERY_EMPTY = "battery_empty"
+
+
+@dataclass
+class History:
+    """One entry per tick that ran: where the robot was *before* the tick's action, what
+    ran and whether the battery charged during it (``x`` and ``y`` have one more entry:
+    the final position)."""
+
+    x: list[float] = field(default_factory=list)
+    y: list[float] = field(default_factory=list)
+    battery: list[float] = field(default_factory=list)
+    selected: list[int | None] = field(default_factory=list)
+    charged: list[bool] = field(default_factory=list)
+
+    def first_recharge(self) -> tuple[int, int] | None:
+        """(tick, selections up to and including it) of the first tick that charged."""
+        selections = 0
+        for tick, (selected, charged) in enumerate(zip(self.selected, self.charged)):
+            selections += selected is not None
+            if charged:
+                return tick, selections
+        return None
+
+
+def check_interface(network: ir.Network) -> None:
+    """`ValueError` unless every input and output of ``network`` is one the robot has."""
+    for declared in network.inputs:
+        expected = INPUT_TYPES.get(declared.name)
+        if expected is None:
+            raise ValueError(f"the khepera world has no input `{declared.name}` (it supplies: {', '.join(INPUT_TYPES)})")
+        if declared.type != expected:
+            raise ValueError(f"input `{declared.name}` must be `{expected}` in the khepera world, not `{declared.type}`")
+    for output in network.outputs:
+        base = OUTPUT_TYPES.get(output.name)
+        if base is None:
+            raise ValueError(f"the khepera world has no output `{output.name}` (it reads: {', '.join(OUTPUT_TYPES)})")
+        if output.type.base != base:
+            raise ValueError(f"output `{output.name}` must be `{base}` in the khepera world")
+
+
+def parse_options(options: Mapping[str, str]) -> dict[str, Any]:
+    """The world options as keyword values for `KheperaHost` (`ValueError` on bad ones)."""
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown khepera world option `{unknown[0]}` (known: {', '.join(OPTIONS)})")
+    parsed: dict[str, Any] = {}
+    if "layout" in options:
+        if options["layout"] not in LAYOUTS:
+            raise ValueError(f"unknown layout `{options['layout']}` (known: {', '.join(sorted(LAYOUTS))})")
+        parsed["layout"] = options["layout"]
+    if "noise" in options:
+        if options["noise"] not in ("on", "off"):
+            raise ValueError(f"noise must be `on` or `off`, not `{options['noise']}`")
+        parsed["noise"] = DEFAULT_NOISE if options["noise"] == "on" else NO_NOISE
+    if "battery" in options:
+        try:
+            level = float(options["battery"])
+        except ValueError:
+            raise ValueError(f"battery must be a number, not `{options['battery']}`") from None
+        if not 0.0 <= level <= BatteryModel().capacity:
+            raise ValueError(f"battery must be within 0..{BatteryModel().capacity:g}")
+        parsed["battery"] = dataclasses.replace(BatteryModel(), initial=level)
+    if "pose" in options:
+        try:
+            x, y, heading = (float(part) for part in options["pose"].split(","))
+        except ValueError:
+            raise ValueError(f"pose must be X,Y,HEADING_DEG, not `{options['pose']}`") from None
+        parsed["pose"] = Pose(x, y, math.radians(heading))
+    if "plan_step" in options:
+        try:
+            parsed["plan_step"] = int(options["plan_step"])
+        except ValueError:
+            parsed["plan_step"] = 0
+        if parsed["plan_step"] < 1:
+            raise ValueError(f"plan_step must be a positive integer, not `{options['plan_step']}`")
+    return parsed
+
+
+class KheperaHost(World):
+    """The Khepera world behind the run loop (see the module docstring)."""
+
+    def __init__(
+        self,
+        network: ir.Network,
+        *,
+        layout: str = "paper",
+        noise: NoiseConfig = DEFAULT_NOISE,
+        battery: BatteryModel = BatteryModel(),
+        pose: Pose | None = None,
+        plan_step: int = PLAN_STEP_TICKS,
+    ) -> None:
+        check_interface(network)
+        self.network = network
+        self.plan_step = plan_step
+        self.start_pose = pose
+        self.simulator = KheperaWorld(get_layout(layout), noise=noise, battery=battery, pose=pose)
+        self.model_simulator = noise_free(self.simulator)
+        self.counts = tuple(network.init)
+        self.history = History()
+
+    def reset(self, seed: int) -> None:
+        self.simulator.reset(seed=seed, pose=self.start_pose)
+        self.history = History()
+        pose = self.simulator.pose
+        self.history.x.append(pose.x)
+        self.history.y.append(pose.y)
+
+    def observe(self) -> Observation:
+        return Observation(self.simulator.observe(), self.counts)
+
+    def act(self, outputs: Outputs, selected: int | None) -> None:
+        simulator, history = self.simulator, self.history
+        before = simulator.battery
+        charging = bool(outputs.get("charge", False)) and simulator.in_area()
+        simulator.act(outputs)
+        pose = simulator.pose
+        history.x.append(pose.x)
+        history.y.append(pose.y)
+        history.battery.append(before)
+        history.selected.append(selected)
+        history.charged.append(charging)
+
+    def stop_reason(self) -> str | None:
+        return STOP_BATTERY_EMPTY if self.simulator.battery <= 0.0 else None
+
+    def forward_model(self) -> KheperaModel:
+        return KheperaModel(self.model_simulator, self.simulator.capture(), self.counts, self.plan_step)
+
+    def summary(self) -> dict[str, Any]:
+        history, simulator = self.history, self.simulator
+        first = history.first_recharge()
+        travelled = sum(math.hypot(x1 - x0, y1 - y0) for x0, y0, x1, y1 in
+                        zip(history.x, history.y, history.x[1:], history.y[1:]))
+        pose = simulator.pose
+        return {
+            "layout": simulator.layout.name,
+            "start": [history.x[0], history.y[0]] if history.x else None,
+            "final_pose": [pose.x, pose.y, math.degrees(pose.heading)],
+            "battery": simulator.battery,
+            "distance_mm": travelled,
+            "first_recharge_tick": None if first is None else first[0],
+            "selections_to_recharge": None if first is None else first[1],
+        }
+
+
+def create(network: ir.Network, options: Mapping[str, str]) -> KheperaHost:
+    """The `WORLDS` factory: ``khepera`` with the ``-W`` options of the module docstring."""
+    return KheperaHost(network, **parse_options(options))
