@@ -21,17 +21,16 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Iterator, Mapping, Sequence
+from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence
 
 import numpy as np
 
 from bndsl import ir
-from runtime import expressions
+from runtime import expressions, kernels
 from runtime.spreading import RULES, TickLinks, Topology
 
-TIE_TOLERANCE = 1e-9
-"""Two candidates whose activations differ by at most this fraction of the largest are
-tied; the earlier-declared behavior wins a tie (DESIGN.md section 3)."""
+TIE_TOLERANCE = kernels.TIE_TOLERANCE
+select_winner = kernels.select_winner
 
 _LINK_CACHE_SIZE = 512
 
@@ -104,7 +103,11 @@ class TickResult(Spread):
 class Interpreter:
     """Runs one network's ticks; see the module docstring for the shape."""
 
-    def __init__(self, network: ir.Network, rule: str | None = None):
+    def __init__(self, network: ir.Network, rule: str | None = None, kernel: str = "auto"):
+        """``kernel``: ``"auto"`` (generated code up to `kernels.SMALL_NETWORK` behaviors,
+        numpy above), ``"compiled"`` or ``"numpy"`` (tests compare the two)."""
+        if kernel not in ("auto", "compiled", "numpy"):
+            raise ValueError(f"unknown kernel `{kernel}`")
         self.network = network
         self.params = params = network.params
         self.rule = rule or params.rule or "mkc"
@@ -123,6 +126,9 @@ class Interpreter:
         self._input_specs = tuple((i.name, i.type.base, i.type.size) for i in network.inputs)
         self._input_set = frozenset(self.input_names)
         self._cap = float(params.pi) * len(network.behaviors)
+        self._decay = float(params.theta_decay)
+        self._compiled = kernel == "compiled" or (kernel == "auto" and len(network.behaviors) <= kernels.SMALL_NETWORK)
+        self.kernel = "compiled" if self._compiled else "numpy"
         self._link_cache: dict[bytes, TickLinks] = {}
         self._compile(network)
         self._init_counts = np.array(list(network.init) or [0] * len(network.sensors), dtype=np.int64)
@@ -235,15 +241,18 @@ class Interpreter:
             goals[self._goal_sensor_index] = 1.0 - truths[self._goal_sensor_target]
         return truths, goals
 
-    def links(self, truths: np.ndarray) -> TickLinks:
-        """The active links for one truth pattern, memoized (patterns repeat a lot)."""
+    def links(self, truths: np.ndarray) -> tuple[TickLinks, Callable | None]:
+        """The active links for one truth pattern and, for a small network, its compiled
+        threshold loop (`runtime.kernels`); memoized, because patterns repeat a lot."""
         key = truths.tobytes()
-        links = self._link_cache.get(key)
-        if links is None:
+        entry = self._link_cache.get(key)
+        if entry is None:
             if len(self._link_cache) >= _LINK_CACHE_SIZE:
                 self._link_cache.clear()
-            links = self._link_cache[key] = self.topology.links(truths)
-        return links
+            links = self.topology.links(truths)
+            loop = kernels.compile_loop(links, len(self.behavior_names), self._cap) if self._compiled else None
+            entry = self._link_cache[key] = (links, loop)
+        return entry
 
     def spread(self, state: State, inputs: Mapping[str, Any],
                counts: Sequence[int] | np.ndarray | None = None) -> Spread:
@@ -272,41 +281,19 @@ class Interpreter:
         """`spread` from already evaluated sensor truths (bool[S]) and goal activations
         (float[G]): for hosts that predict propositions rather than inputs, and for tests
         that drive the spreading rules directly."""
-        links = self.links(truths)
+        links, loop = self.links(truths)
         drive = links.state_drive + self.topology.goal_drive(goals)
-        activation, theta, theta_after, rounds, winner = self._threshold_loop(state.activation, state.theta,
-                                                                              links, drive)
+        params = self.params
+        if loop is not None:
+            values_after, theta, theta_after, rounds, winner = loop(
+                state.activation.tolist(), drive.tolist(), state.theta, self._decay, params.max_rounds)
+            activation = np.array(values_after, dtype=np.float64)
+        else:
+            activation, theta, theta_after, rounds, winner = kernels.numpy_loop(
+                self.topology, links, state.activation, state.theta, drive, self._cap, self._decay,
+                params.max_rounds)
         return Spread(state.tick + 1, theta, theta_after, rounds, activation, links.executable, winner,
                       truths, goals, state.counts if counts is None else counts, values)
-
-    def spread_round(self, activation: np.ndarray, links: TickLinks, drive: np.ndarray) -> np.ndarray:
-        """One round: a' = max(0, a + (Δ1 + Δ2) + Δ3), then scaled down to a total of π·N."""
-        raw = activation + drive
-        raw += self.topology.internal(activation, links)
-        np.maximum(raw, 0.0, out=raw)
-        raw += 0.0  # turns -0.0 into 0.0, so traces never show "-0.0"
-        total = raw.sum()
-        if total > self._cap:
-            raw *= self._cap / total
-        return raw
-
-    def _threshold_loop(self, activation: np.ndarray, theta: float, links: TickLinks, drive: np.ndarray):
-        """Spread until an executable behavior exceeds θ or `max_rounds` rounds ran.
-
-        Every empty round lowers θ by the factor `theta_decay` (0.9), the last one too;
-        θ carries over to the next tick until a selection restores it.
-        """
-        executable = links.executable
-        decay = float(self.params.theta_decay)
-        for rounds in range(1, self.params.max_rounds + 1):
-            activation = self.spread_round(activation, links, drive)
-            candidates = activation > theta
-            candidates &= executable
-            if candidates.any():
-                return activation, theta, theta, rounds, select_winner(activation, candidates)
-            theta_checked = theta
-            theta = theta * decay
-        return activation, theta_checked, theta, rounds, None
 
     def successor(self, state: State, spread: Spread, behavior: int | str | None) -> State:
         """The state after ``spread`` commits ``behavior`` (None: nothing ran); pure.
@@ -395,15 +382,6 @@ class Interpreter:
         state = state if state is not None else self.initial_state()
         for inputs in records:
             yield self.tick(state, inputs)
-
-
-def select_winner(activation: np.ndarray, candidates: np.ndarray) -> int:
-    """The candidate of largest activation; ties (within `TIE_TOLERANCE` relative) go to
-    the earliest-declared behavior.  ``candidates`` must have at least one True."""
-    best = activation[candidates].max()
-    near = activation >= best - TIE_TOLERANCE * best
-    near &= candidates
-    return int(near.argmax())
 
 
 # --- helpers -----------------------------------------------------------------------------

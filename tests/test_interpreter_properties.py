@@ -32,8 +32,8 @@ def runs(draw, rule=None, max_size=12, **kwargs):
     return network, draw(input_records(network, max_size=max_size))
 
 
-def ticks(network, records, rule=None):
-    it = Interpreter(network, rule)
+def ticks(network, records, rule=None, kernel="auto"):
+    it = Interpreter(network, rule, kernel=kernel)
     state = it.initial_state()
     for inputs in records:
         before = state.copy()
@@ -131,14 +131,14 @@ def test_each_delta_term_equals_the_scalar_oracle(run, rule):
 
 
 @FAST
-@given(runs(max_size=10), st.sampled_from(["mkc", "maes89"]))
-def test_whole_ticks_equal_the_scalar_oracle(run, rule):
+@given(runs(max_size=10), st.sampled_from(["mkc", "maes89"]), st.sampled_from(["compiled", "numpy"]))
+def test_whole_ticks_equal_the_scalar_oracle(run, rule, kernel):
     """Rounds, θ, selections and outputs equal the oracle's until a near tie, where the
-    two may legitimately round differently."""
+    two may legitimately round differently; for both threshold-loop kernels."""
     network, records = run
     oracle = Oracle(network, rule)
     ostate = oracle.initial_state()
-    for it, _, inputs, result, _ in ticks(network, records, rule):
+    for it, _, inputs, result, _ in ticks(network, records, rule, kernel):
         expected = oracle.tick(ostate, inputs)
         np.testing.assert_allclose(result.activation, expected.activation, rtol=1e-9, atol=1e-9)
         assert result.executable.tolist() == expected.executable
@@ -150,6 +150,19 @@ def test_whole_ticks_equal_the_scalar_oracle(run, rule):
             return
         assert result.selected == expected.selected
         assert _same_outputs(result.outputs, expected.outputs)
+
+
+@FAST
+@given(runs(max_size=12), st.sampled_from(["mkc", "maes89"]))
+def test_compiled_and_numpy_kernels_agree(run, rule):
+    network, records = run
+    pairs = zip(ticks(network, records, rule, "compiled"), ticks(network, records, rule, "numpy"))
+    for (_, _, _, compiled, _), (_, _, _, vectorized, _) in pairs:
+        np.testing.assert_allclose(compiled.activation, vectorized.activation, rtol=1e-9, atol=1e-9)
+        assert (compiled.rounds, compiled.theta) == (vectorized.rounds, vectorized.theta)
+        if _near_tie(compiled):
+            return
+        assert compiled.selected == vectorized.selected
 
 
 def _same_outputs(a: dict, b: dict) -> bool:
@@ -176,8 +189,8 @@ def test_activations_stay_finite_and_non_negative_over_100000_ticks(network, see
     """Random truths and goals each tick (what any input can produce), 100,000 ticks."""
     network = dataclasses.replace(network, params=dataclasses.replace(
         network.params, phi=1e3, gamma=1e3, delta=1e3, max_rounds=2))
-    for rule in ("mkc", "maes89"):
-        it = Interpreter(network, rule)
+    for rule, kernel in (("mkc", "compiled"), ("maes89", "numpy")):
+        it = Interpreter(network, rule, kernel=kernel)
         rng = np.random.default_rng(seed)
         n = 100_000
         truths = rng.random((n, len(network.sensors))) < 0.5
@@ -211,7 +224,7 @@ def test_raising_a_goal_never_lowers_a_behavior_that_adds_it_and_deletes_no_goal
     truths, goals = it.evaluate(values, state.counts)
     raised = goals.copy()
     raised[g] = data.draw(st.floats(min_value=goals[g], max_value=1.0))
-    links = it.links(truths)
+    links, _ = it.links(truths)
     internal = it.topology.internal(state.activation, links)
     before = state.activation + (links.state_drive + it.topology.goal_drive(goals)) + internal
     after = state.activation + (links.state_drive + it.topology.goal_drive(raised)) + internal

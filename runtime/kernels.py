@@ -1,0 +1,130 @@
+"""The threshold loop of one tick, as a numpy loop or as generated straight-line code.
+
+Within a tick the sensors, goals and therefore the active links are fixed; only the
+activation vector changes from round to round.  So the loop can be specialised to one
+link pattern.  Two implementations of the same rules (spec/semantics.md sections 2-6):
+
+- `numpy_loop`: array operations over the active edges (`Topology.internal`); its cost
+  grows with the number of links, not of Python statements.  Used for larger networks.
+- `compile_loop`: for small networks, Python source with one statement per behavior
+  and link, generated once per sensor-truth pattern (patterns repeat: the Khepera
+  network sees a handful) and cached.  Why: a numpy call costs about a microsecond
+  whatever the array size, a round needs six of them, and the Khepera network averages
+  eight rounds per tick under random inputs -- the 50 µs budget of 20,000 ticks/s is
+  gone before the inputs are read.  The generated code has no loop over behaviors; it
+  is the same idea as the C backend's generated step function, in Python.
+
+Both are tested against each other and against the scalar oracle; they may differ in
+the last bits because they add in different orders (spec/semantics.md section 3).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from runtime.spreading import TickLinks, Topology
+
+TIE_TOLERANCE = 1e-9
+"""Two candidates whose activations differ by at most this fraction of the largest are
+tied; the earlier-declared behavior wins a tie (DESIGN.md section 3)."""
+
+SMALL_NETWORK = 24
+"""Networks with at most this many behaviors get generated kernels."""
+
+LoopResult = tuple  # (activation, theta checked last, theta after the loop, rounds, winner or None)
+
+
+def select_winner(activation: np.ndarray, candidates: np.ndarray) -> int:
+    """The candidate of largest activation; ties (within `TIE_TOLERANCE` relative) go to
+    the earliest-declared behavior.  ``candidates`` must have at least one True."""
+    best = activation[candidates].max()
+    near = activation >= best - TIE_TOLERANCE * best
+    near &= candidates
+    return int(near.argmax())
+
+
+def numpy_loop(topology: Topology, links: TickLinks, activation: np.ndarray, theta: float,
+               drive: np.ndarray, cap: float, decay: float, max_rounds: int) -> LoopResult:
+    """Spread until an executable behavior exceeds θ or ``max_rounds`` rounds ran."""
+    executable = links.executable
+    checked = theta
+    for rounds in range(1, max_rounds + 1):
+        activation = spread_round(topology, links, activation, drive, cap)
+        candidates = activation > theta
+        candidates &= executable
+        if candidates.any():
+            return activation, theta, theta, rounds, select_winner(activation, candidates)
+        checked = theta
+        theta = theta * decay
+    return activation, checked, theta, max_rounds, None
+
+
+def spread_round(topology: Topology, links: TickLinks, activation: np.ndarray, drive: np.ndarray,
+                 cap: float) -> np.ndarray:
+    """One round: a' = max(0, a + (Δ1 + Δ2) + Δ3), then scaled down to a total of ``cap``
+    (π·N).  ``np.maximum(x, 0.0)`` also turns -0.0 into 0.0."""
+    raw = activation + drive
+    raw += topology.internal(activation, links)
+    np.maximum(raw, 0.0, out=raw)
+    total = raw.sum()
+    if total > cap:
+        raw *= cap / total
+    return raw
+
+
+def _winner(indices: tuple[int, ...], values: tuple[float, ...], theta: float) -> int:
+    best = max(x for x in values if x > theta)
+    floor = best - TIE_TOLERANCE * best
+    return next(i for i, x in zip(indices, values) if x > theta and x >= floor)
+
+
+def compile_loop(links: TickLinks, n_behaviors: int, cap: float) -> Callable[..., LoopResult]:
+    """A function ``loop(a, d, theta, decay, max_rounds)`` (``a``, ``d`` lists) running the
+    threshold loop for this link pattern; returns lists instead of arrays."""
+    B = n_behaviors
+    into: list[list[str]] = [[] for _ in range(B)]
+    for s, t, w in zip(links.src.tolist(), links.dst.tolist(), links.weight.tolist()):
+        into[t].append(f"a{s} * {w!r}")
+    lines = ["a" + ", a".join(map(str, range(B))) + ", = a" if B else "pass",
+             "d" + ", d".join(map(str, range(B))) + ", = d" if B else "pass",
+             "checked = theta",
+             "for r in range(1, max_rounds + 1):"]
+    body: list[str] = []
+    takes: list[list[str]] = [[] for _ in range(B)]
+    for j, (c, b, w, mutual) in enumerate(zip(links.inhibitor.tolist(), links.inhibited.tolist(),
+                                               links.inhibit_weight.tolist(), links.inhibit_mutual.tolist())):
+        amount = f"min(a{c} * {w!r}, a{b})"
+        body.append(f"k{j} = 0.0 if a{c} < a{b} else {amount}" if mutual else f"k{j} = {amount}")
+        takes[b].append(f"k{j}")
+    for b in range(B):
+        internal = " + ".join(into[b]) or "0.0"
+        if takes[b]:
+            internal = f"({internal}) - ({' + '.join(takes[b])})"
+        body.append(f"n{b} = (a{b} + d{b}) + ({internal})")
+        body.append(f"n{b} = n{b} if n{b} > 0.0 else 0.0")
+    names = [f"n{b}" for b in range(B)]
+    if B:
+        body.append("t = " + " + ".join(names))
+        body.append(f"if t > {cap!r}:")
+        body.append(f"    f = {cap!r} / t")
+        body.extend(f"    {n} *= f" for n in names)
+    executable = np.flatnonzero(links.executable).tolist()
+    if executable:
+        exec_names = [f"n{b}" for b in executable]
+        body.append("if " + " or ".join(f"{n} > theta" for n in exec_names) + ":")
+        body.append(f"    return [{', '.join(names)}], theta, theta, r, "
+                    f"_winner({tuple(executable)!r}, ({', '.join(exec_names)},), theta)")
+    if B:
+        body.append(", ".join(f"a{b}" for b in range(B)) + " = " + ", ".join(names))
+    body.append("checked = theta")
+    body.append("theta = theta * decay")
+    lines.extend("    " + line for line in body)
+    lines.append(f"return [{', '.join(f'a{b}' for b in range(B))}], checked, theta, max_rounds, None")
+    source = "def loop(a, d, theta, decay, max_rounds):\n" + "".join(f"    {line}\n" for line in lines)
+    namespace = {"__builtins__": {"range": range, "min": min}, "_winner": _winner}
+    exec(compile(source, "<threshold loop>", "exec"), namespace)
+    function = namespace["loop"]
+    function.__source__ = source
+    return function
