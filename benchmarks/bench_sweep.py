@@ -13,6 +13,7 @@ is shared, so other load lowers it.
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -47,6 +48,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--dask", action="store_true", help="also time a LocalCluster of 2 workers")
     args = parser.parse_args()
+    load_before = os.getloadavg()[0]
     definition = workload(args.trials)
     episodes = definition.task_count
     print(f"bnc sweep throughput: khepera.bn, theta=30,45,60 x {args.trials} trials = {episodes} episodes "
@@ -77,6 +79,8 @@ def main() -> None:
         print(f"{name:<28} {seconds:>8.2f} {rates[name]:>11.1f}")
     speedup = rates["2 local workers"] / rates["1 local worker"]
     print(f"speed-up 2 workers / 1 worker: {speedup:.2f}  (target >= 1.7: {'met' if speedup >= 1.7 else 'NOT met'})")
+    print(f"load average before/after: {load_before:.1f}/{os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs "
+          f"(other processes share the cores: above ~1 the speed-up is theirs to take)")
     print(f"task overhead, 1 worker vs in this process: {rates['in this process'] / rates['1 local worker']:.2f}x")
 
 

@@ -389,6 +389,12 @@ class ResultStore:
             raise SweepError(f"--resume: {self.json_path} is missing or unreadable") from None
         current = json.loads(json.dumps(self.definition.as_json()))
         for key in current:
+            if key == "program":
+                continue                                # the same text (program_sha256) may move
+            if key == "parameters" and list(stored.get(key) or {}) != list(current[key]):
+                raise SweepError(f"--resume: {self.directory} holds a sweep over "
+                                 f"{', '.join(stored.get(key) or {}) or 'no parameters'} (in that order), "
+                                 f"not {', '.join(current[key]) or 'no parameters'}")
             if stored.get(key) != current[key]:
                 what = "the program's text" if key == "program_sha256" else key
                 raise SweepError(f"--resume: {self.directory} holds a different sweep ({what} differs: "

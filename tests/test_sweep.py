@@ -240,6 +240,9 @@ def test_an_existing_sweep_needs_resume_and_the_same_definition(reference, tmp_p
     assert "already holds a sweep (add --resume" in capsys.readouterr().err
     assert sweep(*SWEEP, "--trials", "3", "--out", str(out), "--workers", "0", "--resume") == 2
     assert "holds a different sweep (trials differs: 2 there, 3 here)" in capsys.readouterr().err
+    swapped = ["--param", "phi=10,20", "--param", "gamma=40:80:20", *SWEEP[4:]]
+    assert sweep(*swapped, "--out", str(out), "--workers", "0", "--resume") == 2
+    assert "holds a sweep over gamma, phi (in that order), not phi, gamma" in capsys.readouterr().err
     assert files(out) == before == reference
     assert sweep(*SWEEP, "--out", str(out), "--workers", "0", "--resume") == 0   # nothing missing
     assert "12 of 12 episodes; 0 ran" in capsys.readouterr().out
