@@ -134,9 +134,11 @@ def rank_executable(activation, executable, limit: int) -> list[int]:
 def goal_activations(interpreter: Interpreter, observation: Observation, counts) -> tuple[float, ...]:
     """The goals' activations in ``observation``, without spreading; ``counts`` stand in
     when the observation carries none (a world without state propositions)."""
-    values = interpreter.convert_inputs(observation.inputs)[0]
-    used = observation.counts if observation.counts else counts
-    return tuple(interpreter.evaluate(values, np.asarray(used, dtype=np.int64))[1].tolist())
+    values, overrides = interpreter.convert_inputs(observation.inputs)
+    used = np.array(observation.counts if observation.counts else counts, dtype=np.int64)
+    for index, count in overrides.items():      # state propositions named in the inputs
+        used[index] = count
+    return tuple(interpreter.evaluate(values, used)[1].tolist())
 
 
 def score_mode(plan: ir.Plan, model: ForwardModel) -> str:

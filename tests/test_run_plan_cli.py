@@ -128,3 +128,12 @@ def test_plan_with_fixed_inputs_on_a_network_with_computed_sensors(capsys):
     tree = json.loads(out)
     assert status == 0 and tree["score"] == "lexicographic"
     assert tree["sequence"][0] in ("avoid_obstacles", "go_straight")
+
+
+@pytest.mark.parametrize("name", ["chain", "two_handed_robot", "blocks_world", "khepera_symbolic"])
+def test_examples_check_without_diagnostics(name):
+    from bndsl import check_file
+
+    network, diagnostics, _ = check_file(EXAMPLES / f"{name}.bn")
+    assert network is not None and diagnostics == []
+    assert network.plan is not None and network.goals
