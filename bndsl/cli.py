@@ -20,6 +20,7 @@ COMMANDS = (
     "run", "plan",
     "sweep",
     "step",
+    "experiment",
 )
 
 
