@@ -64,6 +64,13 @@ class ForwardModel(ABC):
     """True when `observe` returns predicted *inputs* (so the program's `score`
     expression can be evaluated on them); False when only the counts are predicted."""
 
+    ticks_per_step: int = 1
+    """How many world ticks one plan step lasts: `predict` rolls a behavior forward that
+    long, and the run loop holds each planned behavior for as many real ticks (each still
+    spreads; the behavior runs in place of the winner and is reset as if selected).  One
+    tick of a Khepera robot moves it a few millimetres, so a tree of 8 one-tick steps sees
+    too little; symbolic models keep 1 (a step is one selection)."""
+
     @abstractmethod
     def initial(self) -> Any:
         """The model state matching the real world now: the root of a new tree."""

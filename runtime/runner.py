@@ -6,21 +6,22 @@ spread activation; select (the network's own winner, or with planning the plan's
 behavior, which runs in place of the winner and is reset as if selected); act.
 
 With planning (`PlanExecutor`) a tree is built from the current network and world state
-whenever there is no plan to follow: with ``execute = first`` at every tick, with
-``execute = sequence`` when the previous plan is used up or its next behavior is not
-executable in the real state (a *replan*).  The root of each tree is this very tick's
+whenever there is no plan to follow: with ``execute = first`` after every plan step, with
+``execute = sequence`` when the whole path has run, and in both modes at once when the
+next planned behavior is not executable in the real state (a *replan*).  A plan step
+lasts the model's ``ticks_per_step`` real ticks (1 for symbolic models).  The root of each tree is this very tick's
 state and observation, so the real tick is reused as the root's tick.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Protocol
+from typing import Any, Callable
 
 from bndsl import ir
 from runtime.interpreter import Interpreter, Spread, State, TickResult
 from runtime.planner import Planner, SearchTree, goal_activations
-from runtime.forward_model import ForwardModel, Observation
+from runtime.forward_model import ForwardModel
 from runtime.worlds import World
 
 STOP_GOALS = "goals"
@@ -67,11 +68,10 @@ class PlanExecutor:
     def choose(self, state: State, tick: Spread, model: ForwardModel) -> int | None:
         """The behavior to run this tick, given the real tick (spread on ``state``) and a
         forward model whose initial state is the world's now."""
-        first_only = self.planner.plan_settings.execute == "first"
         if self.queue and not tick.executable[self.queue[0]]:
             self.stats.replans += 1
             self.queue = []
-        if first_only or not self.queue:
+        if not self.queue:
             self.planner.model = model
             tree = self.planner.build(state, root_tick=tick)
             self.stats.decisions += 1
@@ -81,7 +81,9 @@ class PlanExecutor:
             self.stats.seconds.append(tree.seconds)
             if self.on_tree is not None:
                 self.on_tree(tree)
-            self.queue = list(tree.sequence)
+            steps = tree.sequence[:1] if self.planner.plan_settings.execute == "first" else tree.sequence
+            hold = max(1, int(getattr(model, "ticks_per_step", 1)))
+            self.queue = [behavior for behavior in steps for _ in range(hold)]
             if self.queue and not tick.executable[self.queue[0]]:
                 self.queue = []          # the model disagrees with the real world at the root
         if not self.queue:
@@ -168,86 +170,3 @@ def run(
     record.goals = {g.name: float(v) for g, v in zip(network.goals, goals)}
     return record
 
-
-class Stepper(Protocol):
-    """A backend driven one tick at a time (`bnc run --backend c`): it keeps its own
-    network state and returns the tick's trace record (the keys of `bnc step`)."""
-
-    def step(self, inputs: Mapping[str, Any]) -> Mapping[str, Any]: ...
-
-
-class InterpreterStepper:
-    """The Python interpreter as a `Stepper`: the reference the other backends match."""
-
-    def __init__(self, network: ir.Network):
-        self.interpreter = Interpreter(network)
-        self.state = self.interpreter.initial_state()
-
-    def step(self, inputs: Mapping[str, Any]) -> dict[str, Any]:
-        from runtime.trace import trace_record
-
-        return trace_record(self.interpreter, self.interpreter.tick(self.state, inputs))
-
-
-def stepper_inputs(network: ir.Network, observation: Observation) -> dict[str, Any]:
-    """One input mapping carrying the observation's inputs and its state-proposition
-    counts by name (the way `bnc step` input lines set counts)."""
-    inputs = dict(observation.inputs)
-    for sensor, count in zip(network.sensors, observation.counts):
-        if sensor.is_state:
-            inputs[sensor.name] = int(count)
-    return inputs
-
-
-def run_stepped(
-    network: ir.Network,
-    world: World,
-    stepper: Stepper,
-    *,
-    seed: int = 0,
-    max_ticks: int = 1000,
-    until: int | None = None,
-    on_record: Callable[[Mapping[str, Any]], None] | None = None,
-) -> RunRecord:
-    """`run` without planning, with the ticks computed by ``stepper`` (another backend).
-
-    Goals and stop conditions are evaluated by the Python interpreter (the same
-    expressions, so the same values); the selection and the outputs are the stepper's.
-    """
-    interpreter = Interpreter(network)
-    names = {b.name: i for i, b in enumerate(network.behaviors)}
-    world.reset(seed)
-    record = RunRecord()
-    counts = tuple(network.init)
-    while True:
-        observation = world.observe()
-        goals = goal_activations(interpreter, observation, counts)
-        if until is None and goals and not any(goals):
-            record.stop, record.achieved = STOP_GOALS, True
-            break
-        reason = world.stop_reason()
-        if reason is not None:
-            record.stop = reason
-            break
-        if record.ticks >= max_ticks:
-            record.stop = STOP_MAX_TICKS
-            break
-        line = stepper.step(stepper_inputs(network, observation))
-        if world.static and not line["executable"]:
-            record.stop = STOP_STUCK
-            break
-        if on_record is not None:
-            on_record(line)
-        selected = None if line["selected"] is None else names[line["selected"]]
-        world.act(dict(line["outputs"]), selected)
-        record.ticks += 1
-        if selected is not None:
-            record.selections += 1
-            record.sequence.append(line["selected"])
-            if selected == until:
-                record.stop, record.achieved = STOP_UNTIL, True
-                break
-    if record.stop != STOP_GOALS:
-        goals = goal_activations(interpreter, world.observe(), counts)
-    record.goals = {g.name: float(v) for g, v in zip(network.goals, goals)}
-    return record

@@ -179,15 +179,23 @@ def test_runs_are_deterministic():
     assert (first.sequence, first.ticks, first.goals) == (again.sequence, again.ticks, again.goals)
 
 
-def test_stepped_backend_loop_matches_the_interpreter_loop():
-    """`bnc run --backend c` drives a `Stepper`; the Python one must give the same run."""
-    from runtime.runner import InterpreterStepper, run_stepped
 
-    for name in SYMBOLIC_EXAMPLES:
-        network = example(name)
-        lines = []
-        stepped = run_stepped(network, SymbolicWorld(network), InterpreterStepper(network), on_record=lines.append)
-        direct = run(network, SymbolicWorld(network))
-        assert (stepped.sequence, stepped.ticks, stepped.stop, stepped.goals) == \
-            (direct.sequence, direct.ticks, direct.stop, direct.goals)
-        assert [line["selected"] for line in lines] == direct.sequence
+class TwoTickModel(SymbolicModel):
+    """A symbolic model whose plan steps last two real ticks (as Khepera's last K)."""
+
+    ticks_per_step = 2
+
+
+class TwoTickWorld(SymbolicWorld):
+    def forward_model(self):
+        return TwoTickModel(self.interpreter, self.counts)
+
+
+def test_each_planned_behavior_is_held_for_the_models_ticks_per_step():
+    network = symbolic_network(3, [((0,), (1,), ()), ((1,), (2,), ())], (2,), (1, 0, 0))
+    record = run(network, TwoTickWorld(network), planning=True)
+    assert record.sequence == ["b0", "b0", "b1"] and record.achieved
+    assert record.planning.decisions == 1 and record.planning.replans == 0
+    chain = example("chain")                      # `first` deletes its own precondition
+    record = run(chain, TwoTickWorld(chain), planning=True)
+    assert record.achieved and record.planning.replans >= 1

@@ -137,3 +137,18 @@ def test_examples_check_without_diagnostics(name):
     network, diagnostics, _ = check_file(EXAMPLES / f"{name}.bn")
     assert network is not None and diagnostics == []
     assert network.plan is not None and network.goals
+
+
+def test_c_backend_runs_and_plans_like_python(capsys):
+    from runtime import c_backend
+
+    if not c_backend.available():
+        pytest.skip(c_backend.unavailable_reason())
+    summaries = []
+    for backend in ("py", "c"):
+        status, out, _ = bnc(capsys, "run", ROBOT, "--world", "symbolic", "--plan", "--json", "--backend", backend)
+        assert status == 0
+        summary = last_json(out)
+        summary["planning"] = {k: v for k, v in summary["planning"].items() if not k.startswith("ms")}
+        summaries.append(summary)
+    assert summaries[0] == summaries[1]

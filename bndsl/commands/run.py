@@ -80,30 +80,23 @@ def parse_world_options(pairs: list[str]) -> dict[str, str]:
     return options
 
 
-def make_stepper(network: ir.Network, backend: str):
-    """A tick-by-tick `Stepper` of a compiled backend: ``stepper(network)`` from the
-    backend's module (`runtime.backends.BACKENDS` names it), e.g. the C backend's ctypes
-    wrapper.  Planning always uses the Python interpreter, so this is for runs without
-    ``--plan``."""
-    import importlib
+def make_interpreter(network: ir.Network, backend: str):
+    """The interpreter of ``backend``: ``py``, or ``c`` (`runtime.c_backend.CInterpreter`, the
+    same interface with the tick computed by the compiled network), so runs, planning
+    included, drive either."""
+    from runtime.interpreter import Interpreter
 
-    from runtime.backends import BACKENDS
-
-    module_name = BACKENDS[backend].partition(":")[0]
+    if backend == "py":
+        return Interpreter(network)
     try:
-        module = importlib.import_module(module_name)
+        from runtime import c_backend
     except ImportError as exc:
         raise InputError(f"backend `{backend}` is not available: {exc}") from None
-    check = getattr(module, "available", None)
-    if check is not None and not check():
-        reason = getattr(module, "unavailable_reason", lambda: "not available on this machine")()
-        raise InputError(f"backend `{backend}` is not available: {reason}")
-    factory = getattr(module, "stepper", None)
-    if factory is None:
-        raise InputError(f"backend `{backend}` cannot be driven tick by tick yet ({module_name} defines no `stepper`)")
+    if not c_backend.available():
+        raise InputError(f"backend `{backend}` is not available: {c_backend.unavailable_reason()}")
     try:
-        return factory(network)
-    except (RuntimeError, OSError, ValueError) as exc:
+        return c_backend.CInterpreter(network)
+    except (RuntimeError, OSError) as exc:
         raise InputError(f"backend `{backend}`: {exc}") from None
 
 
@@ -118,8 +111,6 @@ def run(args: argparse.Namespace) -> int:
         if args.until not in names:
             raise UsageError(f"--until: no behavior `{args.until}` in `{network.name}` (behaviors: {', '.join(names)})")
         until = names.index(args.until)
-    if args.backend != "py" and args.plan:
-        raise UsageError("--plan needs --backend py (the planner forces selections through the Python interpreter)")
     options = parse_world_options(args.world_option)
     if args.layout is not None:
         options["layout"] = args.layout
@@ -127,32 +118,26 @@ def run(args: argparse.Namespace) -> int:
         world = create_world(args.world, network, options)
     except ValueError as exc:
         raise InputError(f"{args.file}: {exc}") from None
-    from runtime.interpreter import Interpreter
     from runtime.runner import run as run_network
-    from runtime.runner import run_stepped
     from runtime.trace import format_record, trace_record
 
-    interpreter = Interpreter(network)
+    interpreter = make_interpreter(network, args.backend)
     trace = _open(args.trace) if args.trace else None
     progress = _progress(args.max_ticks)
     activations: list | None = [] if args.plot else None
 
-    def on_line(line) -> None:
+    def on_tick(result) -> None:
         if trace is not None:
-            trace.write(format_record(line) + "\n")
+            trace.write(format_record(trace_record(interpreter, result)) + "\n")
         if activations is not None:
-            activations.append([line["activation"][b.name] for b in network.behaviors])
+            activations.append(result.activation.copy())
         if progress is not None:
             progress.update(1)
 
     try:
-        if args.backend == "py":
-            record = run_network(network, world, interpreter=interpreter, plan=plan_settings(network, args),
-                                 planning=args.plan, seed=args.seed, max_ticks=args.max_ticks, until=until,
-                                 on_tick=lambda result: on_line(trace_record(interpreter, result)))
-        else:
-            record = run_stepped(network, world, make_stepper(network, args.backend), seed=args.seed,
-                                 max_ticks=args.max_ticks, until=until, on_record=on_line)
+        record = run_network(network, world, interpreter=interpreter, plan=plan_settings(network, args),
+                             planning=args.plan, seed=args.seed, max_ticks=args.max_ticks, until=until,
+                             on_tick=on_tick)
     finally:
         if trace is not None:
             trace.close()
@@ -212,10 +197,8 @@ def _plot(path: str, network, world, record, activations) -> None:
         from runtime.plots import plot_run
     except ImportError as exc:
         raise InputError(f"--plot is not available: {exc}") from None
-    import numpy as np
-
     try:
-        plot_run(path, network, world, record, activations=[np.array(a) for a in activations])
+        plot_run(path, network, world, record, activations=activations)
     except (OSError, ValueError) as exc:
         raise InputError(f"cannot plot to `{path}`: {exc}") from None
 
