@@ -19,6 +19,7 @@ COMMANDS = (
     "fmt",
     "run", "plan",
     "sweep",
+    "compile",
     "step",
     "experiment",
 )

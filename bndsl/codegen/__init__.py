@@ -1,0 +1,89 @@
+"""The C99 code generator: a checked `ir.Network` → ``NAME.h``, ``NAME.c`` (and ``main.c``).
+
+`model.build_context` makes every decision (identifiers, C expressions, tables, layouts);
+the jinja2 templates in ``templates/`` only loop over that context and print.  The
+generated code is standalone C99 with no heap, no globals that would stop two networks
+sharing a program, and every size fixed at compile time (spec/c_backend.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import jinja2
+
+from bndsl import ir
+from bndsl.codegen.model import Context, build_context
+
+TEMPLATES = Path(__file__).with_name("templates")
+
+
+def _comment(text: object) -> str:
+    """Text that is safe inside a C block comment: printable ASCII only, no ``*/``."""
+    raw = "".join(ch if 32 <= ord(ch) < 127 else "?" for ch in str(text))
+    return raw.replace("*/", "* /").replace("/*", "/ *")
+
+
+def _wrap(values: tuple[str, ...], per_line: int = 16, indent: str = "    ") -> str:
+    """Initializer values, ``per_line`` to a line (a zero-length table gets one 0)."""
+    items = list(values) or ["0"]
+    lines = [", ".join(items[i:i + per_line]) for i in range(0, len(items), per_line)]
+    return ",\n".join(indent + line for line in lines)
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        undefined=jinja2.StrictUndefined,
+        autoescape=False,
+    )
+    env.filters["comment"] = _comment
+    env.filters["wrap"] = _wrap
+    env.filters["at_least_one"] = lambda n: max(int(n), 1)
+    env.filters["ctype"] = lambda base: "int" if base == ir.BOOL else "double"
+    return env
+
+
+@dataclass(frozen=True)
+class Generated:
+    """The generated files: ``{file name: text}`` and the context they came from."""
+
+    files: dict[str, str]
+    context: Context
+
+    def write(self, directory: str | Path) -> list[Path]:
+        out = Path(directory)
+        out.mkdir(parents=True, exist_ok=True)
+        written = []
+        for name, text in self.files.items():
+            path = out / name
+            path.write_text(text, encoding="ascii")
+            written.append(path)
+        return written
+
+
+def _int_needed(ctx: Context) -> int:
+    sizes = [32767, ctx.n_behaviors, ctx.n_sensors, ctx.n_goals, int(ctx.network.params.max_rounds)]
+    sizes += [t.length for t in ctx.tables]
+    return max(sizes)
+
+
+def generate(network: ir.Network, *, main: bool = False, plan: bool = True, rule: str | None = None) -> Generated:
+    """C sources for ``network``; ``main`` adds the `bnc step`-compatible driver,
+    ``plan=False`` leaves the behavior search tree out even when the program has a plan,
+    ``rule`` overrides the program's spreading dialect."""
+    ctx = build_context(network, plan=plan, rule=rule)
+    env = _environment()
+    values = {"ctx": ctx, "P": ctx.prefix, "PU": ctx.PREFIX, "guard": f"{ctx.PREFIX}_H",
+              "int_needed": _int_needed(ctx)}
+    files = {
+        f"{ctx.prefix}.h": env.get_template("network.h.j2").render(values),
+        f"{ctx.prefix}.c": env.get_template("network.c.j2").render(values),
+    }
+    if main:
+        files["main.c"] = env.get_template("main.c.j2").render(values)
+    return Generated(files, ctx)

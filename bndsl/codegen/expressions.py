@@ -1,0 +1,133 @@
+"""Typed IR expressions → C99 expressions.
+
+Every IR node becomes one fully parenthesized C expression, so C's precedence never
+matters.  ``real`` is ``double`` with IEEE-754 semantics, exactly as in the interpreter
+(``x / 0`` is ±inf or nan, comparisons with nan are false, ``!=`` true); ``bool`` is an
+``int`` that is 0 or 1.  ``and``/``or`` become ``&&``/``||``: expressions have no side
+effects, so short-circuiting gives the values of evaluating both sides.
+
+Builtins over arrays and the nan-aware ``min``/``max`` are calls to small static helpers
+whose bodies live in the template; `ExpressionEmitter.helpers` records which ones an
+expression used so the template emits only those (an unused static function is a
+``-Wall`` error).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from bndsl import ir
+from bndsl.codegen.numbers import c_bool, c_double
+
+
+class ExpressionEmitter:
+    """Emits C for expressions of one network.
+
+    ``input_member(i)`` is the C lvalue of input *i* (``in->ir``), ``sensor(i)`` the C
+    expression of sensor *i*'s truth in the current tick, ``prefix`` the network's
+    identifier prefix used for the helpers' names."""
+
+    def __init__(self, prefix: str, inputs: tuple[ir.Input, ...], input_member: Callable[[int], str],
+                 sensor: Callable[[int], str]) -> None:
+        self.prefix = prefix
+        self.inputs = inputs
+        self.input_member = input_member
+        self.sensor = sensor
+        self.helpers: set[str] = set()
+
+    def emit(self, expr: ir.Expr) -> str:
+        return getattr(self, f"visit_{type(expr).__name__}")(expr)
+
+    def emit_real(self, expr: ir.Expr) -> str:
+        """``expr`` as a double (a bool counts as 1.0 or 0.0)."""
+        text = self.emit(expr)
+        return f"((double){text})" if expr.type.base == ir.BOOL else text
+
+    def _helper(self, name: str) -> str:
+        self.helpers.add(name)
+        return f"{self.prefix}_{name}"
+
+    # --- leaves ------------------------------------------------------------------------
+
+    def visit_Const(self, expr: ir.Const) -> str:
+        if expr.type.base == ir.BOOL:
+            return c_bool(bool(expr.value))
+        return c_double(float(expr.value))
+
+    def visit_InputRef(self, expr: ir.InputRef) -> str:
+        if expr.type.is_array:
+            raise ValueError("an array input is only valid as the argument of a builtin")
+        member = self.input_member(expr.index)
+        return f"({member} != 0)" if expr.type.base == ir.BOOL else member
+
+    def visit_InputElem(self, expr: ir.InputElem) -> str:
+        size = self.inputs[expr.index].type.size
+        if size is None or not 0 <= expr.element < size:
+            raise ValueError(f"element {expr.element} of input {self.inputs[expr.index].name} is out of range")
+        member = f"{self.input_member(expr.index)}[{expr.element}]"
+        return f"({member} != 0)" if expr.type.base == ir.BOOL else member
+
+    def visit_SensorRef(self, expr: ir.SensorRef) -> str:
+        return self.sensor(expr.index)
+
+    # --- operators ---------------------------------------------------------------------
+
+    def visit_Unary(self, expr: ir.Unary) -> str:
+        operand = self.emit(expr.operand)
+        if expr.op == "-":
+            return f"(-{operand})"
+        if expr.op == "not":
+            return f"(!{operand})"
+        raise ValueError(f"unknown unary operator {expr.op!r}")
+
+    def visit_Binary(self, expr: ir.Binary) -> str:
+        left, right = self.emit(expr.left), self.emit(expr.right)
+        if expr.op in ir.ARITHMETIC_OPS or expr.op in ir.COMPARISON_OPS:
+            return f"({left} {expr.op} {right})"
+        if expr.op == "and":
+            return f"({left} && {right})"
+        if expr.op == "or":
+            return f"({left} || {right})"
+        raise ValueError(f"unknown binary operator {expr.op!r}")
+
+    def visit_IfElse(self, expr: ir.IfElse) -> str:
+        if expr.type.base == ir.REAL:
+            then, otherwise = self.emit_real(expr.then), self.emit_real(expr.otherwise)
+        else:
+            then, otherwise = self.emit(expr.then), self.emit(expr.otherwise)
+        return f"({self.emit(expr.cond)} ? {then} : {otherwise})"
+
+    def visit_Call(self, expr: ir.Call) -> str:
+        func, args = expr.func, expr.args
+        if func == "abs":
+            return f"fabs({self.emit_real(args[0])})"
+        if len(args) == 1 and args[0].type.is_array:
+            return self._array_call(func, args[0])
+        if func in ("min", "max"):
+            text = self.emit_real(args[0])
+            for arg in args[1:]:
+                text = f"{self._helper(func + '2')}({text}, {self.emit_real(arg)})"
+            return text
+        if func == "sum":
+            return "(0.0 + " + " + ".join(self.emit_real(a) for a in args) + ")"
+        if func in ("any", "all"):
+            joiner = " || " if func == "any" else " && "
+            return "(" + joiner.join(self.emit(a) for a in args) + ")"
+        raise ValueError(f"unknown builtin {func!r}")
+
+    def _array_call(self, func: str, arg: ir.Expr) -> str:
+        if not isinstance(arg, ir.InputRef):
+            raise ValueError("builtins take arrays only as whole inputs")
+        size = self.inputs[arg.index].type.size
+        kind = "bool" if arg.type.base == ir.BOOL else "real"
+        if func in ("any", "all"):
+            if kind != "bool":
+                raise ValueError(f"{func} needs a bool array")
+            return f"{self._helper(func + '_array')}({self.input_member(arg.index)}, {size})"
+        if func == "sum" and kind == "bool":
+            return f"{self._helper('sum_bool_array')}({self.input_member(arg.index)}, {size})"
+        if func in ("min", "max", "sum"):
+            if kind != "real":
+                raise ValueError(f"{func} needs a real array")
+            return f"{self._helper(func + '_array')}({self.input_member(arg.index)}, {size})"
+        raise ValueError(f"unknown builtin {func!r}")

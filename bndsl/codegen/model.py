@@ -1,0 +1,223 @@
+"""The template context: everything the C templates print, computed here from the IR.
+
+Templates only loop and print (STYLE.md); every decision — identifiers, C expressions,
+table contents and their index types, struct layouts — is made in this module, so a reader
+can check the generated program's meaning in Python and the report can size it exactly.
+
+Spreading runs over constant tables rather than unrolled code: the static links of
+DESIGN.md section 3 (which propositions a pair of behaviors shares) are known at compile
+time, only their truth changes per tick, so a tick walks small CSR-style tables.  That
+keeps code size linear in the network and the RAM/ROM split explicit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from bndsl import ir
+from bndsl.codegen import tables as tbl
+from bndsl.codegen.expressions import ExpressionEmitter
+from bndsl.codegen.layout import Field, Table, struct_size
+from bndsl.codegen.names import Namer, c_string, json_key, member_names, sanitize
+from bndsl.codegen.numbers import c_bool, c_double
+from bndsl.codegen.plan import PlanContext, build_plan
+
+
+@dataclass(frozen=True)
+class Item:
+    """One declared thing: its source name, its C identifier, its JSON key literal."""
+
+    index: int
+    name: str
+    ident: str
+    json: str
+    c_name: str          # the source name as a plain C string literal
+
+
+@dataclass(frozen=True)
+class InputItem(Item):
+    base: str = ir.REAL
+    size: int | None = None
+    ctype: str = "double"
+
+
+@dataclass(frozen=True)
+class OutputItem(Item):
+    base: str = ir.REAL
+    ctype: str = "double"
+    default: str = "0.0"
+
+
+@dataclass(frozen=True)
+class Computed:
+    """``target = code;`` lines evaluated in order each tick."""
+
+    index: int
+    ident: str
+    code: str
+
+
+@dataclass
+class Context:
+    prefix: str
+    PREFIX: str
+    network: ir.Network
+    source: str
+    behaviors: list[Item]
+    sensors: list[Item]
+    goals: list[Item]
+    inputs: list[InputItem]
+    outputs: list[OutputItem]
+    state_sensors: list[int]
+    sensor_code: list[Computed]
+    goal_code: list[Computed]
+    actions: list[list[Computed]]
+    params: dict[str, str]
+    rule: str
+    tables: list[Table]
+    state_fields: list[Field]
+    input_fields: list[Field]
+    output_fields: list[Field]
+    helpers: set[str]
+    init_counts: list[tuple[str, int]]
+    plan: PlanContext | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def all_tables(self) -> list[Table]:
+        return self.tables + (self.plan.tables if self.plan is not None else [])
+
+    @property
+    def n_enable(self) -> int:
+        return tbl.row_count(self.tables, "enable_sensor")
+
+    @property
+    def n_conflict(self) -> int:
+        return tbl.row_count(self.tables, "conflict_sensor")
+
+    @property
+    def n_behaviors(self) -> int:
+        return len(self.behaviors)
+
+    @property
+    def n_sensors(self) -> int:
+        return len(self.sensors)
+
+    @property
+    def n_goals(self) -> int:
+        return len(self.goals)
+
+    @property
+    def state_size(self) -> int:
+        return struct_size(self.state_fields)
+
+
+def _ctype(base: str) -> str:
+    return "int" if base == ir.BOOL else "double"
+
+
+def build_context(network: ir.Network, plan: bool = True, rule: str | None = None) -> Context:
+    """Everything the templates need for ``network`` (``plan=False`` leaves the tree out;
+    ``rule`` overrides the program's spreading dialect, as `bnc step --rule` does)."""
+    rule = rule or network.params.rule or "mkc"
+    if rule not in ("mkc", "maes89"):
+        raise ValueError(f"unknown rule `{rule}` (expected mkc or maes89)")
+    prefix = sanitize(network.name)
+    PREFIX = prefix.upper()
+    namer = Namer()
+    for fixed in ("inputs", "outputs", "state", "behavior", "sensor", "goal", "init", "step",
+                  "activation", "spread_activation", "theta", "selected"):
+        namer.take(f"{prefix}_{fixed}")
+
+    def items(kind: str, names: list[str]) -> list[Item]:
+        return [Item(i, n, namer.take(f"{PREFIX}_{kind}_{sanitize(n).upper()}"), json_key(n), c_string(n))
+                for i, n in enumerate(names)]
+
+    behaviors = items("B", [b.name for b in network.behaviors])
+    sensors = items("S", [s.name for s in network.sensors])
+    goals = items("G", [g.name for g in network.goals])
+
+    state_sensors = [i for i, s in enumerate(network.sensors) if s.is_state]
+    input_names = [i.name for i in network.inputs]
+    members = member_names(input_names)
+    inputs = [InputItem(i, inp.name, members[i], json_key(inp.name), c_string(inp.name),
+                        base=inp.type.base, size=inp.type.size, ctype=_ctype(inp.type.base))
+              for i, inp in enumerate(network.inputs)]
+    out_members = member_names([o.name for o in network.outputs])
+    outputs = [OutputItem(i, o.name, out_members[i], json_key(o.name), c_string(o.name),
+                          base=o.type.base, ctype=_ctype(o.type.base),
+                          default=c_bool(bool(o.default)) if o.type.base == ir.BOOL else c_double(float(o.default)))
+               for i, o in enumerate(network.outputs)]
+
+    emitter = ExpressionEmitter(prefix, network.inputs, lambda i: f"in->{inputs[i].ident}",
+                                lambda i: f"sensor[{sensors[i].ident}]")
+    order = list(network.sensor_order) or [i for i, s in enumerate(network.sensors) if not s.is_state]
+    sensor_code = [Computed(i, sensors[i].ident, emitter.emit(network.sensors[i].expr)) for i in order]
+    goal_code = []
+    for j, g in enumerate(network.goals):
+        if g.expr is not None:
+            emitter.helpers.add("clip01")
+            goal_code.append(Computed(j, goals[j].ident, f"{prefix}_clip01({emitter.emit_real(g.expr)})"))
+        else:
+            goal_code.append(Computed(j, goals[j].ident, f"(sensor[{sensors[g.sensor].ident}] ? 0.0 : 1.0)"))
+    actions = []
+    for b in network.behaviors:
+        actions.append([Computed(a.output, outputs[a.output].ident,
+                                 emitter.emit(a.expr) if outputs[a.output].base == ir.BOOL else emitter.emit_real(a.expr))
+                        for a in b.actions])
+
+    p = network.params
+    params = {
+        "phi": c_double(p.phi), "gamma": c_double(p.gamma), "delta": c_double(p.delta),
+        "theta": c_double(p.theta), "pi": c_double(p.pi), "theta_decay": c_double(p.theta_decay),
+        "max_rounds": str(int(p.max_rounds)), "reset_theta": c_bool(p.reset_theta),
+        "reset_winner": c_bool(p.reset_winner),
+    }
+    tables = tbl.spreading_tables(network, prefix, rule)
+    nb, ns, ng = len(behaviors), len(sensors), len(goals)
+    n_enable, n_conflict = len(tbl.pairs(network, "add_sensors")), len(tbl.pairs(network, "del_sensors"))
+    state_fields = [
+        Field("double", "activation", nb, "a: after the last round, or after the commit's reset"),
+        Field("double", "committed_activation", None, "the committed behavior's activation before its reset"),
+        Field("double", "theta", None, "the threshold the next tick starts from"),
+        Field("double", "theta_compared", None, "the threshold the last round was compared with"),
+        Field("double", "theta_after", None, "the threshold after the last spread's loop"),
+        Field("double", "goal", ng, "goal activations of the last perception"),
+        Field("double", "drive", nb, "delta1 + delta2 of this tick"),
+        Field("double", "internal", nb, "scratch: delta3 of the round being computed"),
+    ]
+    if rule == "maes89":
+        state_fields += [
+            Field("double", "inhibition", nb, "scratch: activation taken by conflictors"),
+            Field("double", "enable_backward", n_enable, "per enabling pair: backward weight this tick"),
+            Field("double", "enable_forward", n_enable, "per enabling pair: forward weight this tick"),
+            Field("double", "conflict_take", n_conflict, "per conflicting pair: weight this tick"),
+        ]
+    state_fields += [
+        Field("long", "tick", None, "ticks committed since init"),
+        Field("int", "rounds", None, "spreading rounds of the last spread"),
+        Field("int", "winner", None, "the last spread's winner, -1 for none"),
+        Field("int", "committed", None, "the behavior the last commit ran, -1 for none"),
+        Field("int", "count", ns, "proposition counts (state propositions are true while > 0)"),
+        Field("unsigned char", "sensor", ns, "sensor truth of the last perception"),
+        Field("unsigned char", "executable", nb, "executable behaviors of the last perception"),
+    ]
+    if rule == "mkc":
+        state_fields += [
+            Field("unsigned char", "enable_active", n_enable, "per enabling pair: a shared sensor is false"),
+            Field("unsigned char", "conflict_active", n_conflict, "per conflicting pair: a shared sensor is true"),
+        ]
+    else:
+        state_fields.append(Field("unsigned char", "conflict_mutual", n_conflict,
+                                  "per conflicting pair: the reverse pair is active too"))
+    input_fields = [Field(i.ctype, i.ident, i.size, f"input `{i.name}`") for i in inputs]
+    output_fields = [Field(o.ctype, o.ident, None, f"output `{o.name}`") for o in outputs]
+    init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
+
+    plan_context = build_plan(network, prefix, emitter) if plan else None
+    return Context(prefix=prefix, PREFIX=PREFIX, network=network, source=network.source,
+                   behaviors=behaviors, sensors=sensors, goals=goals, inputs=inputs, outputs=outputs,
+                   state_sensors=state_sensors, sensor_code=sensor_code, goal_code=goal_code,
+                   actions=actions, params=params, rule=rule, tables=tables,
+                   state_fields=state_fields, input_fields=input_fields, output_fields=output_fields,
+                   helpers=emitter.helpers, init_counts=init_counts, plan=plan_context)

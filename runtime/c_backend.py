@@ -1,0 +1,291 @@
+"""The C backend at run time: compile generated C with the system compiler, run or load it.
+
+Two ways in, both over the sources `bndsl.codegen` writes:
+
+- `run_trace` (the ``"c"`` entry of `runtime.backends`, behind `bnc step --backend c` and
+  the conformance runner): builds the `--main` driver as an executable, feeds it the input
+  records as JSON Lines and parses the trace lines it prints.
+- `CInterpreter`: the network compiled to a shared library and loaded with ctypes behind the
+  interpreter's interface, so `bnc run --backend c` and the planner drive compiled code.
+
+Builds are cached by the SHA-256 of the sources and the compiler command, in
+``$BNDSL_CACHE`` (default ``~/.cache/bndsl/c``), so a network is compiled once per machine
+and a test session pays the compiler only for networks it has not seen.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Any, Iterable, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from bndsl import codegen, ir
+from runtime.interpreter import Interpreter, Spread
+
+CC_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2")
+
+
+class CompileError(RuntimeError):
+    """The C compiler rejected generated code (a bug in the generator: it never should)."""
+
+
+def compiler() -> str | None:
+    """The C compiler: ``$CC``, else the first of cc, gcc, clang on the PATH."""
+    wanted = os.environ.get("CC")
+    if wanted:
+        return shutil.which(wanted)
+    for name in ("cc", "gcc", "clang"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+def available() -> bool:
+    return compiler() is not None
+
+
+def unavailable_reason() -> str:
+    return "no C compiler found (set CC or install cc)"
+
+
+def cache_dir() -> Path:
+    root = os.environ.get("BNDSL_CACHE")
+    return Path(root) if root else Path.home() / ".cache" / "bndsl" / "c"
+
+
+def build(generated: codegen.Generated, kind: str = "exe", extra_flags: Sequence[str] = (),
+          cache: Path | None = None) -> Path:
+    """Compile ``generated`` to an executable (``kind="exe"``, needs main.c) or a shared
+    library (``kind="shared"``) and return its path; cached by content."""
+    cc = compiler()
+    if cc is None:
+        raise CompileError(unavailable_reason())
+    prefix = generated.context.prefix
+    sources = sorted(name for name in generated.files if name.endswith(".c") and (kind == "exe" or name != "main.c"))
+    flags = list(CC_FLAGS) + list(extra_flags)
+    if kind == "shared":
+        flags += ["-shared", "-fPIC"]
+    digest = hashlib.sha256()
+    for name in sorted(generated.files):
+        digest.update(name.encode() + b"\0" + generated.files[name].encode() + b"\0")
+    digest.update(" ".join([cc, kind, *flags]).encode())
+    key = digest.hexdigest()[:24]
+    root = (cache or cache_dir()) / f"{prefix}-{key}"
+    target = root / (prefix + (".so" if kind == "shared" else ""))
+    if target.exists():
+        return target
+    root.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix=f"{prefix}-", dir=root.parent))
+    try:
+        generated.write(work)
+        command = [cc, *flags, *sources, "-lm", "-o", target.name]
+        result = subprocess.run(command, cwd=work, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise CompileError(f"{' '.join(command)} failed:\n{result.stderr}")
+        try:
+            work.rename(root)
+        except OSError:          # another process built the same thing meanwhile
+            if not target.exists():
+                raise
+    finally:
+        if work.exists():
+            shutil.rmtree(work, ignore_errors=True)
+    return target
+
+
+def executable(network: ir.Network, rule: str | None = None, extra_flags: Sequence[str] = ()) -> Path:
+    """The compiled `bnc step` driver of ``network``."""
+    return build(codegen.generate(network, main=True, plan=False, rule=rule), "exe", extra_flags)
+
+
+def _input_line(record: Mapping[str, Any]) -> str:
+    """One JSON line the driver reads; numpy values become plain JSON."""
+    def plain(value: Any) -> Any:
+        if isinstance(value, np.ndarray):
+            return value.tolist()
+        if isinstance(value, (list, tuple)):
+            return [plain(v) for v in value]
+        if isinstance(value, np.generic):
+            return value.item()
+        return value
+    return json.dumps({key: plain(value) for key, value in record.items()})
+
+
+def run_lines(network: ir.Network, lines: Iterable[str], rule: str | None = None,
+              extra_flags: Sequence[str] = ()) -> list[str]:
+    """The trace lines the compiled driver prints for input ``lines``."""
+    binary = executable(network, rule, extra_flags)
+    text = "".join(line if line.endswith("\n") else line + "\n" for line in lines)
+    result = subprocess.run([str(binary)], input=text, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise RuntimeError(f"compiled network failed: {result.stderr.strip()}")
+    return result.stdout.splitlines()
+
+
+def run_trace(network: ir.Network, records: Iterable[Mapping[str, Any]],
+              rule: str | None = None) -> Iterator[dict[str, Any]]:
+    """The C backend of `runtime.backends`: trace records of the compiled network."""
+    for line in run_lines(network, (_input_line(r) for r in records), rule):
+        yield json.loads(line)
+
+
+# --- the compiled network as a shared library ---------------------------------------------
+
+_DOUBLES = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+_BYTES = np.ctypeslib.ndpointer(dtype=np.uint8, flags="C_CONTIGUOUS")
+_INTS = np.ctypeslib.ndpointer(dtype=np.intc, flags="C_CONTIGUOUS")
+
+
+class CompiledNetwork:
+    """The generated C of one network, compiled to a shared library and loaded.
+
+    Thin: each method is one call into the generated flat interface (spec/c_backend.md),
+    on caller-owned buffers sized by the library's own ``sizeof`` functions.
+    """
+
+    def __init__(self, network: ir.Network, rule: str | None = None, plan: bool = True,
+                 extra_flags: Sequence[str] = ()):
+        self.network = network
+        self.generated = codegen.generate(network, plan=plan, rule=rule)
+        self.path = build(self.generated, "shared", extra_flags)
+        self.lib = ctypes.CDLL(str(self.path))
+        self.prefix = prefix = self.generated.context.prefix
+        self.has_planner = self.generated.context.plan is not None
+        vp, c_int, c_double = ctypes.c_void_p, ctypes.c_int, ctypes.c_double
+        signatures = {
+            "sizeof_state": (ctypes.c_ulong, []), "sizeof_inputs": (ctypes.c_ulong, []),
+            "sizeof_outputs": (ctypes.c_ulong, []),
+            "init": (None, [vp]), "init_inputs": (None, [vp]),
+            "inputs_from_doubles": (None, [vp, _DOUBLES]), "outputs_to_doubles": (None, [vp, _DOUBLES]),
+            "perceive": (None, [vp, vp]), "spread": (c_int, [vp, vp]), "commit": (c_int, [vp, c_int]),
+            "outputs_of": (None, [vp, vp, c_int, vp]), "step": (c_int, [vp, vp, vp]),
+            "load_state": (None, [vp, _DOUBLES, c_double, _INTS, ctypes.c_long]),
+            "read_state": (None, [vp, _DOUBLES, _DOUBLES, _BYTES, _BYTES, _DOUBLES]),
+        }
+        if self.has_planner:
+            signatures.update({
+                "sizeof_planner": (ctypes.c_ulong, []), "plan": (c_int, [vp, vp, vp, vp]),
+                "plan_step": (c_int, [vp, c_int]), "plan_nodes": (ctypes.c_long, [vp]),
+                "plan_expanded": (ctypes.c_long, [vp]), "plan_leaves": (ctypes.c_long, [vp]),
+            })
+        for name, (restype, argtypes) in signatures.items():
+            function = getattr(self.lib, f"{prefix}_{name}")
+            function.restype, function.argtypes = restype, argtypes
+            setattr(self, name, function)
+        self.n_behaviors = len(network.behaviors)
+        self.n_sensors = len(network.sensors)
+        self.n_goals = len(network.goals)
+        self.n_input_values = sum(i.type.size or 1 for i in network.inputs)
+
+    def buffer(self, kind: str) -> ctypes.Array:
+        """A zeroed buffer for one ``state``, ``inputs``, ``outputs`` or ``planner`` struct."""
+        return ctypes.create_string_buffer(int(getattr(self, f"sizeof_{kind}")()))
+
+    def flat_inputs(self, values: Sequence[Any]) -> np.ndarray:
+        """Converted input values (declaration order, tuples for arrays) as one double each."""
+        flat = np.empty(self.n_input_values)
+        k = 0
+        for value in values:
+            if isinstance(value, (tuple, list)):
+                flat[k:k + len(value)] = [float(v) for v in value]
+                k += len(value)
+            else:
+                flat[k] = float(value)
+                k += 1
+        return flat
+
+    def load_inputs(self, buffer: ctypes.Array, values: Sequence[Any]) -> None:
+        self.inputs_from_doubles(buffer, self.flat_inputs(values))
+
+
+def _counts_for_c(counts: np.ndarray) -> np.ndarray:
+    return np.clip(np.asarray(counts, dtype=np.int64), 0, np.iinfo(np.intc).max).astype(np.intc)
+
+
+class CInterpreter(Interpreter):
+    """The interpreter's interface with the tick computed by the compiled network.
+
+    Input checking, states, commits and effects stay in Python (they are the same few
+    lines for every backend); `spread` (sensors, goals, the threshold loop), the
+    propositions and the outputs run in C.  Behind `bnc run --backend c`.
+    """
+
+    backend = "c"
+
+    def __init__(self, network: ir.Network, rule: str | None = None):
+        super().__init__(network, rule)
+        self.compiled = CompiledNetwork(network, self.rule)
+        c = self.compiled
+        self._work = c.buffer("state")
+        self._inputs = c.buffer("inputs")
+        self._outputs = c.buffer("outputs")
+        c.init(self._work)
+        self._activation = np.zeros(c.n_behaviors)
+        self._goals = np.zeros(c.n_goals)
+        self._executable = np.zeros(c.n_behaviors, dtype=np.uint8)
+        self._sensors = np.zeros(c.n_sensors, dtype=np.uint8)
+        self._info = np.zeros(5)
+        self._output_values = np.zeros(max(len(network.outputs), 1))
+
+    def _load(self, state, values, counts) -> None:
+        c = self.compiled
+        c.load_state(self._work, np.ascontiguousarray(state.activation, dtype=np.float64), float(state.theta),
+                     _counts_for_c(counts), int(state.tick))
+        c.load_inputs(self._inputs, values)
+
+    def _read(self) -> None:
+        self.compiled.read_state(self._work, self._activation, self._goals, self._executable, self._sensors,
+                                 self._info)
+
+    def spread(self, state, inputs, counts=None):
+        values, overrides = self.convert_inputs(inputs)
+        tick_counts = state.counts if counts is None else np.asarray(counts, dtype=np.int64)
+        if overrides:
+            tick_counts = tick_counts.copy()
+            for index, count in overrides.items():
+                tick_counts[index] = count
+        self._load(state, values, tick_counts)
+        winner = self.compiled.spread(self._work, self._inputs)
+        self._read()
+        theta, theta_after, rounds = float(self._info[0]), float(self._info[1]), int(self._info[2])
+        return Spread(state.tick + 1, theta, theta_after, rounds, self._activation.copy(),
+                      self._executable.astype(bool), None if winner < 0 else winner,
+                      self._sensors.astype(bool), self._goals.copy(), np.array(tick_counts, dtype=np.int64),
+                      values)
+
+    def evaluate(self, values, counts):
+        c = self.compiled
+        c.load_state(self._work, np.zeros(c.n_behaviors), float(self.params.theta), _counts_for_c(counts), 0)
+        c.load_inputs(self._inputs, values)
+        c.perceive(self._work, self._inputs)
+        self._read()
+        return self._sensors.astype(bool), self._goals.copy()
+
+    def outputs_for(self, behavior, spread):
+        c = self.compiled
+        c.load_state(self._work, np.zeros(c.n_behaviors), float(self.params.theta),
+                     _counts_for_c(spread.counts), 0)
+        c.load_inputs(self._inputs, spread.values)
+        c.perceive(self._work, self._inputs)
+        c.outputs_of(self._work, self._inputs, -1 if behavior is None else int(behavior), self._outputs)
+        c.outputs_to_doubles(self._outputs, self._output_values)
+        return {o.name: (bool(v) if o.type.base == ir.BOOL else float(v))
+                for o, v in zip(self.network.outputs, self._output_values.tolist())}
+
+    def outputs(self, behavior, inputs):
+        values, overrides = self.convert_inputs(inputs)
+        counts = self._init_counts.copy()
+        for index, count in overrides.items():
+            counts[index] = count
+        probe = Spread(0, 0.0, 0.0, 0, np.zeros(0), np.zeros(0, dtype=bool), None, np.zeros(0, dtype=bool),
+                       np.zeros(0), counts, values)
+        return self.outputs_for(None if behavior is None else self.index(behavior), probe)

@@ -1,0 +1,286 @@
+"""The C backend against the interpreter: examples, random networks, names, numbers, errors.
+
+Every compiled artifact is cached by content (`runtime.c_backend.build`) in one directory
+per test session, so a network is compiled once however many tests use it.  Traces are
+compared as the conformance runner does (selections, rounds and names exactly, floats
+within 1e-9 relative: the interpreter's small-network kernel adds in another order than its
+numpy path, which the C code follows addition for addition).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import strategies as st
+
+import bndsl
+from bndsl import codegen, ir
+from runtime import c_backend
+from runtime.trace import format_record, run_trace
+
+pytestmark = pytest.mark.skipif(not c_backend.available(), reason="no C compiler")
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").glob("*.bn"))
+R, B = ir.REAL_T, ir.BOOL_T
+
+
+@pytest.fixture(scope="session", autouse=True)
+def session_cache(tmp_path_factory):
+    import os
+
+    previous = os.environ.get("BNDSL_CACHE")
+    os.environ["BNDSL_CACHE"] = str(tmp_path_factory.mktemp("c-cache"))
+    yield
+    if previous is None:
+        os.environ.pop("BNDSL_CACHE", None)
+    else:
+        os.environ["BNDSL_CACHE"] = previous
+
+
+def random_records(network: ir.Network, seed: int, ticks: int) -> list[dict]:
+    """Inputs that cross the example thresholds often; some set state propositions."""
+    rng = random.Random(seed)
+    states = [s.name for s in network.sensors if s.is_state]
+    records = []
+    for _ in range(ticks):
+        record = {}
+        for i in network.inputs:
+            def one():
+                if i.type.base == ir.BOOL:
+                    return rng.random() < 0.5
+                return rng.choice([rng.uniform(0, 1100), float(rng.randint(0, 1000)), rng.randint(0, 1000)])
+            record[i.name] = [one() for _ in range(i.type.size)] if i.type.size else one()
+        for name in states:
+            if rng.random() < 0.2:
+                record[name] = rng.choice([True, False, rng.randint(0, 3)])
+        records.append(record)
+    return records
+
+
+def close(a, b) -> bool:
+    if isinstance(a, (bool, str)) or isinstance(b, (bool, str)) or a is None or b is None:
+        return a == b and type(a) is type(b)
+    return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
+
+
+def assert_traces_match(c_lines: list[str], py_lines: list[str]) -> None:
+    assert len(c_lines) == len(py_lines)
+    for c_line, py_line in zip(c_lines, py_lines):
+        got, want = json.loads(c_line), json.loads(py_line)
+        assert list(got) == list(want)
+        for key in ("tick", "rounds", "executable", "selected"):
+            assert got[key] == want[key], (key, c_line, py_line)
+        assert close(got["theta"], want["theta"])
+        for field in ("activation", "outputs"):
+            assert list(got[field]) == list(want[field])
+            for name in want[field]:
+                assert close(got[field][name], want[field][name]), (field, name, c_line, py_line)
+
+
+def python_lines(network: ir.Network, records: list[dict], rule: str | None = None) -> list[str]:
+    return [format_record(r) for r in run_trace(network, records, rule)]
+
+
+def c_lines(network: ir.Network, records: list[dict], rule: str | None = None, flags=()) -> list[str]:
+    return c_backend.run_lines(network, [json.dumps(r) for r in records], rule, flags)
+
+
+# --- examples -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("rule", ["mkc", "maes89"])
+@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+def test_examples_match_the_interpreter(path: Path, rule: str):
+    network = bndsl.load(path)
+    records = random_records(network, seed=len(path.stem), ticks=60)
+    c, py = c_lines(network, records, rule), python_lines(network, records, rule)
+    assert_traces_match(c, py)
+
+
+def test_sanitizers_find_nothing():
+    """Khepera (mkc) and the two-handed robot (maes89) under ASan + UBSan, with extreme inputs."""
+    flags = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g")
+    khepera = bndsl.load(ROOT / "examples" / "khepera.bn")
+    records = random_records(khepera, 3, 30)
+    records[5]["ir"] = [math.nan] * 8
+    records[6]["light"] = [math.inf, -math.inf, 1e308, -1e308, 5e-324, 0.0, -0.0, math.nan]
+    records[7]["battery"] = math.nan
+    assert_traces_match(c_lines(khepera, records, None, flags), python_lines(khepera, records))
+    robot = bndsl.load(ROOT / "examples" / "two_handed_robot.bn")
+    records = random_records(robot, 4, 30)
+    assert_traces_match(c_lines(robot, records, "maes89", flags), python_lines(robot, records, "maes89"))
+
+
+# --- random networks (hypothesis) -------------------------------------------------------------
+
+
+@settings(max_examples=12, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+          suppress_health_check=list(HealthCheck))
+@given(st.data())
+def test_random_networks_match_the_interpreter(data):
+    from strategies import input_records, networks
+
+    network = data.draw(networks())
+    records = data.draw(input_records(network))
+    assert_traces_match(c_lines(network, records), python_lines(network, records))
+
+
+# --- names and numbers --------------------------------------------------------------------------
+
+
+def weird_network() -> ir.Network:
+    """Source names that are C keywords, libc macros, reserved or clash after upper-casing."""
+    names = ["int", "NAN", "stdin", "main", "_Bool", "x y", "Z", "z", "errno", "a\"b\\c??/"]
+    inputs = tuple(ir.Input(n, R) for n in names[:5]) + (ir.Input("EOF", ir.ValueType(ir.BOOL, 2)),)
+    outputs = (ir.Output("double", R, -0.0), ir.Output("INFINITY", B, True))
+    sensors = (ir.Sensor("z", ir.Binary(">", ir.InputRef(0, R), ir.InputRef(1, R), B)),
+               ir.Sensor("Z", ir.InputElem(5, 1, B)), ir.Sensor("return", None))
+    goals = (ir.Goal("goal", ir.Binary("/", ir.InputRef(2, R), ir.InputRef(3, R), R), None),
+             ir.Goal("GOAL", None, 2))
+    behaviors = tuple(
+        ir.Behavior(name, (k % 3,), ((k + 1) % 3,), ((k + 2) % 3,), (0,) if k % 2 else (), (1,) if k == 2 else (),
+                    (ir.Assign(0, ir.InputRef(k % 5, R)), ir.Assign(1, ir.SensorRef(k % 3))))
+        for k, name in enumerate(["if", "If", "IF", "b-1", "a\"b\\c??/"]))
+    return ir.Network("static", "dir/we*/rd.bn", ir.Params(theta=5.0), None, inputs, outputs, sensors, goals,
+                      behaviors, (0, 0, 1), (0, 1))
+
+
+def test_source_names_cannot_break_the_c():
+    network = weird_network()
+    generated = codegen.generate(network, main=True)
+    header = generated.files["static.h"]
+    assert "STATIC_B_IF = 0," in header and "STATIC_B_IF_2 = 1," in header and "STATIC_B_IF_3 = 2," in header
+    rng = random.Random(5)
+    records = [{**{n: rng.uniform(-2, 2) for n in ["int", "NAN", "stdin", "main", "_Bool"]},
+                "EOF": [rng.random() < 0.5, rng.random() < 0.5]} for _ in range(20)]
+    records[3]["return"] = 2
+    py = python_lines(network, records)
+    c = c_lines(network, records)
+    assert_traces_match(c, py)
+    assert json.loads(c[0])["activation"].keys() == {b.name for b in network.behaviors}
+
+
+def echo_network() -> ir.Network:
+    """Selected every tick (a constant goal), copying input `x` to output `y`."""
+    behavior = ir.Behavior("copy", (), (), (), (0,), (), (ir.Assign(0, ir.InputRef(0, R)),))
+    return ir.Network("echo", "<echo>", ir.Params(), None, (ir.Input("x", R),), (ir.Output("y", R, 0.0),), (),
+                      (ir.Goal("always", ir.Const(1.0, R), None),), (behavior,), ())
+
+
+@settings(max_examples=5, deadline=None, suppress_health_check=list(HealthCheck))
+@given(st.lists(st.floats(allow_nan=True, allow_infinity=True), min_size=1, max_size=300))
+def test_numbers_print_as_python_repr(values):
+    records = [{"x": v} for v in values + [0.0, -0.0, 1e16, 1e15, 1e-4, 1e-5, 5e-324, 1.7976931348623157e308,
+                                             0.1, 123456789012345678.0, math.inf, -math.inf, math.nan]]
+    lines = c_lines(echo_network(), records)
+    assert lines == python_lines(echo_network(), records)
+
+
+def test_constants_round_trip_exactly():
+    values = [0.1, 1 / 3, 5e-324, 1.7976931348623157e308, -2.5e-310, 1e23, math.pi]
+    behavior = ir.Behavior("copy", (), (), (), (0,), (), ())
+    outputs = tuple(ir.Output(f"o{i}", R, v) for i, v in enumerate(values))
+    network = ir.Network("constants", "<c>", ir.Params(), None, (), outputs, (), (ir.Goal("g", ir.Const(1.0, R), None),),
+                         (behavior,), ())
+    (line,) = c_lines(network, [{}])
+    assert [float(v) for v in json.loads(line)["outputs"].values()] == values
+
+
+# --- the driver's input errors -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("line, message", [
+    ('{"battery": 1}', "missing input `ir`"),
+    ('{"nope": 1}', "unknown input `nope`"),
+    ('{"ir": [1, 2]}', "wrong number of values for input `ir`"),
+    ('{"battery": true}', "must be a number"),
+    ('{"in_area": 1}', "must be true or false"),
+    ('{"ir": [1, ', "malformed JSON"),
+    ('[1]', "malformed JSON"),
+])
+def test_the_driver_reports_bad_input_lines(line, message):
+    khepera = bndsl.load(ROOT / "examples" / "khepera.bn")
+    binary = c_backend.executable(khepera)
+    good = json.dumps(random_records(khepera, 1, 1)[0])
+    result = subprocess.run([str(binary)], input=good + "\n" + line + "\n", capture_output=True, text=True)
+    assert result.returncode == 1
+    assert result.stderr.startswith("<stdin>:2: ") and message in result.stderr, result.stderr
+    assert len(result.stdout.splitlines()) == 1
+
+
+# --- the shared library, the planner, the report ---------------------------------------------------
+
+
+def test_report_sizes_are_the_compiled_sizeof():
+    from bndsl.codegen.report import sizes
+
+    network = bndsl.load(ROOT / "examples" / "two_handed_robot.bn")
+    compiled = c_backend.CompiledNetwork(network, "maes89")
+    found = sizes(compiled.generated.context)
+    assert found["state"] == compiled.sizeof_state()
+    assert found["inputs"] == compiled.sizeof_inputs()
+    assert found["outputs"] == compiled.sizeof_outputs()
+    assert found["planner"] == compiled.sizeof_planner()
+
+
+def test_c_interpreter_ticks_like_the_interpreter():
+    from runtime.interpreter import Interpreter
+
+    network = bndsl.load(ROOT / "examples" / "khepera.bn")
+    py, c = Interpreter(network), c_backend.CInterpreter(network)
+    py_state, c_state = py.initial_state(), c.initial_state()
+    for inputs in random_records(network, 9, 80):
+        a, b = py.tick(py_state, inputs), c.tick(c_state, inputs)
+        assert (a.selected, a.rounds, a.theta) == (b.selected, b.rounds, b.theta)
+        assert np.allclose(a.activation, b.activation, rtol=1e-9, atol=0)
+        assert a.outputs == b.outputs
+        assert np.array_equal(py_state.activation, c_state.activation)
+
+
+@pytest.mark.parametrize("score", [None, "paper"])
+@pytest.mark.parametrize("name", ["chain", "two_handed_robot", "blocks_world", "khepera_symbolic"])
+def test_generated_planner_chooses_the_python_planners_path(name: str, score):
+    import dataclasses
+
+    from runtime.interpreter import Interpreter
+    from runtime.planner import Planner
+    from runtime.worlds.symbolic import SymbolicModel
+
+    network = bndsl.load(ROOT / "examples" / f"{name}.bn")
+    network = dataclasses.replace(network, plan=dataclasses.replace(network.plan, score=score, transpositions=False))
+    interpreter = Interpreter(network)
+    tree = Planner(interpreter, SymbolicModel(interpreter, network.init)).build(interpreter.initial_state())
+    compiled = c_backend.CompiledNetwork(network)
+    state, inputs, planner = compiled.buffer("state"), compiled.buffer("inputs"), compiled.buffer("planner")
+    compiled.init(state)
+    compiled.init_inputs(inputs)
+    length = compiled.plan(planner, state, inputs, None)
+    assert tuple(compiled.plan_step(planner, i) for i in range(length)) == tree.sequence
+    assert compiled.plan_nodes(planner) == tree.nodes
+    assert compiled.plan_nodes(planner) <= sum(network.plan.breadth ** d for d in range(network.plan.depth + 1))
+
+
+# --- the command --------------------------------------------------------------------------------
+
+
+def test_bnc_compile_writes_the_files_and_reports(tmp_path):
+    from bndsl.cli import main
+
+    out = tmp_path / "out"
+    assert main(["compile", str(ROOT / "examples" / "khepera.bn"), "-o", str(out), "--main", "--report"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["khepera.c", "khepera.h", "main.c"]
+    header = (out / "khepera.h").read_text()
+    assert header.startswith("/* generated by bnc from ") and "do not edit" in header.splitlines()[0]
+    assert "#ifndef KHEPERA_H" in header and "khepera_planner" in header
+    assert main(["compile", str(ROOT / "examples" / "khepera.bn"), "-o", str(tmp_path / "np"), "--no-plan"]) == 0
+    assert "khepera_planner" not in (tmp_path / "np" / "khepera.h").read_text()
+    assert main(["compile", str(ROOT / "examples" / "khepera.bn")]) == 1
