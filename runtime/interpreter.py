@@ -129,7 +129,8 @@ class Interpreter:
         self._decay = float(params.theta_decay)
         self._compiled = kernel == "compiled" or (kernel == "auto" and len(network.behaviors) <= kernels.SMALL_NETWORK)
         self.kernel = "compiled" if self._compiled else "numpy"
-        self._link_cache: dict[bytes, TickLinks] = {}
+        self._link_cache: dict[bytes, tuple] = {}
+        self._drive_fn = kernels.compile_drive(self.topology) if self._compiled else None
         self._compile(network)
         self._init_counts = np.array(list(network.init) or [0] * len(network.sensors), dtype=np.int64)
         if len(self._init_counts) != len(network.sensors):
@@ -153,7 +154,11 @@ class Interpreter:
             lines.append(f"x{i} = _bool({to_py(network.sensors[i].expr)})")
             if reads_sensors:
                 lines.append(f"s[{i}] = x{i}")
-        lines.append("return [" + ", ".join(f"x{i}" for i in order) + "]")
+        # With no state propositions every sensor is computed: return them in index order,
+        # so `evaluate` builds the truth array in one call.
+        self._all_computed = len(order) == len(network.sensors) and len(order) > 0
+        returned = sorted(order) if self._all_computed else order
+        lines.append("return [" + ", ".join(f"x{i}" for i in returned) + "]")
         self._sensor_fn = expressions.compile_function("sensors", "v, s", lines, f"<{network.name} sensors>")
         goal_exprs = [(j, g) for j, g in enumerate(network.goals) if g.expr is not None]
         self._goal_expr_index = np.array([j for j, _ in goal_exprs], dtype=np.intp)
@@ -164,6 +169,7 @@ class Interpreter:
         self._goal_sensor_index = np.array([j for j, _ in sensor_goals], dtype=np.intp)
         self._goal_sensor_target = np.array([s for _, s in sensor_goals], dtype=np.intp)
         self._n_goals = len(network.goals)
+        self._all_goal_exprs = len(goal_exprs) == len(network.goals) and len(goal_exprs) > 0
         self._defaults = {o.name: (bool(o.default) if o.type.base == ir.BOOL else float(o.default))
                           for o in network.outputs}
         self._do = []
@@ -212,6 +218,15 @@ class Interpreter:
                 value = inputs[name]
             except KeyError:
                 raise InputValueError(f"missing input `{name}`") from None
+            kind = type(value)    # the common, already-right cases first: no call, no copy
+            if size is None:
+                if kind is float if base == ir.REAL else kind is bool:
+                    values.append(value)
+                    continue
+            elif (kind is list or kind is tuple) and len(value) == size and base == ir.REAL \
+                    and set(map(type, value)) == _FLOAT_ONLY:
+                values.append(tuple(value))
+                continue
             values.append(_convert(name, base, size, value))
         overrides: dict[int, int] = {}
         if len(inputs) != len(self._input_specs):
@@ -229,10 +244,17 @@ class Interpreter:
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Sensor truths (bool[S]) and goal activations (float[G], in [0, 1]) for
         converted input ``values`` and proposition ``counts``."""
-        truths = counts > 0
-        if len(self._computed):
+        if self._all_computed:
+            s = [False] * len(self.sensor_names) if self._needs_truth_list else None
+            truths = np.array(self._sensor_fn(values, s), dtype=bool)
+        else:
+            truths = counts > 0
+            if len(self._computed):
+                s = truths.tolist() if self._needs_truth_list else None
+                truths[self._computed] = self._sensor_fn(values, s)
+        if self._all_goal_exprs:
             s = truths.tolist() if self._needs_truth_list else None
-            truths[self._computed] = self._sensor_fn(values, s)
+            return truths, np.array(self._goal_fn(values, s), dtype=np.float64)
         goals = np.zeros(self._n_goals)
         if len(self._goal_expr_index):
             s = truths.tolist() if self._needs_truth_list else None
@@ -241,9 +263,10 @@ class Interpreter:
             goals[self._goal_sensor_index] = 1.0 - truths[self._goal_sensor_target]
         return truths, goals
 
-    def links(self, truths: np.ndarray) -> tuple[TickLinks, Callable | None]:
+    def links(self, truths: np.ndarray) -> tuple[TickLinks, Callable | None, list[float]]:
         """The active links for one truth pattern and, for a small network, its compiled
-        threshold loop (`runtime.kernels`); memoized, because patterns repeat a lot."""
+        threshold loop (`runtime.kernels`) and Δ1 as a list; memoized, because patterns
+        repeat a lot."""
         key = truths.tobytes()
         entry = self._link_cache.get(key)
         if entry is None:
@@ -251,7 +274,7 @@ class Interpreter:
                 self._link_cache.clear()
             links = self.topology.links(truths)
             loop = kernels.compile_loop(links, len(self.behavior_names), self._cap) if self._compiled else None
-            entry = self._link_cache[key] = (links, loop)
+            entry = self._link_cache[key] = (links, loop, links.state_drive.tolist())
         return entry
 
     def spread(self, state: State, inputs: Mapping[str, Any],
@@ -281,14 +304,15 @@ class Interpreter:
         """`spread` from already evaluated sensor truths (bool[S]) and goal activations
         (float[G]): for hosts that predict propositions rather than inputs, and for tests
         that drive the spreading rules directly."""
-        links, loop = self.links(truths)
-        drive = links.state_drive + self.topology.goal_drive(goals)
+        links, loop, state_drive = self.links(truths)
         params = self.params
         if loop is not None:
+            drive = self._drive_fn(state_drive, goals.tolist())
             values_after, theta, theta_after, rounds, winner = loop(
-                state.activation.tolist(), drive.tolist(), state.theta, self._decay, params.max_rounds)
+                state.activation.tolist(), drive, state.theta, self._decay, params.max_rounds)
             activation = np.array(values_after, dtype=np.float64)
         else:
+            drive = links.state_drive + self.topology.goal_drive(goals)
             activation, theta, theta_after, rounds, winner = kernels.numpy_loop(
                 self.topology, links, state.activation, state.theta, drive, self._cap, self._decay,
                 params.max_rounds)
@@ -386,7 +410,7 @@ class Interpreter:
 
 # --- helpers -----------------------------------------------------------------------------
 
-_REAL_TYPES = (float, int)
+_FLOAT_ONLY = {float}
 
 
 def _describe(value: Any) -> str:

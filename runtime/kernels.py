@@ -74,6 +74,29 @@ def spread_round(topology: Topology, links: TickLinks, activation: np.ndarray, d
     return raw
 
 
+def compile_drive(topology: Topology) -> Callable[[list, list], list]:
+    """``drive(state_drive, goals) -> list``: Δ1 + Δ2 per behavior, as generated code, with
+    the same additions in the same order as `Topology.goal_drive` (entry order)."""
+    B = topology.n_behaviors
+    terms: list[list[str]] = [[] for _ in range(B)]
+    if topology.rule == "mkc":
+        for b, g, w in zip(topology.goal_b.tolist(), topology.goal_g.tolist(), topology.goal_w.tolist()):
+            terms[b].append(f"{w!r} * g[{g}]")
+        parts = [" + ".join(t) if t else "0.0" for t in terms]
+    else:
+        gains: list[list[str]] = [[] for _ in range(B)]
+        losses: list[list[str]] = [[] for _ in range(B)]
+        for b, g, w in zip(topology.addg_b.tolist(), topology.addg_g.tolist(), topology.addg_w.tolist()):
+            gains[b].append(f"{w!r} * g[{g}]")
+        for b, g, w in zip(topology.delg_b.tolist(), topology.delg_g.tolist(), topology.delg_w.tolist()):
+            losses[b].append(f"{w!r} * (1.0 - g[{g}])")
+        parts = [f"({' + '.join(gains[b]) or '0.0'}) - ({' + '.join(losses[b]) or '0.0'})" for b in range(B)]
+    source = "def drive(s, g):\n    return [" + ", ".join(f"s[{b}] + ({parts[b]})" for b in range(B)) + "]\n"
+    namespace: dict = {"__builtins__": {}}
+    exec(compile(source, "<goal drive>", "exec"), namespace)
+    return namespace["drive"]
+
+
 def _winner(indices: tuple[int, ...], values: tuple[float, ...], theta: float) -> int:
     best = max(x for x in values if x > theta)
     floor = best - TIE_TOLERANCE * best

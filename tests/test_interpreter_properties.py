@@ -224,7 +224,7 @@ def test_raising_a_goal_never_lowers_a_behavior_that_adds_it_and_deletes_no_goal
     truths, goals = it.evaluate(values, state.counts)
     raised = goals.copy()
     raised[g] = data.draw(st.floats(min_value=goals[g], max_value=1.0))
-    links, _ = it.links(truths)
+    links = it.links(truths)[0]
     internal = it.topology.internal(state.activation, links)
     before = state.activation + (links.state_drive + it.topology.goal_drive(goals)) + internal
     after = state.activation + (links.state_drive + it.topology.goal_drive(raised)) + internal
