@@ -6,9 +6,11 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from bndsl import ir
-from planner_networks import SYMBOLIC_EXAMPLES, example, symbolic_network
+from planner_networks import SYMBOLIC_EXAMPLES, example, plan_settings, symbolic_network, symbolic_networks
 from runtime.interpreter import Interpreter
 from runtime.runner import run
 from runtime.worlds import WORLDS, create_world
@@ -199,3 +201,18 @@ def test_each_planned_behavior_is_held_for_the_models_ticks_per_step():
     chain = example("chain")                      # `first` deletes its own precondition
     record = run(chain, TwoTickWorld(chain), planning=True)
     assert record.achieved and record.planning.replans >= 1
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(symbolic_networks(), plan_settings, st.booleans())
+def test_no_run_beats_the_breadth_first_optimum(network, plan, planning):
+    """The baseline is a lower bound: every run that reaches the goals takes at least as many
+    selections.  (The search may give up after 50,000 states, but not before depth 6 with
+    at most 5 behaviors: 5^0 + ... + 5^5 < 50,000.)"""
+    best = shortest_plan(Interpreter(network), network.init)
+    record = run(network, SymbolicWorld(network), planning=planning, plan=plan, max_ticks=30)
+    if record.achieved:
+        if best is not None:
+            assert record.selections >= len(best)
+        else:
+            assert record.selections > 6
