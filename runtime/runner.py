@@ -65,14 +65,15 @@ class PlanExecutor:
         self.stats = PlanningStats()
         self.on_tree = on_tree
 
-    def choose(self, state: State, tick: Spread, model: ForwardModel) -> int | None:
+    def choose(self, state: State, tick: Spread, model: Callable[[], ForwardModel]) -> int | None:
         """The behavior to run this tick, given the real tick (spread on ``state``) and a
-        forward model whose initial state is the world's now."""
+        function giving a forward model whose initial state is the world's now (called
+        only when a tree is built)."""
         if self.queue and not tick.executable[self.queue[0]]:
             self.stats.replans += 1
             self.queue = []
         if not self.queue:
-            self.planner.model = model
+            model = self.planner.model = model()
             tree = self.planner.build(state, root_tick=tick)
             self.stats.decisions += 1
             self.stats.nodes += tree.nodes
@@ -153,7 +154,7 @@ def run(
         if executor is None:
             selected = spread.winner
         else:
-            selected = executor.choose(state, spread, world.forward_model())
+            selected = executor.choose(state, spread, world.forward_model)
         result = interpreter.commit(state, spread, selected)
         if on_tick is not None:
             on_tick(result)
