@@ -2,7 +2,7 @@
 
 The workload is a real sweep (`runtime.sweep.run_sweep`, results written to a temporary
 directory as `bnc sweep` does): the Khepera battery network, no planning, three values of
-θ × N trials, each episode 300 ticks of the pymunk world (~0.1 s).  Times are wall-clock
+θ × N trials, each episode 1000 ticks of the pymunk world (~0.15 s).  Times are wall-clock
 for the whole sweep, pool start-up included, best of two.  Also shown: the same sweep in
 this process (the cost of one episode without any task overhead) and, with ``--dask``, on
 a Dask `LocalCluster` of two worker processes on 127.0.0.1 (the scale-out path's overhead).
@@ -24,12 +24,13 @@ from runtime.sweep import ResultStore, SweepDefinition, parse_parameter, run_swe
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAM = ROOT / "examples" / "khepera.bn"
+TICKS = 1000
 
 
 def workload(trials: int) -> SweepDefinition:
     return SweepDefinition(program=str(PROGRAM), program_sha256="bench", network=bndsl.load(str(PROGRAM)),
                            world="khepera", parameters=(parse_parameter("theta=30,45,60"),), trials=trials,
-                           seed=1, max_ticks=300)
+                           seed=1, max_ticks=TICKS)
 
 
 def time_sweep(definition: SweepDefinition, make_executor) -> tuple[float, list]:
@@ -44,7 +45,7 @@ def time_sweep(definition: SweepDefinition, make_executor) -> tuple[float, list]
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--trials", type=int, default=12, help="trials per setting (3 settings)")
+    parser.add_argument("--trials", type=int, default=20, help="trials per setting (3 settings)")
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--dask", action="store_true", help="also time a LocalCluster of 2 workers")
     args = parser.parse_args()
@@ -52,10 +53,12 @@ def main() -> None:
     definition = workload(args.trials)
     episodes = definition.task_count
     print(f"bnc sweep throughput: khepera.bn, theta=30,45,60 x {args.trials} trials = {episodes} episodes "
-          f"of 300 ticks, best of {args.repeats}")
+          f"of {TICKS} ticks, best of {args.repeats}")
     print(f"{'executor':<28} {'seconds':>8} {'episodes/s':>11}")
-    configurations = [("in this process", InlineExecutor), ("1 local worker", lambda: ProcessExecutor(1)),
-                      ("2 local workers", lambda: ProcessExecutor(2))]
+    preload = ("runtime.sweep", "runtime.worlds.khepera_host")
+    configurations = [("in this process", InlineExecutor),
+                      ("1 local worker", lambda: ProcessExecutor(1, preload)),
+                      ("2 local workers", lambda: ProcessExecutor(2, preload))]
     best: dict[str, float] = {}
     reference = None
     for _ in range(args.repeats):           # interleaved, so a burst of other load hits every row alike

@@ -165,22 +165,24 @@ class ProcessExecutor(Executor):
 
     Processes come from a *forkserver*: forking the caller directly would copy whatever
     threads it runs (a Dask client's event loop, a progress bar's monitor) in an unknown
-    state, and spawning a fresh interpreter per worker costs more start-up.  At most a few
-    tasks per worker are in flight, so cancelling is quick and memory stays flat however
-    many tasks there are.
+    state, and spawning a fresh interpreter per worker costs more start-up.  The server
+    imports the task function's module and ``preload`` (e.g. the world's module) once, and
+    every worker forked from it starts with them loaded.  At most a few tasks per worker
+    are in flight, so cancelling is quick and memory stays flat however many tasks there are.
     """
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, preload: Sequence[str] = ()):
         if workers < 1:
             raise ValueError("a process pool needs at least one worker")
         self.workers = workers
+        self.preload = tuple(preload)
         self.description = f"{workers} local process{'es' if workers > 1 else ''}"
         self.restarts = 0
         self._pool: cf.ProcessPoolExecutor | None = None
 
     def _start(self, function: Callable[..., Any], shared: Any) -> cf.ProcessPoolExecutor:
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload([function.__module__])
+        context.set_forkserver_preload([function.__module__, *self.preload])
         return cf.ProcessPoolExecutor(self.workers, mp_context=context, initializer=_init_worker, initargs=(shared,))
 
     def worker_pids(self) -> list[int]:
@@ -330,11 +332,14 @@ class DaskExecutor(Executor):
             submit()
             for future in stream:
                 task, _ = running.pop(future.key)
-                if future.status == "finished":
-                    outcome = Outcome(task, future.result())
-                else:
-                    exc = future.exception()
-                    outcome = Outcome(task, error=describe_error(exc) if exc else f"task {future.status}")
+                try:
+                    if future.status == "finished":
+                        outcome = Outcome(task, future.result())
+                    else:
+                        exc = future.exception()
+                        outcome = Outcome(task, error=describe_error(exc) if exc else f"task {future.status}")
+                except Exception as exc:    # cancelled by the cluster, result lost with its worker
+                    outcome = Outcome(task, error=describe_error(exc))
                 future.release()
                 yield outcome
                 submit()
@@ -363,8 +368,8 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
     """The executor for ``--workers W`` / ``--scheduler ADDRESS`` (not both).
 
     ``workers`` None means one process per CPU; 0 runs in this process.  ``requires``
-    names the modules the tasks' functions live in; a Dask cluster is checked to import
-    them on every worker.  Raises `ExecutionError` (one line) when the scheduler is
+    names the modules the tasks need (their function's, the world's): a Dask cluster is
+    checked to import them on every worker, local workers start with them imported.  Raises `ExecutionError` (one line) when the scheduler is
     malformed or unreachable, or has no workers, or workers that cannot run the tasks.
     """
     if scheduler is not None:
@@ -375,4 +380,4 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
         workers = os.cpu_count() or 1
     if workers < 0:
         raise ExecutionError(f"--workers: expected 0 or more, got {workers}")
-    return InlineExecutor() if workers == 0 else ProcessExecutor(workers)
+    return InlineExecutor() if workers == 0 else ProcessExecutor(workers, preload=requires)

@@ -101,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
         store = ResultStore.prepare(args.out, definition, args.resume)
     except SweepError as exc:
         raise UsageError(str(exc)) from None
-    with open_executor_from_args(args) as executor:
+    world_module = WORLDS[args.world].partition(":")[0]
+    with open_executor_from_args(args, requires=("runtime.sweep", world_module)) as executor:
         return _sweep(args, store, executor)
 
 
