@@ -243,6 +243,14 @@ class SweepDefinition:
         """Every combination of the parameters' values, the first parameter varying slowest."""
         return list(itertools.product(*(p.values for p in self.parameters)))
 
+    def setting(self, index: int) -> tuple:
+        """``settings[index]`` without building the list (a worker needs one setting)."""
+        values = []
+        for parameter in reversed(self.parameters):
+            index, position = divmod(index, len(parameter.values))
+            values.append(parameter.values[position])
+        return tuple(reversed(values))
+
     @property
     def task_count(self) -> int:
         return math.prod(len(p.values) for p in self.parameters) * self.trials
@@ -274,9 +282,11 @@ class SweepDefinition:
 
     def tasks(self) -> list[Task]:
         """One task per (setting, trial), in task order."""
+        digest = self.digest
+        seeds = [self.trial_seed(trial) for trial in range(self.trials)]
         return [
-            Task(f"bn-sweep-{self.digest}-{index}-{trial}", (index, trial, self.trial_seed(trial)))
-            for index in range(len(self.settings))
+            Task(f"bn-sweep-{digest}-{index}-{trial}", (index, trial, seeds[trial]))
+            for index in range(self.task_count // self.trials)
             for trial in range(self.trials)
         ]
 
@@ -312,7 +322,7 @@ def run_episode(network: ir.Network, world_name: str, seed: int, *, plan: bool =
 def run_task(definition: SweepDefinition, setting_index: int, trial: int, seed: int) -> dict[str, Any]:
     """The worker side of one task: the episode's measures (no setting, no timing, so the
     result depends on the arguments alone)."""
-    network = apply_setting(definition.network, definition.parameters, definition.settings[setting_index])
+    network = apply_setting(definition.network, definition.parameters, definition.setting(setting_index))
     summary = run_episode(network, definition.world, seed, plan=definition.planning,
                           max_ticks=definition.max_ticks, until=definition.until,
                           world_options=dict(definition.world_options))

@@ -119,6 +119,13 @@ def test_task_seeds_are_fixed_numbers_and_unrelated_for_neighbours():
     assert len(seeds) == 2000 and all(0 <= s < 2**31 for s in seeds)
 
 
+def test_settings_are_the_product_first_parameter_slowest():
+    work = definition(1, 300, "gamma=20,70", "phi=10,20,40", "rule=mkc,maes89")
+    assert work.settings[:3] == [(20.0, 10.0, "mkc"), (20.0, 10.0, "maes89"), (20.0, 20.0, "mkc")]
+    assert [work.setting(i) for i in range(len(work.settings))] == work.settings
+    assert len(work.tasks()) == work.task_count == 12
+
+
 def test_plan_settings_need_planning():
     with pytest.raises(SweepError, match="plan setting, but planning is off"):
         definition(1, 300, "depth=2,4")
