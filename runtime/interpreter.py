@@ -115,6 +115,8 @@ class Interpreter:
             raise ValueError(f"unknown rule `{self.rule}` (expected one of {', '.join(RULES)})")
         if params.max_rounds < 1:
             raise ValueError("max_rounds must be at least 1")
+        if not params.gamma > 0:
+            raise ValueError("gamma must be positive: the internal links are scaled by phi/gamma and delta/gamma")
         self.topology = Topology(network, self.rule)
         self.behavior_names = tuple(b.name for b in network.behaviors)
         self.sensor_names = tuple(s.name for s in network.sensors)

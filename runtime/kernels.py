@@ -14,8 +14,9 @@ link pattern.  Two implementations of the same rules (spec/semantics.md sections
   gone before the inputs are read.  The generated code has no loop over behaviors; it
   is the same idea as the C backend's generated step function, in Python.
 
-Both are tested against each other and against the scalar oracle; they may differ in
-the last bits because they add in different orders (spec/semantics.md section 3).
+Both perform the same floating-point operations in the same order (spec/semantics.md
+section 3: every sum left to right), so they agree to the last bit -- and so does the
+generated C.  The tests hold them to exact equality.
 """
 
 from __future__ import annotations
@@ -68,7 +69,7 @@ def spread_round(topology: Topology, links: TickLinks, activation: np.ndarray, d
     raw = activation + drive
     raw += topology.internal(activation, links)
     np.maximum(raw, 0.0, out=raw)
-    total = raw.sum()
+    total = float(np.cumsum(raw)[-1]) if len(raw) else 0.0   # left to right, as the generated code and C
     if total > cap:
         raw *= cap / total
     return raw

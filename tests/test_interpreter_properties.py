@@ -158,11 +158,10 @@ def test_compiled_and_numpy_kernels_agree(run, rule):
     network, records = run
     pairs = zip(ticks(network, records, rule, "compiled"), ticks(network, records, rule, "numpy"))
     for (_, _, _, compiled, _), (_, _, _, vectorized, _) in pairs:
-        np.testing.assert_allclose(compiled.activation, vectorized.activation, rtol=1e-9, atol=1e-9)
-        assert (compiled.rounds, compiled.theta) == (vectorized.rounds, vectorized.theta)
-        if _near_tie(compiled):
-            return
-        assert compiled.selected == vectorized.selected
+        # the same operations in the same order: equal to the last bit, ties included
+        assert compiled.activation.tobytes() == vectorized.activation.tobytes()
+        assert (compiled.rounds, compiled.theta, compiled.selected) == \
+            (vectorized.rounds, vectorized.theta, vectorized.selected)
 
 
 def _same_outputs(a: dict, b: dict) -> bool:
