@@ -17,8 +17,8 @@ files written from them -- are identical for any number of workers.  Wall-clock 
 Statistics (no scipy: the few formulas are below, each tested against hand-computed values):
 median, mean, interquartile range, a percentile-bootstrap 95% interval of the median (and
 of the ratio of medians, resampling trials in pairs), how many trials planning won, and
-the two-sided Wilcoxon signed-rank test of the paired differences (exact distribution when
-there are no tied differences and n <= 50, else the normal approximation with tie and
+the two-sided Wilcoxon signed-rank test of the paired differences (the exact permutation
+distribution for n <= 50, ties included, else the normal approximation with tie and
 continuity corrections; zero differences are dropped, Wilcoxon's convention).
 """
 
@@ -42,6 +42,7 @@ CONDITION_TITLES = {"network": "network alone", "planning": "with planning"}
 BOOTSTRAP_RESAMPLES = 10_000
 DEFAULT_MAX_TICKS = 20_000
 PATH_EVERY = 4
+EXACT_LIMIT = 50
 """Keep every 4th position of a trial's path for the trajectory plots."""
 
 
@@ -119,18 +120,28 @@ def average_ranks(values: np.ndarray) -> np.ndarray:
     return ranks
 
 
-def signed_rank_distribution(n: int) -> np.ndarray:
-    """How many of the 2^n sign patterns give each rank sum W+ = 0 .. n(n+1)/2 (exact in
-    float64 up to n = 50, where the largest count is below 2^53)."""
-    counts = np.zeros(n * (n + 1) // 2 + 1)
+def signed_rank_distribution(weights: Sequence[int]) -> np.ndarray:
+    """How many of the 2^n sign patterns give each signed-rank sum 0 .. sum(weights), for
+    integer rank ``weights`` (the ranks, or twice the average ranks when there are ties).
+    Exact in float64 for n <= 50, where every count is below 2^53."""
+    counts = np.zeros(int(sum(weights)) + 1)
     counts[0] = 1.0
-    for rank in range(1, n + 1):
-        counts[rank:] = counts[rank:] + counts[:-rank].copy()
+    for weight in weights:
+        weight = int(weight)
+        if weight:
+            counts[weight:] = counts[weight:] + counts[:-weight].copy()
+        else:
+            counts *= 2.0
     return counts
 
 
 def wilcoxon_signed_rank(x: Sequence[float], y: Sequence[float]) -> WilcoxonResult:
-    """The two-sided signed-rank test of H0: the differences x - y are symmetric about 0."""
+    """The two-sided signed-rank test of H0: the differences x - y are symmetric about 0.
+
+    For n <= 50 the p-value is exact: the permutation distribution of W+ over all 2^n sign
+    patterns of the observed ranks (twice the average ranks when magnitudes tie, so the
+    sums stay integers).  Beyond that, the normal approximation with the tie correction of
+    the variance and a continuity correction of 0.5."""
     d = np.asarray(x, dtype=float) - np.asarray(y, dtype=float)
     zeros = int(np.count_nonzero(d == 0.0))
     d = d[d != 0.0]
@@ -140,10 +151,10 @@ def wilcoxon_signed_rank(x: Sequence[float], y: Sequence[float]) -> WilcoxonResu
     magnitudes = np.abs(d)
     ranks = average_ranks(magnitudes)
     w_plus = float(ranks[d > 0].sum())
-    tied = len(np.unique(magnitudes)) < n
-    if not tied and n <= 50:
-        counts = signed_rank_distribution(n)
-        w = int(round(w_plus))
+    if n <= EXACT_LIMIT:
+        doubled = np.rint(2.0 * ranks).astype(int)
+        counts = signed_rank_distribution(doubled.tolist())
+        w = int(round(2.0 * w_plus))
         total = 2.0 ** n
         lower = counts[: w + 1].sum() / total
         upper = counts[w:].sum() / total
@@ -151,8 +162,7 @@ def wilcoxon_signed_rank(x: Sequence[float], y: Sequence[float]) -> WilcoxonResu
     mean = n * (n + 1) / 4.0
     _, tie_sizes = np.unique(magnitudes, return_counts=True)
     variance = n * (n + 1) * (2 * n + 1) / 24.0 - float(((tie_sizes ** 3) - tie_sizes).sum()) / 48.0
-    deviation = w_plus - mean
-    corrected = max(0.0, abs(deviation) - 0.5)
+    corrected = max(0.0, abs(w_plus - mean) - 0.5)
     z = corrected / math.sqrt(variance) if variance > 0 else 0.0
     return WilcoxonResult(w_plus, n, zeros, min(1.0, math.erfc(z / math.sqrt(2.0))), "normal")
 

@@ -35,8 +35,8 @@ def test_average_ranks_share_ties():
 
 def test_signed_rank_distribution_counts_subsets():
     # Subsets of {1, 2, 3} by sum: {} {1} {2} {3},{1,2} {1,3} {2,3} {1,2,3}
-    assert signed_rank_distribution(3).tolist() == [1, 1, 1, 2, 1, 1, 1]
-    assert signed_rank_distribution(20).sum() == 2 ** 20
+    assert signed_rank_distribution([1, 2, 3]).tolist() == [1, 1, 1, 2, 1, 1, 1]
+    assert signed_rank_distribution(list(range(1, 21))).sum() == 2 ** 20
 
 
 def test_wilcoxon_exact():
@@ -49,12 +49,23 @@ def test_wilcoxon_exact():
     assert wilcoxon_signed_rank([1, 2], [1, 2]).p_value == 1.0
 
 
-def test_wilcoxon_normal_approximation_with_ties_and_zeros():
-    # d = 2, 2, -2, 4, 5, 6 (and one zero, dropped): ranks 2 2 2 4 5 6, W+ = 19, n = 6,
-    # mean 10.5, variance 6*7*13/24 - (3^3 - 3)/48 = 22.25, z = (8.5 - 0.5) / sqrt(22.25).
+def test_wilcoxon_exact_with_ties_and_zeros():
+    # d = 2, 2, -2, 4, 5, 6 (and one zero, dropped): ranks 2 2 2 4 5 6, W+ = 19, n = 6.
+    # Sign patterns with W+ >= 19, i.e. negative ranks summing to <= 2: none, or one of the
+    # three 2s: 4 of 64, so p = 2 * 4/64.
     result = wilcoxon_signed_rank([2, 2, -2, 4, 5, 6, 7], [0, 0, 0, 0, 0, 0, 7])
-    assert (result.statistic, result.n, result.zeros, result.method) == (19, 6, 1, "normal")
-    assert result.p_value == pytest.approx(math.erfc(8.0 / math.sqrt(22.25) / math.sqrt(2.0)))
+    assert (result.statistic, result.n, result.zeros, result.method) == (19, 6, 1, "exact")
+    assert result.p_value == pytest.approx(8 / 64)
+
+
+def test_wilcoxon_normal_approximation_beyond_fifty_pairs():
+    # 60 differences 1..60 with the signs of 1..10 negative: W+ = 1830 - 55 = 1775,
+    # mean 915, variance 60*61*121/24 = 18452.5, z = (860 - 0.5) / sqrt(18452.5).
+    d = np.arange(1, 61, dtype=float)
+    d[:10] *= -1
+    result = wilcoxon_signed_rank(d, np.zeros(60))
+    assert (result.statistic, result.method) == (1775.0, "normal")
+    assert result.p_value == pytest.approx(math.erfc(859.5 / math.sqrt(18452.5) / math.sqrt(2.0)))
 
 
 def test_summary_and_ratio():
