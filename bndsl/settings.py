@@ -49,7 +49,8 @@ PARAMS = {
     s.name: s
     for s in (
         SettingSpec("phi", "number", 20.0, low=0, doc="φ, sensor → behavior gain"),
-        SettingSpec("gamma", "number", 70.0, low=0, doc="γ, goal → behavior gain"),
+        SettingSpec("gamma", "number", 70.0, low=0, low_open=True,
+                    doc="γ, goal → behavior gain (> 0: φ/γ and δ/γ scale the internal links)"),
         SettingSpec("delta", "number", 50.0, low=0, doc="δ, conflictor and protected-goal gain"),
         SettingSpec("theta", "number", 45.0, low=0, low_open=True, doc="θ, initial activation threshold"),
         SettingSpec("pi", "number", 20.0, low=0, low_open=True, doc="π, mean activation kept by the normalization"),
