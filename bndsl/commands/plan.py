@@ -189,18 +189,21 @@ def tree_text(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
 
 
 def tree_dot(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
-    """Graphviz DOT: one box per node (B_ij with a_ij), the chosen path bold."""
+    """Graphviz DOT: one box per node, labelled as Figure 2 (B_ij, the j-th node of level
+    i, with its behavior and a_ij), the chosen path bold."""
     chosen = _chosen(tree)
     names = [b.name for b in network.behaviors]
     out = [f"digraph {json.dumps(network.name + '_plan')} {{",
            f"  label={json.dumps(_header(network, planner, tree))};",
            "  node [shape=box, fontname=Helvetica];"]
     numbers: dict[int, int] = {}
+    per_level: dict[int, int] = {}
 
     def visit(node: SearchNode) -> None:
         numbers[id(node)] = len(numbers)
+        per_level[node.depth] = j = per_level.get(node.depth, 0) + 1
         name = "root" if node.behavior is None else names[node.behavior]
-        label = name if node.behavior is None else f"{name}\\na={_number(node.activation)}"
+        label = name if node.behavior is None else f"B{node.depth},{j}: {name}\\na={_number(node.activation)}"
         if node.stop is not None:
             label += f"\\n[{node.stop}]"
             if node.score is not None:
