@@ -63,20 +63,22 @@ def cache_dir() -> Path:
 
 
 def build(generated: codegen.Generated, kind: str = "exe", extra_flags: Sequence[str] = (),
-          cache: Path | None = None) -> Path:
-    """Compile ``generated`` to an executable (``kind="exe"``, needs main.c) or a shared
-    library (``kind="shared"``) and return its path; cached by content."""
+          cache: Path | None = None, extra_files: Mapping[str, str] | None = None) -> Path:
+    """Compile ``generated`` (plus ``extra_files``, e.g. a benchmark's own driver) to an
+    executable (``kind="exe"``: the files must hold one ``main``) or a shared library
+    (``kind="shared"``, main.c left out) and return its path; cached by content."""
     cc = compiler()
     if cc is None:
         raise CompileError(unavailable_reason())
     prefix = generated.context.prefix
-    sources = sorted(name for name in generated.files if name.endswith(".c") and (kind == "exe" or name != "main.c"))
+    files = {**generated.files, **(extra_files or {})}
+    sources = sorted(name for name in files if name.endswith(".c") and (kind == "exe" or name != "main.c"))
     flags = list(CC_FLAGS) + list(extra_flags)
     if kind == "shared":
         flags += ["-shared", "-fPIC"]
     digest = hashlib.sha256()
-    for name in sorted(generated.files):
-        digest.update(name.encode() + b"\0" + generated.files[name].encode() + b"\0")
+    for name in sorted(files):
+        digest.update(name.encode() + b"\0" + files[name].encode() + b"\0")
     digest.update(" ".join([cc, kind, *flags]).encode())
     key = digest.hexdigest()[:24]
     root = (cache or cache_dir()) / f"{prefix}-{key}"
@@ -86,7 +88,8 @@ def build(generated: codegen.Generated, kind: str = "exe", extra_flags: Sequence
     root.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(prefix=f"{prefix}-", dir=root.parent))
     try:
-        generated.write(work)
+        for name, text in files.items():
+            (work / name).write_text(text, encoding="ascii")
         command = [cc, *flags, *sources, "-lm", "-o", target.name]
         result = subprocess.run(command, cwd=work, capture_output=True, text=True)
         if result.returncode != 0:

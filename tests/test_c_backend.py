@@ -284,3 +284,26 @@ def test_bnc_compile_writes_the_files_and_reports(tmp_path):
     assert main(["compile", str(ROOT / "examples" / "khepera.bn"), "-o", str(tmp_path / "np"), "--no-plan"]) == 0
     assert "khepera_planner" not in (tmp_path / "np" / "khepera.h").read_text()
     assert main(["compile", str(ROOT / "examples" / "khepera.bn")]) == 1
+
+
+@pytest.mark.parametrize("rule", ["mkc", "maes89"])
+def test_a_large_random_network_matches_the_interpreter(rule: str):
+    """60 behaviors over 120 propositions (the interpreter's numpy path, not its small kernel)."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_interpreter import random_counts, random_network
+
+    network = random_network(60, seed=4, rule=rule)
+    records = random_counts(network, 40, seed=5)
+    assert_traces_match(c_lines(network, records), python_lines(network, records))
+
+
+def test_bnc_run_with_the_c_backend_gives_the_python_summary(capsys):
+    from bndsl.cli import main
+
+    summaries = []
+    for backend in ("py", "c"):
+        assert main(["run", str(ROOT / "examples" / "khepera.bn"), "--world", "khepera", "--backend", backend,
+                     "--seed", "3", "--max-ticks", "400", "--json"]) == 0
+        summaries.append(json.loads(capsys.readouterr().out.splitlines()[-1]))
+    assert summaries[0] == summaries[1]
+    assert summaries[0]["ticks"] == 400

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from bndsl import ir
 from bndsl.codegen import tables as tbl
 from bndsl.codegen.expressions import ExpressionEmitter
-from bndsl.codegen.layout import Field, Table, struct_size
+from bndsl.codegen.layout import Field, Table, index_ctype, struct_size
 from bndsl.codegen.names import Namer, c_string, json_key, member_names, sanitize
 from bndsl.codegen.numbers import c_bool, c_double
 from bndsl.codegen.plan import PlanContext, build_plan
@@ -186,6 +186,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
         Field("double", "drive", nb, "delta1 + delta2 of this tick"),
         Field("double", "internal", nb, "scratch: delta3 of the round being computed"),
     ]
+    pair_type = index_ctype(max(n_enable, n_conflict, 1))
     if rule == "maes89":
         state_fields += [
             Field("double", "inhibition", nb, "scratch: activation taken by conflictors"),
@@ -198,16 +199,19 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
         Field("int", "rounds", None, "spreading rounds of the last spread"),
         Field("int", "winner", None, "the last spread's winner, -1 for none"),
         Field("int", "committed", None, "the behavior the last commit ran, -1 for none"),
+        Field("int", "n_executable", None, "executable behaviors this tick"),
+        Field("int", "n_backward", None, "active predecessor (backward) links this tick"),
+        Field("int", "n_forward", None, "active successor (forward) links this tick"),
+        Field("int", "n_conflict", None, "active conflictor links this tick"),
         Field("int", "count", ns, "proposition counts (state propositions are true while > 0)"),
+        Field(index_ctype(max(nb - 1, 0)), "executable_list", nb, "the executable behaviors, in order"),
+        Field(pair_type, "backward", n_enable, "enabling pairs whose predecessor link is active"),
+        Field(pair_type, "forward", n_enable, "enabling pairs whose successor link is active"),
+        Field(pair_type, "conflict", n_conflict, "conflicting pairs whose conflictor link is active"),
         Field("unsigned char", "sensor", ns, "sensor truth of the last perception"),
         Field("unsigned char", "executable", nb, "executable behaviors of the last perception"),
     ]
-    if rule == "mkc":
-        state_fields += [
-            Field("unsigned char", "enable_active", n_enable, "per enabling pair: a shared sensor is false"),
-            Field("unsigned char", "conflict_active", n_conflict, "per conflicting pair: a shared sensor is true"),
-        ]
-    else:
+    if rule == "maes89":
         state_fields.append(Field("unsigned char", "conflict_mutual", n_conflict,
                                   "per conflicting pair: the reverse pair is active too"))
     input_fields = [Field(i.ctype, i.ident, i.size, f"input `{i.name}`") for i in inputs]
@@ -220,4 +224,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    state_sensors=state_sensors, sensor_code=sensor_code, goal_code=goal_code,
                    actions=actions, params=params, rule=rule, tables=tables,
                    state_fields=state_fields, input_fields=input_fields, output_fields=output_fields,
-                   helpers=emitter.helpers, init_counts=init_counts, plan=plan_context)
+                   helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
+                   extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
+                          "finite_weights": not any(v in ("NAN", "HUGE_VAL", "(-HUGE_VAL)")
+                                                    for t in tables for v in t.values)})
