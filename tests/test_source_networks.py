@@ -1,0 +1,39 @@
+"""Generated `.bn` programs: printed from random IR, parsed and checked by the real front
+end, they must trace exactly like the IR they came from (the interpreter's laws then hold
+for programs, not just for hand-built IR)."""
+
+from __future__ import annotations
+
+from hypothesis import HealthCheck, assume, given, settings
+
+import bndsl
+from bn_source import NotPrintable, source
+from runtime.interpreter import Interpreter
+from runtime.trace import format_record, trace_record
+from strategies import input_records, networks
+from test_interpreter_properties import runs
+
+SOURCE = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+def trace(network, records) -> list[str]:
+    it = Interpreter(network)
+    state = it.initial_state()
+    return [format_record(trace_record(it, it.tick(state, r))) for r in records]
+
+
+@SOURCE
+@given(runs(max_size=8))
+def test_a_printed_program_traces_like_its_ir(run):
+    network, records = run
+    try:
+        text = source(network)
+    except NotPrintable:
+        assume(False)
+    try:
+        checked = bndsl.loads(text, "<generated>")
+    except bndsl.CheckFailed as failure:
+        if {d.code for d in failure.diagnostics} == {"BN0207"}:
+            assume(False)               # a divisor that folds to 0 is rejected, by design
+        raise
+    assert trace(checked, records) == trace(network, records), text
