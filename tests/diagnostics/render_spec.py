@@ -141,6 +141,12 @@ CATALOGUE: dict[str, tuple[str, str, str, str, tuple[str, ...]]] = {
                "A literal beyond the range of an IEEE-754 double (about 1.8e308).",
                "Use a smaller number.",
                ("041_number_too_large",)),
+    "BN0215": ("error", "constants defined in a circle",
+               "Constants may be declared in any order, but a constant cannot (directly or "
+               "through others) read itself: it would have no value.  Reported once, at the "
+               "first constant of the circle.",
+               "Give one of the constants a value that does not read the others.",
+               ("090_const_cycle",)),
     "BN0301": ("error", "precondition is not a sensor",
                "`pre` lists sensors (propositions that are true or false each tick); goals, "
                "inputs and behaviors are not.",
@@ -209,13 +215,16 @@ CATALOGUE: dict[str, tuple[str, str, str, str, tuple[str, ...]]] = {
                "A count in `init` is at least 1; a proposition not listed starts at 0.",
                "Remove the entry or use a count >= 1.",
                ("058_init_count_zero",)),
-    "BN0503": ("error", "goal without expression on a non-sensor; init entry twice",
+    "BN0503": ("error", "goal without expression on a non-sensor",
                "`goal NAME` without `= EXPR` makes the sensor NAME a goal, so NAME must be a "
-               "declared sensor.  The same code is also used when `init` lists a proposition "
-               "twice.",
-               "Declare `sensor NAME`, or give the goal an expression; in `init` write "
-               "`NAME * N` once.",
-               ("059_goal_on_non_sensor", "061_init_listed_twice")),
+               "declared sensor.",
+               "Declare `sensor NAME`, or give the goal an expression.",
+               ("059_goal_on_non_sensor", "060_goal_on_input")),
+    "BN0504": ("error", "init lists a proposition twice",
+               "Each state proposition appears at most once in `init`; a count is written once, "
+               "as `NAME * N`.",
+               "In `init` write `NAME * N` once.",
+               ("061_init_listed_twice",)),
     "BN1001": ("warning", "goal that no behavior adds",
                "Nothing can achieve the goal, so it spreads activation to no behavior.",
                "Add the goal to the `add` list of the behavior that achieves it (or delete it).",
