@@ -423,3 +423,19 @@ def test_examples_are_canonically_formatted_or_fixable(capsys, tmp_path):
         copy = tmp_path / example.name
         copy.write_text(out)
         assert run(capsys, "fmt", "--check", str(copy))[0] == 0, example.name
+
+
+# Characters that str.splitlines() treats as line breaks but the .bn lexer does not (it
+# counts "\n" only); all are legal inside a comment.
+EXOTIC_BREAKS = ["\r", "\x0b", "\x0c", "\x1c", "\x1d", "\x1e", "\x85", "\u2028", "\u2029"]
+
+
+@pytest.mark.xfail(strict=True, reason="render() uses str.splitlines() (requests.md, for lead, #16)")
+@pytest.mark.parametrize("separator", EXOTIC_BREAKS, ids=lambda c: f"U+{ord(c):04X}")
+def test_rendered_source_line_after_odd_line_break_in_comment(capsys, tmp_path, separator):
+    path = tmp_path / "odd.bn"
+    path.write_text(f"network x\n# a{separator}comment\ninput d : real\nsensor far = d > $\n", newline="")
+    status, _out, err = run(capsys, "check", "-q", str(path))
+    lines = err.splitlines()
+    assert status == 1 and lines[0].startswith(f"{path}:4:18: error[BN0002]")
+    assert lines[1] == "    sensor far = d > $"

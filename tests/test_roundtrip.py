@@ -338,3 +338,24 @@ def test_program_files_exist():
 def test_tricky_expressions_round_trip(source):
     assert check_source(source)[0] is not None
     assert_round_trip(source)
+
+
+def comments(source: str) -> list[str]:
+    """Every comment's text, in order (the lexer's view: lines end at "\\n" only)."""
+    return [line[line.index("#"):].rstrip() for line in source.split("\n") if "#" in line]
+
+
+def test_comments_survive_formatting():
+    source = ("# head\nnetwork n  # name\ninput x : real # x\nsensor s = x > 1  # s\n"
+              "    # inside\nbehavior b { pre s }  # b\n# tail\n")
+    formatted = format_program(parse(source)[0], source)
+    assert sorted(comments(formatted)) == sorted(comments(source))
+
+
+@pytest.mark.xfail(strict=True, reason="formatter splits comments with str.splitlines() (requests.md, for lead, #16)")
+@pytest.mark.parametrize("separator", ["\r", "\x0b", "\x0c", "\x1c", "\x85", "\u2028", "\u2029"],
+                         ids=lambda c: f"U+{ord(c):04X}")
+def test_comments_with_odd_line_breaks_survive(separator):
+    source = f"network n  # a{separator}b\ninput x : real  # c\nsensor s = x > 1  # e\nbehavior b {{ pre s }}\n"
+    formatted = format_program(parse(source)[0], source)
+    assert comments(formatted) == comments(source)
