@@ -307,3 +307,77 @@ def test_bnc_run_with_the_c_backend_gives_the_python_summary(capsys):
         summaries.append(json.loads(capsys.readouterr().out.splitlines()[-1]))
     assert summaries[0] == summaries[1]
     assert summaries[0]["ticks"] == 400
+
+
+class PathModel:
+    """A forward model that predicts inputs: Khepera's readings as a deterministic function of
+    the behaviors run so far, so the program's `score = -min(light)` ranks the leaves."""
+
+    predicts_inputs = True
+
+    @staticmethod
+    def inputs(path: tuple[int, ...]) -> dict:
+        seed = 7
+        for b in path:
+            seed = (seed * 31 + b + 1) % 1009
+        light = [451.0 + (seed * (i + 3)) % 49 for i in range(8)]   # light_low: follow_light can run
+        ir_values = [float((seed * (i + 5)) % 1024) for i in range(8)]
+        return {"ir": ir_values, "light": light, "battery": float(seed % 1000),
+                "light_dist": float((seed * 7) % 790), "in_area": seed % 2 == 0}
+
+
+def test_host_world_model_callbacks_rank_leaves_like_the_python_planner():
+    import ctypes
+    import dataclasses
+
+    from runtime.forward_model import ForwardModel, Observation
+    from runtime.interpreter import Interpreter
+    from runtime.planner import Planner
+
+    network = bndsl.load(ROOT / "examples" / "khepera.bn")
+    network = dataclasses.replace(network, plan=dataclasses.replace(network.plan, depth=5, transpositions=False))
+
+    class Model(ForwardModel):
+        predicts_inputs = True
+
+        def initial(self):
+            return ()
+
+        def predict(self, state, behavior, controller):
+            return state + (behavior,)
+
+        def observe(self, state):
+            return Observation(PathModel.inputs(state), tuple([0] * len(network.sensors)))
+
+    interpreter = Interpreter(network)
+    tree = Planner(interpreter, Model()).build(interpreter.initial_state())
+
+    compiled = c_backend.CompiledNetwork(network)
+    slots: list[tuple[int, ...]] = [()] * (network.plan.depth + 1)
+    predict_type = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_int)
+    observe_type = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(ctypes.c_int))
+
+    def predict(_context, source, target, behavior):
+        slots[target] = slots[source] + (behavior,)
+
+    def observe(_context, slot, inputs, _counts):
+        values, _ = interpreter.convert_inputs(PathModel.inputs(slots[slot]))
+        compiled.inputs_from_doubles(inputs, compiled.flat_inputs(values))
+
+    class WorldModel(ctypes.Structure):
+        _fields_ = [("context", ctypes.c_void_p), ("predicts_inputs", ctypes.c_int),
+                    ("predict", predict_type), ("observe", observe_type)]
+
+    model = WorldModel(None, 1, predict_type(predict), observe_type(observe))
+    state, inputs, planner = compiled.buffer("state"), compiled.buffer("inputs"), compiled.buffer("planner")
+    compiled.init(state)
+    compiled.init_inputs(inputs)
+    length = compiled.plan(planner, state, inputs, ctypes.addressof(model))
+    assert tree.score_mode == "expression" and tree.nodes > 20
+    first_children, node = [], tree.root
+    while node.children:
+        node = node.children[0]
+        first_children.append(node.behavior)
+    assert tree.sequence != tuple(first_children)      # the score, not the ranking, chose
+    assert tuple(compiled.plan_step(planner, i) for i in range(length)) == tree.sequence
+    assert compiled.plan_nodes(planner) == tree.nodes
