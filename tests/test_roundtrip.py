@@ -9,13 +9,16 @@ line breaks, redundant parentheses, separators, comments).  For each program:
 
 - the checker accepts it (`check_source` returns a network);
 - ``parse(format(x)) == parse(x)`` (AST equality ignores spans);
-- formatting is idempotent: ``format(format(x)) == format(x)``.
+- formatting is idempotent: ``format(format(x)) == format(x)``;
+- every comment survives (possibly moved to a neighbouring line).
 
 Every file of `examples/` and `spec/conformance/` gets the same round trip.
 """
 
 from __future__ import annotations
 
+import json
+import string
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,7 +27,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bndsl import check_source
+from bndsl.exporters import to_dot
 from bndsl.formatter import format_program
+from bndsl.linkgraph import graph_json
 from bndsl.parser import parse
 from bndsl.settings import PARAMS, PLAN, SettingSpec
 
@@ -167,6 +172,8 @@ def subset(draw, items: list[str], max_size: int = 3) -> list[str]:
 
 def settings_block(draw, keyword: str, entries: list[str]) -> str:
     separator = draw(st.sampled_from(["\n    ", "; ", ", ", "  "]))
+    if separator.startswith("\n"):   # comments only where a line break follows
+        entries = [e + comment(draw) for e in entries[:-1]] + entries[-1:]
     return f"{keyword} {{ {separator.join(entries)} }}"
 
 
@@ -197,6 +204,14 @@ def settings_choice(draw, keyword: str, catalogue: dict[str, SettingSpec], scope
                                           for name in chosen])
 
 
+COMMENT_TEXT = st.text(alphabet=string.ascii_letters + string.digits + string.punctuation + " \t", max_size=20)
+
+
+def comment(draw) -> str:
+    """A trailing comment, or nothing (most lines have none)."""
+    return "  # " + draw(COMMENT_TEXT) if draw(st.integers(0, 4)) == 0 else ""
+
+
 def behavior_decl(draw, name: str, sensors: list[str], goals: list[str], outputs: dict[str, str],
                   scope: Scope) -> str:
     pre = subset(draw, sensors)
@@ -207,16 +222,25 @@ def behavior_decl(draw, name: str, sensors: list[str], goals: list[str], outputs
         f"{t} = " + (real_expr(draw, scope, 2) if outputs[t] == "real" else bool_expr(draw, scope, 2))
         for t in targets
     ]
+    multiline = draw(st.booleans())
     clauses = []
     for keyword, names in (("pre", pre), ("add", add), ("del", delete)):
         if names:
             clauses.append(f"{keyword} {', '.join(names)}")
     if assignments or draw(st.booleans()):
         separator = draw(st.sampled_from(["  ", "; ", "\n        "]))
+        if separator.startswith("\n") and multiline:   # a comment needs a line break after it
+            assignments = [a + comment(draw) for a in assignments[:-1]] + assignments[-1:]
         clauses.append("do { " + separator.join(assignments) + " }")
-    clauses = draw(st.permutations(clauses))
-    layout = draw(st.sampled_from(["\n    ", " "]))
-    return f"behavior {name} {{{layout}" + layout.join(clauses) + (" }" if layout == " " else "\n}")
+    clauses = list(draw(st.permutations(clauses)))
+    if not multiline:
+        return f"behavior {name} {{ " + " ".join(clauses) + " }"
+    lines = [f"behavior {name} {{" + comment(draw)]
+    for clause in clauses:
+        if draw(st.integers(0, 5)) == 0:
+            lines.append("    # " + draw(COMMENT_TEXT))
+        lines.append("    " + clause + comment(draw))
+    return "\n".join(lines + ["}"])
 
 
 @st.composite
@@ -291,11 +315,16 @@ def valid_programs(draw) -> str:
     text = []
     for item in [f"network {names.fresh()}"] + items:
         if draw(st.integers(0, 4)) == 0:
-            text.append("# a comment before " + item.split()[0])
-        text.append(item + (draw(st.sampled_from(["  # trailing", "\t# tab"])) if draw(st.integers(0, 5)) == 0 else ""))
+            text.append("# " + draw(COMMENT_TEXT))
+        text.append(item + comment(draw))
         if draw(st.booleans()):
             text.append("")
     return "\n".join(text) + "\n"
+
+
+def comments(source: str) -> list[str]:
+    """Every comment's text, in order (the lexer's view: lines end at "\\n" only)."""
+    return [line[line.index("#"):].rstrip() for line in source.split("\n") if "#" in line]
 
 
 def assert_round_trip(source: str, name: str = "<generated>") -> None:
@@ -306,6 +335,7 @@ def assert_round_trip(source: str, name: str = "<generated>") -> None:
     assert not diagnostics, f"formatted text does not parse: {[d.message for d in diagnostics]}\n{formatted}"
     assert again == program, f"parse(format(x)) != parse(x)\n--- source\n{source}\n--- formatted\n{formatted}"
     assert format_program(again, formatted) == formatted, "formatting is not idempotent"
+    assert sorted(comments(formatted)) == sorted(comments(source)), "a comment was lost or changed"
 
 
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -315,6 +345,10 @@ def test_generated_programs_check_and_round_trip(source):
     errors = [f"{d.code} {d.span.line}:{d.span.col} {d.message}" for d in diagnostics if d.is_error]
     assert network is not None, f"checker rejected a valid program: {errors}\n{source}"
     assert_round_trip(source)
+    # the exporters take every valid network
+    graph = json.loads(json.dumps(graph_json(network)))
+    assert [b["name"] for b in graph["behaviors"]] == [b.name for b in network.behaviors]
+    assert to_dot(network).startswith(f'digraph "{network.name}" {{')
 
 
 @pytest.mark.parametrize("path", PROGRAM_FILES, ids=lambda p: str(p.relative_to(ROOT)))
@@ -338,11 +372,6 @@ def test_program_files_exist():
 def test_tricky_expressions_round_trip(source):
     assert check_source(source)[0] is not None
     assert_round_trip(source)
-
-
-def comments(source: str) -> list[str]:
-    """Every comment's text, in order (the lexer's view: lines end at "\\n" only)."""
-    return [line[line.index("#"):].rstrip() for line in source.split("\n") if "#" in line]
 
 
 def test_comments_survive_formatting():
