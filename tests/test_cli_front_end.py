@@ -110,16 +110,17 @@ def test_warnings_go_to_stderr_and_exit_0(capsys):
 
 def test_rendered_diagnostic_has_source_line_caret_note_and_hint(capsys, tmp_path):
     path = tmp_path / "dup.bn"
-    path.write_text("network n\nsensor distance\ninput distance : real\n")
+    path.write_text("network n\ninput distance : real\nsensor distance\n")
     status, _out, err = run(capsys, "check", "-q", str(path))
     assert status == 1
-    lines = err.splitlines()
-    # inputs are declared first, so the sensor is the duplicate
-    assert lines[0] == f"{path}:2:8: error[BN0103]: `distance` is already declared as an input"
-    assert lines[1] == "    sensor distance"
-    assert lines[2] == "           ^~~~~~~~"
-    assert lines[3] == f"{path}:3:7: note: first declared here"
-    assert lines[5] == "          ^~~~~~~~"
+    assert err.splitlines() == [
+        f"{path}:3:8: error[BN0103]: `distance` is already declared as an input",
+        "    sensor distance",
+        "           ^~~~~~~~",
+        f"{path}:2:7: note: first declared here",
+        "    input distance : real",
+        "          ^~~~~~~~",
+    ]
 
     path.write_text("network n\ninput distance : real\nsensor far = distnce > 1\n")
     _status, _out, err = run(capsys, "check", "-q", str(path))
