@@ -237,3 +237,12 @@ def test_missing_file_and_directory(tmp_path):
 def test_deeply_nested_expressions(tmp_path, expression):
     # (parentheses alone nest fine: they make no AST node)
     check_text(tmp_path, f"network deep\nsensor s = {expression}\nbehavior b {{ pre s }}\n")
+
+
+@pytest.mark.xfail(strict=True, reason="RecursionError on a long chain of constants (requests.md, for lead, #13)")
+def test_long_constant_chain_in_reverse_order(tmp_path):
+    """Constants resolve in any order (checker._const recurses into what a constant reads)."""
+    count = 1500
+    lines = [f"const c{i} = c{i - 1} + 1" for i in range(count - 1, 0, -1)] + ["const c0 = 0"]
+    check_text(tmp_path, "network chain\ninput d : real\n" + "\n".join(lines)
+               + f"\nsensor s = d > c{count - 1}\ngoal g = d\nbehavior b {{ pre s add g }}\n")
