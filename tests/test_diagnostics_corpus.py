@@ -164,3 +164,15 @@ def test_every_code_is_documented() -> None:
     assert not missing, f"codes missing from spec/diagnostics.md: {sorted(missing)}"
     stale = documented - set(source_codes())
     assert not stale, f"spec/diagnostics.md documents codes nothing emits: {sorted(stale)}"
+
+
+def test_spec_diagnostics_is_generated_from_the_corpus() -> None:
+    """The document shows real messages: it must be what the generator writes today."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("render_spec", CORPUS / "render_spec.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert set(module.CATALOGUE) == set(source_codes()), "render_spec.CATALOGUE lacks or has extra codes"
+    assert SPEC.read_text(encoding="utf-8") == module.render(), (
+        "spec/diagnostics.md is stale: run `.venv/bin/python tests/diagnostics/render_spec.py > spec/diagnostics.md`")
