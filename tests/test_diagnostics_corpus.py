@@ -127,12 +127,19 @@ def source_codes() -> dict[str, set[Path]]:
     return codes
 
 
+FRONT_END_COMMANDS = {"check.py", "graph.py", "fmt.py", "_load.py"}
+
+
 def front_end_codes() -> set[str]:
-    """Codes that `bnc check` itself can emit: those of the parser, checker and loaders
-    (a code generator's own codes are documented, but no `.bn` file can reach them)."""
-    back_end = ROOT / "bndsl" / "codegen"
-    return {code for code, files in source_codes().items()
-            if any(not (ROOT / f).is_relative_to(back_end) for f in files)}
+    """Codes that `bnc check` itself can emit: those of the top-level `bndsl` modules
+    (parser, checker, loaders) and of the check/graph/fmt commands.  Codes of other
+    stages (a code generator, runtime commands) must be documented, but no `.bn` file
+    given to `bnc check` can reach them."""
+    def is_front_end(path: Path) -> bool:
+        parts = path.parts[1:]          # below bndsl/
+        return len(parts) == 1 or (parts[0] == "commands" and parts[-1] in FRONT_END_COMMANDS)
+
+    return {code for code, files in source_codes().items() if any(is_front_end(f) for f in files)}
 
 
 def corpus_codes(include_xfail: bool) -> set[str]:
