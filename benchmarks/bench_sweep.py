@@ -72,7 +72,7 @@ def main() -> None:
 
         name = "Dask LocalCluster, 2 workers"
         with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None) as cluster:
+                          dashboard_address="127.0.0.1:0") as cluster:
             for _ in range(args.repeats):
                 seconds, rows = time_sweep(definition, lambda: DaskExecutor(cluster.scheduler_address))
                 assert rows == reference, "Dask gave other results"

@@ -56,7 +56,7 @@ def cluster():
     from distributed import LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None, death_timeout=60) as local:
+                      dashboard_address="127.0.0.1:0", death_timeout=60) as local:
         yield local
 
 
@@ -283,7 +283,7 @@ def test_interrupt_then_resume_gives_the_uninterrupted_results(tmp_path):
 def test_ctrl_c_on_the_command_line_then_resume(reference, tmp_path):
     """A real SIGINT to a running `bnc sweep`: exit 130, finished rows kept, --resume finishes."""
     out = tmp_path / "out"
-    slow = ["--param", "gamma=20,30", "--trials", "8", "--max-ticks", "1000"]
+    slow = ["--param", "gamma=20,30", "--trials", "12", "--max-ticks", "600"]
     command = [sys.executable, "-m", "bndsl", "sweep", ROBOT, "--world", "symbolic", *slow, "--out", str(out),
                "--workers", "1"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -301,7 +301,7 @@ def test_ctrl_c_on_the_command_line_then_resume(reference, tmp_path):
     assert process.returncode == 130, stderr
     assert "run the same command with --resume" in stderr and "Traceback" not in stderr
     kept = json.loads((out / "results.json").read_text())
-    assert 2 <= kept["finished"] < 16
+    assert 2 <= kept["finished"] <= 24                      # < 24 but for a very late signal
     assert main(["sweep", ROBOT, "--world", "symbolic", *slow, "--out", str(out), "--workers", "2", "--resume"]) == 0
     main(["sweep", ROBOT, "--world", "symbolic", *slow, "--out", str(tmp_path / "whole"), "--workers", "0"])
     assert files(out) == files(tmp_path / "whole")

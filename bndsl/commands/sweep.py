@@ -107,19 +107,41 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace, store, executor) -> int:
+    """Run, then report; Ctrl-C in either stops with a line saying what is on disk (130)."""
+    total = store.definition.task_count
+    try:
+        new_rows, failures, seconds = _execute(args, store, executor)
+    except KeyboardInterrupt:
+        finished = sum(r.ok for r in store.rows.values())
+        print(f"bnc sweep: interrupted with {finished} of {total} episodes in {args.out}; "
+              f"run the same command with --resume to finish", file=sys.stderr)
+        return 130
+    try:
+        return _report(args, store, new_rows, failures, seconds)
+    except KeyboardInterrupt:
+        print(f"bnc sweep: interrupted while reporting; the episodes are in {args.out}: "
+              f"run the same command with --resume to see the summary", file=sys.stderr)
+        return 130
+
+
+def _execute(args: argparse.Namespace, store, executor) -> tuple[list, int, float]:
+    """The sweep's missing episodes with a progress bar and a line per failed one:
+    (new rows, failures, seconds)."""
     from tqdm import tqdm
 
     from runtime.sweep import run_sweep
-    from runtime.sweep_report import format_table, plot_summary, summarize
 
     definition = store.definition
     done = len(store.rows)
     total = definition.task_count
     names = [p.name for p in definition.parameters]
     settings = definition.settings
+    failures = 0
+    print(f"bnc sweep: {len(settings)} setting{'s' if len(settings) != 1 else ''} x {definition.trials} "
+          f"trial{'s' if definition.trials != 1 else ''} = {total} episodes on {executor.description}"
+          + (f" ({done} already in {args.out})" if done else ""), file=sys.stderr)
     progress = tqdm(total=total, initial=done, unit="episode", file=sys.stderr, disable=None,
                     dynamic_ncols=True, desc="sweep")
-    failures = 0
 
     def on_row(row) -> None:
         nonlocal failures
@@ -131,22 +153,21 @@ def _sweep(args: argparse.Namespace, store, executor) -> int:
             tqdm.write(f"bnc: task failed: {where}trial {row.trial} seed {row.seed}: {row.error}", file=sys.stderr)
 
     started = time.perf_counter()
-    print(f"bnc sweep: {len(settings)} setting{'s' if len(settings) != 1 else ''} x {definition.trials} "
-          f"trial{'s' if definition.trials != 1 else ''} = {total} episodes on {executor.description}"
-          + (f" ({done} already in {args.out})" if done else ""), file=sys.stderr)
     try:
         new_rows = run_sweep(store, executor, on_row=on_row)
-    except KeyboardInterrupt:
-        progress.close()
-        finished = sum(r.ok for r in store.rows.values())
-        print(f"bnc sweep: interrupted with {finished} of {total} episodes in {args.out}; "
-              f"run the same command with --resume to finish", file=sys.stderr)
-        return 130
     except OSError as exc:
-        progress.close()
         raise InputError(f"cannot write to `{args.out}`: {exc.strerror or exc}") from None
-    progress.close()
-    seconds = time.perf_counter() - started
+    finally:
+        progress.close()
+    return new_rows, failures, time.perf_counter() - started
+
+
+def _report(args: argparse.Namespace, store, new_rows: list, failures: int, seconds: float) -> int:
+    """The summary line and table on stdout, the plot in DIR; the exit status."""
+    from runtime.sweep_report import format_table, plot_summary, summarize
+
+    definition = store.definition
+    total = definition.task_count
     summary = summarize(store)
     print(f"{definition.network.name} in the {definition.world} world"
           f"{' with planning' if definition.planning else ''}: {len(store.rows) - failures} of {total} episodes"
