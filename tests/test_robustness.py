@@ -89,6 +89,8 @@ def check_bytes(tmp_path: Path, data: bytes) -> None:
     path.write_bytes(data)
     status, out, err = bnc_check(path)
     assert_clean_report(path, status, out, err)
+    status, _out, err = bnc("fmt", "--check", str(path))
+    assert status in (0, 1) and "Traceback" not in err
 
 
 # --- generated inputs -------------------------------------------------------------------
