@@ -32,7 +32,14 @@ from runtime.spreading import RULES, TickLinks, Topology
 TIE_TOLERANCE = kernels.TIE_TOLERANCE
 select_winner = kernels.select_winner
 
-_LINK_CACHE_SIZE = 512
+_LINK_CACHE_ENTRIES = 512
+_LINK_CACHE_LINKS = 2_000_000
+"""The pattern cache holds at most 512 patterns and about this many links in all (a
+10,000-behavior network's pattern is ~1 MB)."""
+_COMPILE_TRIAL = 64
+"""After this many patterns, stop generating kernels when most ticks bring a new pattern:
+compiling (~0.3 ms) would then cost more than the numpy loop saves.  Results do not
+change: both kernels compute the same bits."""
 
 
 class InputValueError(ValueError):
@@ -132,6 +139,10 @@ class Interpreter:
         self._compiled = kernel == "compiled" or (kernel == "auto" and len(network.behaviors) <= kernels.SMALL_NETWORK)
         self.kernel = "compiled" if self._compiled else "numpy"
         self._link_cache: dict[bytes, tuple] = {}
+        topology = self.topology
+        self._cache_entries = max(8, min(_LINK_CACHE_ENTRIES, _LINK_CACHE_LINKS // max(1, topology.n_pa + topology.n_pd)))
+        self._lookups = 0
+        self._misses = 0
         self._drive_fn = kernels.compile_drive(self.topology) if self._compiled else None
         self._compile(network)
         self._init_counts = np.array(list(network.init) or [0] * len(network.sensors), dtype=np.int64)
@@ -270,12 +281,16 @@ class Interpreter:
         threshold loop (`runtime.kernels`) and Δ1 as a list; memoized, because patterns
         repeat a lot."""
         key = truths.tobytes()
+        self._lookups += 1
         entry = self._link_cache.get(key)
         if entry is None:
-            if len(self._link_cache) >= _LINK_CACHE_SIZE:
+            self._misses += 1
+            if len(self._link_cache) >= self._cache_entries:
                 self._link_cache.clear()
             links = self.topology.links(truths)
-            loop = kernels.compile_loop(links, len(self.behavior_names), self._cap) if self._compiled else None
+            loop = None
+            if self._compiled and (self._misses <= _COMPILE_TRIAL or 2 * self._misses < self._lookups):
+                loop = kernels.compile_loop(links, len(self.behavior_names), self._cap)
             entry = self._link_cache[key] = (links, loop, links.state_drive.tolist())
         return entry
 

@@ -25,9 +25,10 @@ from typing import Callable
 
 import numpy as np
 
+from runtime import spreading
 from runtime.spreading import TickLinks, Topology
 
-TIE_TOLERANCE = 1e-9
+TIE_TOLERANCE = spreading.TIE_TOLERANCE
 """Two candidates whose activations differ by at most this fraction of the largest are
 tied; the earlier-declared behavior wins a tie (DESIGN.md section 3)."""
 
@@ -120,7 +121,8 @@ def compile_loop(links: TickLinks, n_behaviors: int, cap: float) -> Callable[...
     for j, (c, b, w, mutual) in enumerate(zip(links.inhibitor.tolist(), links.inhibited.tolist(),
                                                links.inhibit_weight.tolist(), links.inhibit_mutual.tolist())):
         amount = f"min(a{c} * {w!r}, a{b})"
-        body.append(f"k{j} = 0.0 if a{c} < a{b} else {amount}" if mutual else f"k{j} = {amount}")
+        weaker = f"a{c} < a{b} - {TIE_TOLERANCE!r} * a{b}"
+        body.append(f"k{j} = 0.0 if {weaker} else {amount}" if mutual else f"k{j} = {amount}")
         takes[b].append(f"k{j}")
     for b in range(B):
         internal = " + ".join(into[b]) or "0.0"

@@ -30,6 +30,11 @@ from bndsl import ir
 
 RULES = ("mkc", "maes89")
 
+TIE_TOLERANCE = 1e-9
+"""Relative tolerance of every equality the rules test: the winner's tie (kernels) and
+maes89's "the weaker of two mutual conflictors does not inhibit" -- so that symmetric
+behaviors stay symmetric whatever order a backend adds in."""
+
 _EMPTY_I = np.zeros(0, dtype=np.intp)
 _EMPTY_F = np.zeros(0, dtype=np.float64)
 
@@ -90,7 +95,8 @@ class TickLinks:
     in mkc, conflictor); Δ3 of the linear part is ``Σ weight * a[src]`` into ``dst``.
     ``inhibitor``/``inhibited``/``inhibit_*`` are maes89's conflictor links, nonlinear in a
     (empty for mkc): the inhibitor takes ``min(a[inhibitor] * weight, a[inhibited])``,
-    nothing when the link is mutual and the inhibitor is the weaker of the two.
+    nothing when the link is mutual and the inhibitor is weaker by more than the tie
+    tolerance.
     """
 
     executable: np.ndarray
@@ -243,6 +249,6 @@ class Topology:
             giver = activation[links.inhibitor]
             holder = activation[links.inhibited]
             taken = np.minimum(giver * links.inhibit_weight, holder)
-            taken[links.inhibit_mutual & (giver < holder)] = 0.0
+            taken[links.inhibit_mutual & (giver < holder - TIE_TOLERANCE * holder)] = 0.0
             delta -= _sum_by(links.inhibited, taken, B)
         return delta

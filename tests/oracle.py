@@ -234,8 +234,8 @@ class Oracle:
                         if not truths[x] and x in b.pre:
                             forward += a[ci] * (phi / gamma) / need(x) / len(set(b.pre))
                 if conflicts(c, b):
-                    if conflicts(b, c) and a[ci] < a[bi]:
-                        continue
+                    if conflicts(b, c) and a[ci] < a[bi] - TIE * a[bi]:
+                        continue        # the clearly weaker of two mutual conflictors holds back
                     amount = sum((delta / gamma) / dels(x) / self._list_size(b, "del")
                                  for x in set(c.pre) if truths[x] and x in b.del_sensors)
                     taken += min(a[ci] * amount, a[bi])

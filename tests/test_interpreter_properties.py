@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 
 import numpy as np
 import pytest
@@ -22,7 +23,9 @@ from runtime.trace import format_record, trace_record
 from oracle import Oracle
 from strategies import input_records, networks
 
-FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+EXAMPLES = int(os.environ.get("BNDSL_EXAMPLES", "40"))
+"""Examples per property; raise it for a thorough run (``BNDSL_EXAMPLES=500 pytest ...``)."""
+FAST = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 FEW = settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 

@@ -11,9 +11,9 @@ from bn_source import NotPrintable, source
 from runtime.interpreter import Interpreter
 from runtime.trace import format_record, trace_record
 from strategies import input_records, networks
-from test_interpreter_properties import runs
+from test_interpreter_properties import EXAMPLES, runs
 
-SOURCE = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SOURCE = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def trace(network, records) -> list[str]:
