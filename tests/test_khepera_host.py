@@ -161,3 +161,16 @@ def test_the_network_never_touches_an_obstacle(network):
         record = run(network, host, interpreter=interpreter, seed=seed, max_ticks=ticks, on_tick=on_tick)
         assert record.ticks == ticks
         assert closest[0] > 0.0, (seed, closest[0])
+
+
+def test_bnc_run_trace_is_byte_identical_for_the_same_seed(tmp_path, capsys):
+    def trace(name: str, seed: int) -> bytes:
+        path = tmp_path / name
+        assert cli.main(["run", str(EXAMPLE), "--world", "khepera", "--seed", str(seed), "--max-ticks", "150",
+                         "--trace", str(path), "--json"]) == 0
+        return path.read_bytes()
+
+    first = trace("a.jsonl", 4)
+    assert first == trace("b.jsonl", 4) != trace("c.jsonl", 5)
+    assert first.count(b"\n") == 150
+    capsys.readouterr()
