@@ -369,8 +369,9 @@ def open_executor(workers: int | None = None, scheduler: str | None = None,
 
     ``workers`` None means one process per CPU; 0 runs in this process.  ``requires``
     names the modules the tasks need (their function's, the world's): a Dask cluster is
-    checked to import them on every worker, local workers start with them imported.  Raises `ExecutionError` (one line) when the scheduler is
-    malformed or unreachable, or has no workers, or workers that cannot run the tasks.
+    checked to import them on every worker, local workers start with them imported.
+    Raises `ExecutionError` (one line) when the scheduler is malformed or unreachable, or
+    has no workers, or workers that cannot run the tasks.
     """
     if scheduler is not None:
         if workers is not None:

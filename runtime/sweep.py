@@ -388,7 +388,8 @@ class ResultStore:
         if not has_results:
             return store
         if not resume:
-            raise SweepError(f"--out {directory}: already holds a sweep (add --resume to finish it, or choose another directory)")
+            raise SweepError(f"--out {directory}: already holds a sweep "
+                             f"(add --resume to finish it, or choose another directory)")
         store.rows = store._read_previous()
         return store
 

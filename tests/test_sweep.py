@@ -144,7 +144,8 @@ def test_every_executor_reports_failures_as_outcomes_and_keeps_going():
         with executor:
             outcomes = {o.task.key: o for o in executor.run(_divide, 6, tasks)}
         assert outcomes["divide-0"].error == "ZeroDivisionError: division by zero"
-        assert {k: o.value for k, o in outcomes.items() if o.ok} == {f"divide-{i}": 6 / i for i in (-3, -2, -1, 1, 2, 3)}
+        values = {k: o.value for k, o in outcomes.items() if o.ok}
+        assert values == {f"divide-{i}": 6 / i for i in (-3, -2, -1, 1, 2, 3)}
 
 
 def test_local_pool_survives_a_killed_worker(tmp_path):

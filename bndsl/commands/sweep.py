@@ -47,7 +47,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                                               "missing or failed episodes")
     parser.add_argument("--plan", action="store_true", help="select by the behavior search tree (needed to sweep "
                                                             "plan settings)")
-    parser.add_argument("--max-ticks", type=_positive, default=1000, help="stop each episode after N ticks (default 1000)")
+    parser.add_argument("--max-ticks", type=_positive, default=1000,
+                        help="stop each episode after N ticks (default 1000)")
     parser.add_argument("--until", metavar="BEHAVIOR", help="stop each episode once BEHAVIOR has been selected")
     parser.add_argument("--metric", choices=("selections", "ticks", "achieved"), default="selections",
                         help="what ranks the settings after the achieved rate (default selections)")
@@ -137,8 +138,8 @@ def _execute(args: argparse.Namespace, store, executor) -> tuple[list, int, floa
     names = [p.name for p in definition.parameters]
     settings = definition.settings
     failures = 0
-    print(f"bnc sweep: {len(settings)} setting{'s' if len(settings) != 1 else ''} x {definition.trials} "
-          f"trial{'s' if definition.trials != 1 else ''} = {total} episodes on {executor.description}"
+    print(f"bnc sweep: {_plural(len(settings), 'setting')} x {_plural(definition.trials, 'trial')} = "
+          f"{_plural(total, 'episode')} on {executor.description}"
           + (f" ({done} already in {args.out})" if done else ""), file=sys.stderr)
     progress = tqdm(total=total, initial=done, unit="episode", file=sys.stderr, disable=None,
                     dynamic_ncols=True, desc="sweep")
@@ -175,15 +176,14 @@ def _report(args: argparse.Namespace, store, new_rows: list, failures: int, seco
           f"({len(new_rows) / seconds if seconds > 0 else 0:.1f}/s)")
     print(format_table(summary, definition.parameters, top=args.top))
     plot_path = Path(args.out) / PLOT_NAME
-    title = f"{definition.network.name}: {definition.trials} trial{'s' if definition.trials != 1 else ''} per setting"
+    title = f"{definition.network.name}: {_plural(definition.trials, 'trial')} per setting"
     try:
         plotted = plot_summary(plot_path, summary, definition.parameters, title)
     except (OSError, ValueError) as exc:
         raise InputError(f"cannot plot to `{plot_path}`: {exc}") from None
     print(f"results: {store.csv_path}, {store.json_path}" + (f"; plot: {plot_path}" if plotted else ""))
     if failures:
-        print(f"bnc sweep: {failures} episode{'s' if failures != 1 else ''} failed; --resume runs them again",
-              file=sys.stderr)
+        print(f"bnc sweep: {_plural(failures, 'episode')} failed; --resume runs them again", file=sys.stderr)
         return 1
     return 0
 
@@ -204,6 +204,10 @@ def _sha256(path: str) -> str:
         return hashlib.sha256(Path(path).read_bytes()).hexdigest()
     except OSError as exc:
         raise InputError(f"cannot read `{path}`: {exc.strerror}") from None
+
+
+def _plural(count: int, noun: str) -> str:
+    return f"{count} {noun}{'' if count == 1 else 's'}"
 
 
 def _show(value) -> str:
