@@ -10,7 +10,8 @@ line breaks, redundant parentheses, separators, comments).  For each program:
 - the checker accepts it (`check_source` returns a network);
 - ``parse(format(x)) == parse(x)`` (AST equality ignores spans);
 - formatting is idempotent: ``format(format(x)) == format(x)``;
-- every comment survives (possibly moved to a neighbouring line).
+- every comment's text survives (possibly moved to a neighbouring line, or joined with
+  the other comments of a one-line element).
 
 Every file of `examples/` and `spec/conformance/` gets the same round trip.
 """
@@ -327,6 +328,12 @@ def comments(source: str) -> list[str]:
     return [line[line.index("#"):].rstrip() for line in source.split("\n") if "#" in line]
 
 
+def comment_fragments(source: str) -> list[str]:
+    """The text of all comments, cut at every `#`: the formatter may join the comments of
+    an element written over several lines into one trailing comment (`# one  # two`)."""
+    return sorted(f.strip() for c in comments(source) for f in c.split("#") if f.strip())
+
+
 def assert_round_trip(source: str, name: str = "<generated>") -> None:
     program, diagnostics = parse(source, name)
     assert not diagnostics, [d.message for d in diagnostics]
@@ -335,7 +342,7 @@ def assert_round_trip(source: str, name: str = "<generated>") -> None:
     assert not diagnostics, f"formatted text does not parse: {[d.message for d in diagnostics]}\n{formatted}"
     assert again == program, f"parse(format(x)) != parse(x)\n--- source\n{source}\n--- formatted\n{formatted}"
     assert format_program(again, formatted) == formatted, "formatting is not idempotent"
-    assert sorted(comments(formatted)) == sorted(comments(source)), "a comment was lost or changed"
+    assert comment_fragments(formatted) == comment_fragments(source), "a comment was lost or changed"
 
 
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
