@@ -188,3 +188,31 @@ def test_start_poses_are_free_reproducible_and_outside_the_area():
         assert world.clearance() >= 40.0 - 1e-9
         assert not world.in_area()
         assert -math.pi <= pose.heading <= math.pi
+
+
+@pytest.mark.parametrize("layout", ["paper", "cluttered"])
+def test_skipping_rays_that_cannot_hit_changes_no_reading(layout):
+    # Reference: cast all eight rays as documented, for random poses, many near obstacles.
+    from runtime.worlds.khepera import IR_INSET, SENSE_FILTER
+    from runtime.worlds.khepera_sensors import sensor_frames
+
+    rng = np.random.default_rng(1)
+    world = KheperaWorld(layout, noise=NO_NOISE)
+    compared = 0
+    for _ in range(1500):
+        x, y = rng.uniform(ROBOT_RADIUS, world.layout.size - ROBOT_RADIUS, 2).tolist()
+        heading = float(rng.uniform(-math.pi, math.pi))
+        world.reset(pose=Pose(x, y, heading))
+        if world.clearance() < 0.0:
+            continue
+        c, s = math.cos(heading), math.sin(heading)
+        expected = []
+        for mx, my, fx, fy in sensor_frames(ROBOT_RADIUS):
+            px, py = x + c * mx - s * my, y + s * mx + c * my
+            dx, dy = c * fx - s * fy, s * fx + c * fy
+            hit = world.space.segment_query_first((px - dx * IR_INSET, py - dy * IR_INSET),
+                                                  (px + dx * IR_RANGE, py + dy * IR_RANGE), 0.0, SENSE_FILTER)
+            expected.append(0.0 if hit is None else ir_response(hit.alpha * (IR_RANGE + IR_INSET) - IR_INSET))
+        assert world.observe()["ir"] == expected
+        compared += any(expected)
+    assert compared > 100

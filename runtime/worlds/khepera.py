@@ -19,8 +19,9 @@ Why it is built this way (DESIGN.md section 3b):
   and `restore()` builds the same canonical state, so a restored world continues bit for
   bit like the original did after the save.  That costs ~20 us instead of ~1.2 ms for
   `Space.copy()`, and only the robot is touched: the static arena never is.
-* IR rays are cast only when some obstacle is within reach of one (a single nearest-point
-  query first): in open floor every reading is exactly 0 without eight ray casts.
+* An IR ray is cast only when it can reach an obstacle (one point query finds the obstacles
+  within reach and their tangent lines; see `_obstacle_planes`): in open floor no ray is
+  cast at all, next to a wall only the rays facing it are.
 * Noise is a pure function of (seed, tick) (`khepera_noise`), so the snapshot is a handful
   of floats and the tick counter.
 """
@@ -214,7 +215,8 @@ class KheperaWorld:
             self.seed = 0
         if pose is None:
             pose = start_poses(self.layout, 1, self.seed)[0]
-        self._noise_table = NoiseTable(self.seed)
+        if getattr(self, "_noise_table", None) is None or self._noise_table.seed != self.seed:
+            self._noise_table = NoiseTable(self.seed)      # the same seed keeps its table
         self.battery = float(self.battery_model.initial if battery is None else battery)
         self.tick = 0
         self._observation: dict | None = None
@@ -235,6 +237,21 @@ class KheperaWorld:
         lx, ly = self.layout.light
         return math.hypot(lx - x, ly - y)
 
+    def _obstacle_planes(self, x: float, y: float) -> list[tuple[float, float, float, float]] | None:
+        """For each obstacle within reach of an IR ray, its point nearest the robot's centre
+        and the unit normal pointing from the centre to it.  Every obstacle is convex, so it
+        lies beyond that tangent line, and a ray whose end stays on the robot's side of every
+        line cannot hit anything: it reads 0 without being cast (the same reading, cheaper).
+        None (cast every ray) when the robot overlaps an obstacle so deeply that a ray could
+        start beyond a tangent line."""
+        planes = []
+        for hit in self.space.point_query((x, y), IR_REACH, SENSE_FILTER):
+            if hit.distance <= ROBOT_RADIUS - IR_INSET:
+                return None
+            point, gradient = hit.point, hit.gradient
+            planes.append((point.x, point.y, -gradient.x, -gradient.y))
+        return planes
+
     def observe(self) -> dict:
         """The program's inputs at the current tick (cached until the next `act`)."""
         if self._observation is not None:
@@ -244,15 +261,15 @@ class KheperaWorld:
         c, s = math.cos(body.angle), math.sin(body.angle)
         lx, ly = self.layout.light
         query = self.space.segment_query_first
-        in_reach = self.space.point_query_nearest((x, y), IR_REACH, SENSE_FILTER) is not None
+        planes = self._obstacle_planes(x, y)
         ir: list[float] = []
         light: list[float] = []
         for mx, my, fx, fy in self._frames:
             px, py = x + c * mx - s * my, y + s * mx + c * my
             dx, dy = c * fx - s * fy, s * fx + c * fy
-            if in_reach:
-                start = (px - dx * IR_INSET, py - dy * IR_INSET)
-                hit = query(start, (px + dx * IR_RANGE, py + dy * IR_RANGE), 0.0, SENSE_FILTER)
+            ex, ey = px + dx * IR_RANGE, py + dy * IR_RANGE
+            if planes is None or any((ex - qx) * nx + (ey - qy) * ny >= 0.0 for qx, qy, nx, ny in planes):
+                hit = query((px - dx * IR_INSET, py - dy * IR_INSET), (ex, ey), 0.0, SENSE_FILTER)
                 ir.append(0.0 if hit is None else ir_response(hit.alpha * IR_RAY - IR_INSET))
             else:
                 ir.append(0.0)

@@ -42,19 +42,19 @@ DEFAULT_NOISE = NoiseConfig(ir=10.0, light=0.5, motor=0.05)
 
 
 class NoiseTable:
-    """Standard normal deviates addressed by tick: ``row(t)`` is a tuple of `COLUMNS` floats."""
+    """Standard normal deviates addressed by tick: ``row(t)`` is a list of `COLUMNS` floats."""
 
     def __init__(self, seed: int) -> None:
         self.seed = int(seed)
-        self._blocks: dict[int, list[tuple[float, ...]]] = {}
+        self._blocks: dict[int, list[list[float]]] = {}
 
-    def row(self, tick: int) -> tuple[float, ...]:
+    def row(self, tick: int) -> list[float]:
+        """The deviates of ``tick`` (do not modify the list: it is shared)."""
         block, offset = divmod(tick, BLOCK)
         rows = self._blocks.get(block)
         if rows is None:
             if len(self._blocks) > 8:          # a run only moves forward: keep memory bounded
                 self._blocks.clear()
-            table = np.random.default_rng((self.seed, block)).standard_normal((BLOCK, COLUMNS))
-            rows = [tuple(r) for r in table.tolist()]
+            rows = np.random.default_rng((self.seed, block)).standard_normal((BLOCK, COLUMNS)).tolist()
             self._blocks[block] = rows
         return rows[offset]
