@@ -6,8 +6,10 @@ directory as `bnc sweep` does): the Khepera battery network, no planning, three 
 for the whole sweep, pool start-up included, best of two.  Also shown: the same sweep in
 this process (the cost of one episode without any task overhead) and, with ``--dask``, on
 a Dask `LocalCluster` of two worker processes on 127.0.0.1 (the scale-out path's overhead).
-Target (issue 7): speed-up 2 workers / 1 worker >= 1.7 on the 2-core machine; the machine
-is shared, so other load lowers it.
+Target (issue 7): speed-up 2 workers / 1 worker >= 1.7 on the 2-core machine.  The machine
+is shared, and Linux's autogroup scheduling divides the CPUs between *sessions*, so under
+other sessions' load the speed-up says more about the load than about the executor; the
+script prints the load average and says so.
 """
 
 from __future__ import annotations
@@ -48,7 +50,10 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=20, help="trials per setting (3 settings)")
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--dask", action="store_true", help="also time a LocalCluster of 2 workers")
+    parser.add_argument("--quick", action="store_true", help="6 trials, one repeat (a smoke run)")
     args = parser.parse_args()
+    if args.quick:
+        args.trials, args.repeats = 6, 1
     load_before = os.getloadavg()[0]
     definition = workload(args.trials)
     episodes = definition.task_count
@@ -82,9 +87,19 @@ def main() -> None:
         print(f"{name:<28} {seconds:>8.2f} {rates[name]:>11.1f}")
     speedup = rates["2 local workers"] / rates["1 local worker"]
     print(f"speed-up 2 workers / 1 worker: {speedup:.2f}  (target >= 1.7: {'met' if speedup >= 1.7 else 'NOT met'})")
-    print(f"load average before/after: {load_before:.1f}/{os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs "
-          f"(other processes share the cores: above ~1 the speed-up is theirs to take)")
+    print(f"load average before/after: {load_before:.1f}/{os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    if _autogroup():
+        print("note: the kernel shares the CPUs between sessions (sched_autogroup), so while other sessions keep\n"
+              "the cores busy this benchmark's session gets the same share with 2 workers as with 1: the speed-up\n"
+              "measures the machine's load then, and only approaches the executor's on an idle machine")
     print(f"task overhead, 1 worker vs in this process: {rates['in this process'] / rates['1 local worker']:.2f}x")
+
+
+def _autogroup() -> bool:
+    try:
+        return Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip() == "1"
+    except OSError:
+        return False
 
 
 if __name__ == "__main__":
