@@ -363,6 +363,25 @@ def test_program_files_round_trip(path):
     assert_round_trip(path.read_text(encoding="utf-8"), str(path))
 
 
+def _corpus_without_syntax_errors() -> list[tuple[Path, str]]:
+    files = []
+    for path in sorted((ROOT / "tests" / "diagnostics").glob("*.bn")):
+        if path.is_file():
+            text = path.read_bytes().decode("utf-8", errors="replace")
+            if not parse(text)[1]:
+                files.append((path, text))
+    return files
+
+
+def test_diagnostics_corpus_round_trips():
+    """The corpus programs that parse (their errors are the checker's) are odd, real
+    inputs for the formatter: every one must round-trip as well."""
+    files = _corpus_without_syntax_errors()
+    assert len(files) > 40
+    for path, text in files:
+        assert_round_trip(text, str(path))
+
+
 def test_program_files_exist():
     assert any(p.parent.name == "examples" for p in PROGRAM_FILES)
 
