@@ -345,7 +345,7 @@ def assert_round_trip(source: str, name: str = "<generated>") -> None:
     assert comment_fragments(formatted) == comment_fragments(source), "a comment was lost or changed"
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=200, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(source=valid_programs())
 def test_generated_programs_check_and_round_trip(source):
     network, diagnostics = check_source(source, "generated.bn")
