@@ -1,6 +1,6 @@
 """The Khepera world: simulated ticks per second and time per planning decision.
 
-Figures (each the best of a few repeats: the machine is shared):
+Figures (each the best CPU time of a few repeats: the machine is shared):
 
 * world ticks/s -- `observe` + `act` with a fixed command, in open floor and along a wall;
 * closed-loop ticks/s -- world + interpreter (the run loop of `bnc run`, no planning);
@@ -14,6 +14,7 @@ Targets (issue 5): >= 10,000 closed-loop ticks/s; <= 50 ms per decision.
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -32,11 +33,13 @@ PLANNING_POSE = Pose(500.0, 600.0, 0.3)
 
 
 def best_of(repeats: int, function) -> float:
+    """The smallest CPU time of this process over ``repeats`` calls: on a shared machine
+    wall-clock time mostly measures the other processes (the load average is printed)."""
     best = float("inf")
     for _ in range(repeats):
-        started = time.perf_counter()
+        started = time.process_time()
         function()
-        best = min(best, time.perf_counter() - started)
+        best = min(best, time.process_time() - started)
     return best
 
 
@@ -83,7 +86,7 @@ def decision_ms(network, plan_step: int, decisions: int = 5) -> tuple[float, int
 
 def main() -> int:
     network = bndsl.load(EXAMPLE)
-    print("Khepera world (best of 3)")
+    print(f"Khepera world (CPU time, best of 3; load average {os.getloadavg()[0]:.1f})")
     open_floor = world_ticks_per_second(Pose(500.0, 800.0, 0.0))
     wall = world_ticks_per_second(Pose(100.0, 40.0, 0.0))
     closed = closed_loop_ticks_per_second(network)
@@ -94,7 +97,7 @@ def main() -> int:
     print(f"{'save (canonical snapshot)':<34} {save * 1e6:>10.1f} us")
     print(f"{'restore':<34} {restore * 1e6:>10.1f} us")
     print(f"{'Space.copy() for comparison':<34} {copy * 1e6:>10.1f} us   ({copy / restore:.0f}x a restore)")
-    print("planning decision, breadth 2 / depth 8, world forward model (best of 5)")
+    print("planning decision, breadth 2 / depth 8, world forward model (CPU time, best of 5)")
     worst = 0.0
     for step in sorted({1, PLAN_STEP_TICKS}):
         ms, nodes = decision_ms(network, step)

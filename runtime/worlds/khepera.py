@@ -268,7 +268,13 @@ class KheperaWorld:
             px, py = x + c * mx - s * my, y + s * mx + c * my
             dx, dy = c * fx - s * fy, s * fx + c * fy
             ex, ey = px + dx * IR_RANGE, py + dy * IR_RANGE
-            if planes is None or any((ex - qx) * nx + (ey - qy) * ny >= 0.0 for qx, qy, nx, ny in planes):
+            reaches = planes is None
+            if planes:
+                for qx, qy, nx, ny in planes:
+                    if (ex - qx) * nx + (ey - qy) * ny >= 0.0:
+                        reaches = True
+                        break
+            if reaches:
                 hit = query((px - dx * IR_INSET, py - dy * IR_INSET), (ex, ey), 0.0, SENSE_FILTER)
                 ir.append(0.0 if hit is None else ir_response(hit.alpha * IR_RAY - IR_INSET))
             else:
