@@ -170,6 +170,7 @@ class CompiledNetwork:
             "init": (None, [vp]), "init_inputs": (None, [vp]),
             "inputs_from_doubles": (None, [vp, _DOUBLES]), "outputs_to_doubles": (None, [vp, _DOUBLES]),
             "perceive": (None, [vp, vp]), "spread": (c_int, [vp, vp]), "commit": (c_int, [vp, c_int]),
+            "spread_evaluated": (c_int, [vp, _BYTES, _DOUBLES]),
             "outputs_of": (None, [vp, vp, c_int, vp]), "step": (c_int, [vp, vp, vp]),
             "load_state": (None, [vp, _DOUBLES, c_double, _INTS, ctypes.c_long]),
             "read_state": (None, [vp, _DOUBLES, _DOUBLES, _BYTES, _BYTES, _DOUBLES]),
@@ -264,6 +265,18 @@ class CInterpreter(Interpreter):
                       self._executable.astype(bool), None if winner < 0 else winner,
                       self._sensors.astype(bool), self._goals.copy(), np.array(tick_counts, dtype=np.int64),
                       values)
+
+    def spread_evaluated(self, state, truths, goals, counts=None, values=()):
+        c = self.compiled
+        c.load_state(self._work, np.ascontiguousarray(state.activation, dtype=np.float64), float(state.theta),
+                     _counts_for_c(state.counts if counts is None else counts), int(state.tick))
+        winner = c.spread_evaluated(self._work, np.ascontiguousarray(truths, dtype=np.uint8),
+                                    np.ascontiguousarray(goals, dtype=np.float64))
+        self._read()
+        return Spread(state.tick + 1, float(self._info[0]), float(self._info[1]), int(self._info[2]),
+                      self._activation.copy(), self._executable.astype(bool), None if winner < 0 else winner,
+                      np.asarray(truths, dtype=bool), np.asarray(goals, dtype=np.float64),
+                      state.counts if counts is None else counts, values)
 
     def evaluate(self, values, counts):
         c = self.compiled

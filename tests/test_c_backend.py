@@ -381,3 +381,16 @@ def test_host_world_model_callbacks_rank_leaves_like_the_python_planner():
     assert tree.sequence != tuple(first_children)      # the score, not the ranking, chose
     assert tuple(compiled.plan_step(planner, i) for i in range(length)) == tree.sequence
     assert compiled.plan_nodes(planner) == tree.nodes
+
+
+def test_every_power_of_two_and_random_doubles_print_as_python_repr():
+    """Next to a power of two the shortest round-trip digits need not be the nearest ones
+    (2^-24 is 5.960464477539063e-08, not ...0625e-08): the driver tries both neighbours."""
+    import struct
+
+    rng = random.Random(11)
+    values = [math.ldexp(1.0, e) for e in range(-1074, 1024)]
+    values += [math.nextafter(v, math.inf) for v in values[::5]] + [math.nextafter(v, 0.0) for v in values[::5]]
+    values += [struct.unpack("<d", struct.pack("<Q", rng.getrandbits(64)))[0] for _ in range(3000)]
+    records = [{"x": v} for v in values]
+    assert c_lines(echo_network(), records) == python_lines(echo_network(), records)

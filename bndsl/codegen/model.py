@@ -173,9 +173,10 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
         "max_rounds": str(int(p.max_rounds)), "reset_theta": c_bool(p.reset_theta),
         "reset_winner": c_bool(p.reset_winner),
     }
-    tables = tbl.spreading_tables(network, prefix, rule)
+    enabling, conflicting = tbl.pairs(network, "add_sensors"), tbl.pairs(network, "del_sensors")
+    tables = tbl.spreading_tables(network, prefix, rule, enabling, conflicting)
     nb, ns, ng = len(behaviors), len(sensors), len(goals)
-    n_enable, n_conflict = len(tbl.pairs(network, "add_sensors")), len(tbl.pairs(network, "del_sensors"))
+    n_enable, n_conflict = len(enabling), len(conflicting)
     state_fields = [
         Field("double", "activation", nb, "a: after the last round, or after the commit's reset"),
         Field("double", "committed_activation", None, "the committed behavior's activation before its reset"),

@@ -73,12 +73,11 @@ def doubles(prefix: str, name: str, values: list[float], comment: str) -> Table:
     return Table("double", f"{prefix}_{name}", tuple(c_double(v) for v in values), comment)
 
 
-def spreading_tables(network: ir.Network, prefix: str, rule: str) -> list[Table]:
-    """Every constant table of the spreading code for ``rule`` (spec/semantics.md 3-5)."""
+def spreading_tables(network: ir.Network, prefix: str, rule: str, enabling, conflicting) -> list[Table]:
+    """Every constant table of the spreading code for ``rule`` (spec/semantics.md 3-5),
+    given the network's enabling and conflicting `pairs`."""
     nb, ns, ng = len(network.behaviors), len(network.sensors), len(network.goals)
     bs = network.behaviors
-    enabling = pairs(network, "add_sensors")
-    conflicting = pairs(network, "del_sensors")
     tables = [
         *csr(prefix, "pre", [unique(b.pre) for b in bs], ns, "preconditions"),
         *csr(prefix, "add_goal", [unique(b.add_goals) for b in bs], ng, "goals in add lists"),
