@@ -10,7 +10,8 @@ Three executors, one interface:
 
 * `ProcessExecutor` (the default, ``--workers W``): a pool of W local processes.  Needs
   nothing set up.  When a worker process dies (killed, out of memory) the pool is
-  rebuilt and the tasks that were running are run again, a few times at most.
+  rebuilt and the tasks that were running are run again, one at a time, so that a task
+  that kills its worker every time is found and reported instead of looping.
 * `DaskExecutor` (``--scheduler tcp://HOST:PORT``): the same tasks submitted to a running
   Dask distributed scheduler, so a sweep can use the workers of many machines.  Dask
   itself reruns the tasks of a worker that dies.
@@ -49,10 +50,9 @@ import numpy as np
 DEFAULT_CONNECT_TIMEOUT = 10.0
 """Seconds to wait for a Dask scheduler to answer and to have at least one worker."""
 
-MAX_POOL_RESTARTS = 3
-"""How often `ProcessExecutor` rebuilds its pool after worker deaths before it reports
-the tasks that were running as failed (a task that kills its worker every time would
-otherwise loop forever)."""
+MAX_TASK_DEATHS = 2
+"""A task that kills its local worker this often while running alone is reported as
+failed (`ProcessExecutor`; Dask has its own ``allowed-failures``)."""
 
 _ADDRESS = re.compile(r"^(tcp|tls)://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(\d{1,5})$")
 
@@ -192,43 +192,58 @@ class ProcessExecutor(Executor):
 
     def run(self, function, shared, tasks):
         pending: deque[Task] = deque(tasks)
+        suspects: deque[Task] = deque()    # in flight when a worker died: each reruns alone
+        deaths: dict[str, int] = {}        # key -> pools it broke while running alone
         window = 4 * self.workers
         running: dict[cf.Future, Task] = {}
+        alone = False                      # is `running` one suspect on its own?
         self._pool = self._start(function, shared)
         try:
-            while pending or running:
-                while pending and len(running) < window:
-                    task = pending.popleft()
+            while pending or suspects or running:
+                if suspects and not running:
+                    queue, limit, alone = suspects, 1, True
+                elif not suspects:
+                    queue, limit, alone = pending, window, False
+                else:
+                    queue, limit = pending, 0          # let the running tasks drain first
+                while queue and len(running) < limit:
+                    task = queue.popleft()
                     try:
                         running[self._pool.submit(_call_in_worker, function, task.args)] = task
                     except cf.process.BrokenProcessPool:
-                        pending.appendleft(task)
+                        queue.appendleft(task)
                         break
                 done, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED) if running else (set(), None)
-                broken: list[Task] = []
+                lost: list[Task] = []
                 for future in done:
                     task = running.pop(future)
                     try:
                         value = future.result()
                     except cf.process.BrokenProcessPool:
-                        broken.append(task)
+                        lost.append(task)
                         continue
                     except Exception as exc:
                         yield Outcome(task, error=describe_error(exc))
                         continue
                     yield Outcome(task, value)
-                if broken or self._pool_is_broken():
-                    # A worker died: every task still in flight is lost with the pool.
-                    broken.extend(running.values())
+                if lost or self._pool_is_broken():
+                    # A worker died, and every task in flight died with the pool.  Which one
+                    # killed it is known only when it ran alone: it gets a second chance, then
+                    # fails; the others (or a worker killed from outside) are simply rerun.
+                    lost.extend(running.values())
                     running.clear()
                     self._pool.shutdown(wait=False, cancel_futures=True)
                     self.restarts += 1
-                    if self.restarts > MAX_POOL_RESTARTS:
-                        for task in broken:
-                            yield Outcome(task, error=f"WorkerDied: a worker process died running it "
-                                                      f"(pool restarted {MAX_POOL_RESTARTS} times)")
-                        broken = []
-                    pending.extendleft(reversed(broken))
+                    if alone and len(lost) == 1:
+                        task = lost[0]
+                        deaths[task.key] = deaths.get(task.key, 0) + 1
+                        if deaths[task.key] >= MAX_TASK_DEATHS:
+                            yield Outcome(task, error=f"WorkerDied: its worker process died each of the "
+                                                      f"{MAX_TASK_DEATHS} times it ran alone")
+                        else:
+                            suspects.appendleft(task)
+                    else:
+                        suspects.extend(lost)
                     self._pool = self._start(function, shared)
         finally:
             self._stop()

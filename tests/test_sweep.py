@@ -24,8 +24,8 @@ import pytest
 import bndsl
 from bndsl.cli import main
 from runtime import sweep as sweep_module
-from runtime.execution import (DaskExecutor, ExecutionError, InlineExecutor, ProcessExecutor, Task, open_executor,
-                               task_seed)
+from runtime.execution import (MAX_TASK_DEATHS, DaskExecutor, ExecutionError, InlineExecutor, ProcessExecutor, Task,
+                               open_executor, task_seed)
 from runtime.sweep import (ResultStore, SweepDefinition, SweepError, apply_setting, parse_parameter, run_sweep)
 from runtime.sweep_report import bootstrap_interval, summarize
 
@@ -146,6 +146,22 @@ def test_every_executor_reports_failures_as_outcomes_and_keeps_going():
         assert outcomes["divide-0"].error == "ZeroDivisionError: division by zero"
         values = {k: o.value for k, o in outcomes.items() if o.ok}
         assert values == {f"divide-{i}": 6 / i for i in (-3, -2, -1, 1, 2, 3)}
+
+
+def _exit_on_zero(shared: int, value: int) -> int:
+    if value == 0:
+        os._exit(1)                                         # a task that kills its worker every time
+    return shared + value
+
+
+def test_a_task_that_always_kills_its_worker_fails_alone():
+    executor = ProcessExecutor(2)
+    with executor:
+        tasks = [Task(str(i), (i,)) for i in range(-3, 4)]
+        outcomes = {o.task.key: o for o in executor.run(_exit_on_zero, 10, tasks)}
+    assert executor.restarts == 1 + MAX_TASK_DEATHS          # the first death, then two alone
+    assert outcomes["0"].error == f"WorkerDied: its worker process died each of the {MAX_TASK_DEATHS} times it ran alone"
+    assert {k: o.value for k, o in outcomes.items() if o.ok} == {str(i): 10 + i for i in (-3, -2, -1, 1, 2, 3)}
 
 
 def test_local_pool_survives_a_killed_worker(tmp_path):
