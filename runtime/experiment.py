@@ -43,6 +43,8 @@ BOOTSTRAP_RESAMPLES = 10_000
 DEFAULT_MAX_TICKS = 20_000
 PATH_EVERY = 4
 EXACT_LIMIT = 50
+PLOT_ONLY = ("sequence", "path", "activations", "battery", "timing")
+"""Per-trial data kept for the figures (and timing), not written to results.json."""
 """Keep every 4th position of a trial's path for the trajectory plots."""
 
 
@@ -190,9 +192,12 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
 
     network = shared.network
     host = create_world("khepera", network, dict(shared.world_options))
+    activations: list[list[float]] = []
+    on_tick = (lambda result: activations.append(result.activation.tolist())) if trial == 0 else None
     started = time.perf_counter()
     record = run(network, host, interpreter=Interpreter(network), plan=network.plan or ir.Plan(),
-                 planning=bool(arm), seed=seed, max_ticks=shared.max_ticks, until=network.behavior_index(UNTIL))
+                 planning=bool(arm), seed=seed, max_ticks=shared.max_ticks, until=network.behavior_index(UNTIL),
+                 on_tick=on_tick)
     seconds = time.perf_counter() - started
     pose = host.start_pose or start_poses(host.simulator.layout, 1, seed)[0]
     history = host.history
@@ -211,6 +216,8 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
         "decisions": planning["decisions"] if planning else 0,
         "sequence": [names.index(name) for name in record.sequence],
         "path": [[x, y] for x, y in zip(history.x[::PATH_EVERY], history.y[::PATH_EVERY])],
+        "activations": activations,                  # per tick, first trial only (Figures 6, 7)
+        "battery": list(history.battery) if trial == 0 else [],
         "timing": {"seconds": seconds, "ms_per_decision": planning["ms_per_decision"] if planning else None,
                    "ticks_per_second": record.ticks / seconds if seconds > 0 else None},
     }
@@ -334,7 +341,7 @@ def write_results(result: ExperimentResult, out: str | Path, *, plots: bool = Tr
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    rows = [{key: value for key, value in t.items() if key not in ("sequence", "path", "timing")}
+    rows = [{key: value for key, value in t.items() if key not in PLOT_ONLY}
             for t in result.trials]
     document = {"config": result.config, "statistics": result.statistics, "failures": result.failures,
                 "trials": rows}

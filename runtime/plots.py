@@ -5,7 +5,7 @@
 * `draw_sequence`: the selected behavior over the selection count (Figures 8 and 9);
 * `draw_activations`: the behaviors' activations and the battery over time (Figures 6, 7);
 * `plot_run` puts these on one page for `bnc run --plot`; `plot_experiment` writes the
-  experiment's figures (selections per trial, and Figures 8-10 for its first trial).
+  experiment's figures (selections per trial, and Figures 6-10 for its first trial).
 
 The paper numbers behaviors 1 recharge, 2 follow light, 3 avoid, 4 go straight (declaration
 order of `examples/khepera.bn`); the sequence plots use the same numbering.
@@ -119,7 +119,8 @@ def plot_run(path: str | Path, network, world, record, activations: Sequence[Seq
 
 def plot_experiment(result: Any, out: str | Path) -> list[Path]:
     """``selections.png`` (both conditions, trial by trial), and for the first trial
-    ``trajectories.png`` (Figure 10) and ``sequences.png`` (Figures 8 and 9)."""
+    ``trajectories.png`` (Figure 10), ``sequences.png`` (Figures 8 and 9) and
+    ``activations.png`` (activations and battery, Figures 6 and 7)."""
     from runtime.worlds.khepera_layouts import get_layout
 
     out = Path(out)
@@ -164,6 +165,15 @@ def plot_experiment(result: Any, out: str | Path) -> list[Path]:
                       title=f"{title}: {trial['selections']} selections")
     figure.tight_layout()
     written.append(_save(figure, out / "sequences.png"))
+
+    if first_network.get("activations"):
+        figure, axes = plt.subplots(2, 1, figsize=(10, 7))
+        for ax, trial, title in ((axes[0], first_network, "network alone (Figure 6)"),
+                                 (axes[1], first_planning, "with planning (Figure 7)")):
+            draw_activations(ax, names, trial["activations"], trial.get("battery"))
+            ax.set_title(title, fontsize=10)
+        figure.tight_layout()
+        written.append(_save(figure, out / "activations.png"))
     return written
 
 

@@ -84,6 +84,7 @@ def small_experiment(executor) -> str:
     assert [t["condition"] for t in result.trials] == ["network", "planning"] * 2
     assert result.trials[0]["start"] == result.trials[1]["start"]        # same pose, both arms
     assert result.trials[0]["start"] != result.trials[2]["start"]
+    assert len(result.trials[0]["activations"]) == result.trials[0]["ticks"] and not result.trials[2]["activations"]
     return json.dumps({"trials": [{k: v for k, v in t.items() if k != "timing"} for t in result.trials],
                        "statistics": result.statistics})
 
@@ -103,7 +104,7 @@ def test_bnc_experiment_writes_table_results_and_plots(tmp_path, capsys):
     document = json.loads((tmp_path / "results.json").read_text())
     assert document["config"]["trials"] == 1 and len(document["trials"]) == 2
     assert (tmp_path / "results.csv").read_text().count("\n") == 2
-    for name in ("selections.png", "trajectories.png", "sequences.png", "timing.json"):
+    for name in ("selections.png", "trajectories.png", "sequences.png", "activations.png", "timing.json"):
         assert (tmp_path / name).stat().st_size > 0
 
 
