@@ -147,28 +147,13 @@ class KheperaWorld:
         self.substeps = int(substeps)
         self._dt = 1.0 / self.substeps
         self._frames = sensor_frames(ROBOT_RADIUS)
-        self.space = self._build_arena()
+        self.space = build_arena(self.layout)
         self._control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.space.add(self._control)
         self._robot: tuple | None = None
         self.reset(seed=seed, pose=pose)
 
     # --- construction -------------------------------------------------------------------
-
-    def _build_arena(self) -> pymunk.Space:
-        space = pymunk.Space()
-        space.solver_mode = pymunk.space.SolverMode.BASELINE   # the same contact order everywhere
-        static = space.static_body
-        for item in self.layout.walls() + self.layout.obstacles:
-            if isinstance(item, Box):
-                shape = pymunk.Poly(static, item.vertices())
-            elif isinstance(item, Disc):
-                shape = pymunk.Circle(static, item.radius, (item.x, item.y))
-            else:  # pragma: no cover - layouts hold only boxes and discs
-                raise TypeError(f"unknown obstacle {item!r}")
-            shape.friction = FRICTION
-            space.add(shape)
-        return space
 
     def _place_robot(self, x: float, y: float, angle: float, vx: float, vy: float, w: float) -> None:
         """Put the robot in the given motion state with none of Chipmunk's hidden solver
@@ -357,6 +342,23 @@ class KheperaWorld:
         return obstacle_clearance(self.space, self._body.position, ROBOT_RADIUS)
 
 
+def build_arena(layout: Layout) -> pymunk.Space:
+    """A space holding the layout's walls and obstacles as static shapes (no robot)."""
+    space = pymunk.Space()
+    space.solver_mode = pymunk.space.SolverMode.BASELINE   # the same contact order everywhere
+    static = space.static_body
+    for item in layout.walls() + layout.obstacles:
+        if isinstance(item, Box):
+            shape = pymunk.Poly(static, item.vertices())
+        elif isinstance(item, Disc):
+            shape = pymunk.Circle(static, item.radius, (item.x, item.y))
+        else:  # pragma: no cover - layouts hold only boxes and discs
+            raise TypeError(f"unknown obstacle {item!r}")
+        shape.friction = FRICTION
+        space.add(shape)
+    return space
+
+
 def obstacle_clearance(space: pymunk.Space, point: tuple[float, float], radius: float) -> float:
     """Distance from a disc of ``radius`` at ``point`` to the nearest static shape (capped)."""
     hit = space.point_query_nearest(point, IR_RANGE + radius, SENSE_FILTER)
@@ -369,9 +371,7 @@ def start_poses(layout: str | Layout, count: int, seed: int, *, margin: float = 
     heading is uniform.  This is the benchmark set of issue 5 (both experiment conditions
     start from these poses)."""
     layout = get_layout(layout) if isinstance(layout, str) else layout
-    probe = KheperaWorld.__new__(KheperaWorld)
-    probe.layout = layout
-    space = probe._build_arena()
+    space = build_arena(layout)
     rng = np.random.default_rng((int(seed), 0x5EED))
     poses: list[Pose] = []
     while len(poses) < count:
