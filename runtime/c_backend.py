@@ -22,6 +22,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import threading
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Mapping, Sequence
 
@@ -58,8 +59,16 @@ def unavailable_reason() -> str:
 
 
 def cache_dir() -> Path:
+    """``$BNDSL_CACHE``, else ``~/.cache/bndsl/c``, else (no writable home) a temp directory."""
     root = os.environ.get("BNDSL_CACHE")
-    return Path(root) if root else Path.home() / ".cache" / "bndsl" / "c"
+    if root:
+        return Path(root)
+    home = Path.home() / ".cache" / "bndsl" / "c"
+    try:
+        home.mkdir(parents=True, exist_ok=True)
+        return home
+    except OSError:
+        return Path(tempfile.gettempdir()) / f"bndsl-c-{os.getuid() if hasattr(os, 'getuid') else 0}"
 
 
 def build(generated: codegen.Generated, kind: str = "exe", extra_flags: Sequence[str] = (),
@@ -123,21 +132,57 @@ def _input_line(record: Mapping[str, Any]) -> str:
     return json.dumps({key: plain(value) for key, value in record.items()})
 
 
+def stream_lines(network: ir.Network, lines: Iterable[str], rule: str | None = None,
+                 extra_flags: Sequence[str] = ()) -> Iterator[str]:
+    """The trace lines the compiled driver prints for input ``lines``, as it prints them
+    (a thread feeds the driver while the caller reads, so neither side waits on a full pipe)."""
+    binary = executable(network, rule, extra_flags)
+    process = subprocess.Popen([str(binary)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, bufsize=1 << 16)
+
+    failure: list[BaseException] = []
+
+    def feed() -> None:
+        try:
+            for line in lines:
+                process.stdin.write(line if line.endswith("\n") else line + "\n")
+        except BrokenPipeError:
+            pass
+        except BaseException as exc:      # e.g. an input that fails to serialize: re-raised below
+            failure.append(exc)
+        finally:
+            try:
+                process.stdin.close()
+            except BrokenPipeError:
+                pass
+
+    writer = threading.Thread(target=feed, daemon=True)
+    writer.start()
+    try:
+        for line in process.stdout:
+            yield line.rstrip("\n")
+    finally:
+        writer.join()
+        error = process.stderr.read()
+        status = process.wait()
+        process.stdout.close()
+        process.stderr.close()
+    if failure:
+        raise failure[0]
+    if status != 0:
+        raise RuntimeError(f"compiled network failed: {error.strip()}")
+
+
 def run_lines(network: ir.Network, lines: Iterable[str], rule: str | None = None,
               extra_flags: Sequence[str] = ()) -> list[str]:
-    """The trace lines the compiled driver prints for input ``lines``."""
-    binary = executable(network, rule, extra_flags)
-    text = "".join(line if line.endswith("\n") else line + "\n" for line in lines)
-    result = subprocess.run([str(binary)], input=text, capture_output=True, text=True)
-    if result.returncode != 0:
-        raise RuntimeError(f"compiled network failed: {result.stderr.strip()}")
-    return result.stdout.splitlines()
+    """All trace lines of `stream_lines`."""
+    return list(stream_lines(network, lines, rule, extra_flags))
 
 
 def run_trace(network: ir.Network, records: Iterable[Mapping[str, Any]],
               rule: str | None = None) -> Iterator[dict[str, Any]]:
-    """The C backend of `runtime.backends`: trace records of the compiled network."""
-    for line in run_lines(network, (_input_line(r) for r in records), rule):
+    """The C backend of `runtime.backends`: trace records of the compiled network, streamed."""
+    for line in stream_lines(network, (_input_line(r) for r in records), rule):
         yield json.loads(line)
 
 
