@@ -40,6 +40,7 @@ import multiprocessing
 import os
 import re
 import signal
+import time
 from abc import ABC, abstractmethod
 from collections import deque
 from dataclasses import dataclass
@@ -49,6 +50,10 @@ import numpy as np
 
 DEFAULT_CONNECT_TIMEOUT = 10.0
 """Seconds to wait for a Dask scheduler to answer and to have at least one worker."""
+
+MAX_TASK_LOSSES = 3
+"""How often `DaskExecutor` resubmits a task the cluster lost (not failed) before it
+reports it; a task's own exception is reported at once."""
 
 MAX_TASK_DEATHS = 2
 """A task that kills its local worker this often while running alone is reported as
@@ -298,6 +303,7 @@ class DaskExecutor(Executor):
         except ImportError as exc:  # pragma: no cover - a dependency of the package
             raise ExecutionError(f"--scheduler needs dask[distributed]: {exc}") from None
         self.address = address
+        self.connect_timeout = connect_timeout
         self.description = f"the Dask scheduler at {address}"
         try:
             self.client = Client(address, timeout=connect_timeout, set_as_default=False)
@@ -334,33 +340,65 @@ class DaskExecutor(Executor):
         pending: deque[Task] = deque(tasks)
         window = self._window()
         running: dict[str, tuple[Task, Any]] = {}
+        losses: dict[str, int] = {}
         stream = as_completed([], loop=self.client.loop, with_results=False)
-
-        def submit() -> None:
-            while pending and len(running) < window:
-                task = pending.popleft()
-                future = self.client.submit(function, shared, *task.args, key=task.key, pure=False)
-                running[future.key] = (task, future)
-                stream.add(future)
-
         try:
-            submit()
-            for future in stream:
+            while pending or running:
+                self._wait_until_connected()
+                while pending and len(running) < window:
+                    task = pending.popleft()
+                    try:
+                        future = self.client.submit(function, shared, *task.args, key=task.key, pure=False)
+                    except Exception as exc:      # the client closed under us
+                        raise self._lost(exc) from None
+                    running[future.key] = (task, future)
+                    stream.add(future)
+                future = next(stream, None)
+                if future is None:
+                    continue
                 task, _ = running.pop(future.key)
-                try:
-                    if future.status == "finished":
-                        outcome = Outcome(task, future.result())
-                    else:
-                        exc = future.exception()
-                        outcome = Outcome(task, error=describe_error(exc) if exc else f"task {future.status}")
-                except Exception as exc:    # cancelled by the cluster, result lost with its worker
-                    outcome = Outcome(task, error=describe_error(exc))
+                outcome = self._outcome(task, future)
                 future.release()
-                yield outcome
-                submit()
+                if outcome is not None:
+                    yield outcome
+                    continue
+                losses[task.key] = losses.get(task.key, 0) + 1   # lost with the connection: again
+                if losses[task.key] > MAX_TASK_LOSSES:
+                    yield Outcome(task, error=f"TaskLost: the cluster lost it {MAX_TASK_LOSSES + 1} times")
+                else:
+                    pending.appendleft(task)
         finally:
-            if running:
-                self.client.cancel([future for _, future in running.values()])
+            if running and self.client.status == "running":
+                try:
+                    self.client.cancel([future for _, future in running.values()])
+                except Exception:         # the connection went while we were leaving
+                    pass
+
+    @staticmethod
+    def _outcome(task: Task, future: Any) -> Outcome | None:
+        """The outcome of a finished future, or None when the cluster lost the task rather
+        than ran it (cancelled by a scheduler that lost us, result unreachable)."""
+        if future.status == "error":
+            exc = future.exception()          # the task's own exception, sent back
+            return Outcome(task, error=describe_error(exc) if exc else "task failed")
+        if future.status != "finished":
+            return None
+        try:
+            return Outcome(task, future.result())
+        except Exception:
+            return None
+
+    def _wait_until_connected(self) -> None:
+        """Ride out a reconnection to the scheduler; ExecutionError when it is gone."""
+        deadline = time.monotonic() + self.connect_timeout
+        while self.client.status != "running":
+            if self.client.status in ("closing", "closed", "failed") or time.monotonic() > deadline:
+                raise self._lost(None)
+            time.sleep(0.1)
+
+    def _lost(self, exc: BaseException | None) -> ExecutionError:
+        reason = f": {describe_error(exc)}" if exc is not None else ""
+        return ExecutionError(f"lost the connection to the Dask scheduler at {self.address}{reason}")
 
     def close(self) -> None:
         self.client.close()

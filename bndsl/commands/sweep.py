@@ -109,6 +109,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _sweep(args: argparse.Namespace, store, executor) -> int:
     """Run, then report; Ctrl-C in either stops with a line saying what is on disk (130)."""
+    from runtime.execution import ExecutionError
+
     total = store.definition.task_count
     try:
         new_rows, failures, seconds = _execute(args, store, executor)
@@ -117,6 +119,10 @@ def _sweep(args: argparse.Namespace, store, executor) -> int:
         print(f"bnc sweep: interrupted with {finished} of {total} episodes in {args.out}; "
               f"run the same command with --resume to finish", file=sys.stderr)
         return 130
+    except ExecutionError as exc:
+        finished = sum(r.ok for r in store.rows.values())
+        raise InputError(f"{exc}; {finished} of {total} episodes are in {args.out}: "
+                         f"run the same command with --resume to finish") from None
     try:
         return _report(args, store, new_rows, failures, seconds)
     except KeyboardInterrupt:
