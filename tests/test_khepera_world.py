@@ -216,3 +216,23 @@ def test_skipping_rays_that_cannot_hit_changes_no_reading(layout):
         assert world.observe()["ir"] == expected
         compared += any(expected)
     assert compared > 100
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+speeds = st.floats(-MOTOR_LIMIT, MOTOR_LIMIT, allow_nan=False)
+command_runs = st.lists(st.tuples(speeds, speeds, st.integers(1, 40)), min_size=1, max_size=8)
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), split=st.integers(0, 120), runs=command_runs)
+def test_any_save_point_replays_exactly_and_stays_out_of_walls(seed, split, runs):
+    commands = [{"left": l, "right": r} for l, r, n in runs for _ in range(n)]
+    world = KheperaWorld("cluttered", seed=seed)
+    for command in (commands * 3)[:split]:
+        world.act(command)
+    snapshot = world.save()
+    first = trajectory(world, commands)
+    assert world.clearance() > -1.0
+    world.restore(snapshot)
+    assert trajectory(world, commands) == first
