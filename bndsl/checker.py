@@ -1,20 +1,21 @@
 """`ast.Program` → `ir.Network`: names, types, lists, settings, and the warnings.
 
 The checker is the only producer of the IR.  It runs in passes so that declaration order
-never matters for name resolution: (1) collect every declared name, (2) evaluate
-constants, (3) check expressions, behaviors and settings, (4) derive the warnings and the
-sensors' evaluation order.  Every problem is reported as a diagnostic and checking goes
+never matters for name resolution: (1) collect every declared name, in source order (so
+the later of two declarations is the duplicate), (2) evaluate constants, each after the
+constants it reads, (3) check expressions, behaviors and settings, (4) derive the
+sensors' evaluation order and the warnings.  Every problem is reported as a diagnostic and checking goes
 on; the IR is only returned when there is no error.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from graphlib import CycleError, TopologicalSorter
 
 from bndsl import ast, ir
 from bndsl.diagnostics import Diagnostic, DiagnosticSink, Span, did_you_mean
 from bndsl.expressions import KIND_WORDS, ExpressionChecker, Symbol
+from bndsl.graphs import is_circle, strongly_connected_components
 from bndsl.settings import PARAMS, PLAN, SettingSpec
 
 RUNTIME_KINDS = frozenset({"input", "const", "sensor"})
@@ -89,69 +90,45 @@ class _Checker:
             self.sink.error("BN0102", extra.span, "a file declares exactly one network",
                             secondary=networks[0].span, secondary_message="first declared here")
 
+        # Declarations in source order, so that of two declarations of one name the later
+        # is the duplicate, whatever their kinds.
         self.inputs: list[ir.Input] = []
-        for decl in get(ast.InputDecl):
-            size = decl.size
-            if size is not None and not 1 <= size <= MAX_ARRAY:
-                self.sink.error("BN0208", decl.size_span, f"array size must be between 1 and {MAX_ARRAY}, not {size}")
-                size = 1
-            value_type = self._type(decl.type_name, size) or ir.ValueType("real", size)
-            if self._declare(decl.name, "input", len(self.inputs), decl, type=value_type):
-                self.inputs.append(ir.Input(decl.name.id, value_type))
-
         self.output_decls: list[ast.OutputDecl] = []
-        for decl in get(ast.OutputDecl):
-            value_type = self._type(decl.type_name) or ir.REAL_T
-            if self._declare(decl.name, "output", len(self.output_decls), decl, type=value_type):
-                self.output_decls.append(decl)
-
         self.sensor_decls: list[ast.SensorDecl] = []
-        for decl in get(ast.SensorDecl):
-            if self._declare(decl.name, "sensor", len(self.sensor_decls), decl, type=ir.BOOL_T):
-                self.sensor_decls.append(decl)
-
-        self.goal_decls: list[ast.GoalDecl] = []
-        for decl in get(ast.GoalDecl):
-            name = decl.name.id
-            if name in self.goal_names:
-                first = self.goal_decls[self.goal_names[name]]
-                self.sink.error("BN0103", decl.name.span, f"`{name}` is already declared as a goal",
-                                secondary=first.name.span, secondary_message="first declared here")
-                continue
-            symbol = self.symbols.get(name)
-            if decl.expr is None:
-                if symbol is None or symbol.kind != "sensor":
-                    if name not in self.program.broken_names:
-                        what = f"`{name}` is {KIND_WORDS[symbol.kind]}" if symbol else f"there is no sensor `{name}`"
-                        self.sink.error("BN0503", decl.name.span,
-                                        f"`goal {name}` without an expression must name a sensor, and {what}",
-                                        hint=did_you_mean(name, [d.name.id for d in self.sensor_decls])
-                                        or f"declare `sensor {name}` or give the goal an expression")
-                    continue
-            elif not self._declare(decl.name, "goal", len(self.goal_decls), decl):
-                continue
-            self.goal_names[name] = len(self.goal_decls)
-            self.goal_decls.append(decl)
-
         self.behavior_decls: list[ast.BehaviorDecl] = []
-        for decl in get(ast.BehaviorDecl):
-            if self._declare(decl.name, "behavior", len(self.behavior_decls), decl):
-                self.behavior_decls.append(decl)
+        self.const_decls: dict[str, ast.ConstDecl] = {}
+        goal_candidates: list[ast.GoalDecl] = []
+        for decl in items:
+            kind = type(decl)
+            if kind is ast.InputDecl:
+                size = decl.size
+                if size is not None and not 1 <= size <= MAX_ARRAY:
+                    self.sink.error("BN0208", decl.size_span,
+                                    f"array size must be between 1 and {MAX_ARRAY}, not {size}")
+                    size = 1
+                value_type = self._type(decl.type_name, size) or ir.ValueType("real", size)
+                if self._declare(decl.name, "input", len(self.inputs), decl, type=value_type):
+                    self.inputs.append(ir.Input(decl.name.id, value_type))
+            elif kind is ast.OutputDecl:
+                value_type = self._type(decl.type_name) or ir.REAL_T
+                if self._declare(decl.name, "output", len(self.output_decls), decl, type=value_type):
+                    self.output_decls.append(decl)
+            elif kind is ast.SensorDecl:
+                if self._declare(decl.name, "sensor", len(self.sensor_decls), decl, type=ir.BOOL_T):
+                    self.sensor_decls.append(decl)
+            elif kind is ast.BehaviorDecl:
+                if self._declare(decl.name, "behavior", len(self.behavior_decls), decl):
+                    self.behavior_decls.append(decl)
+            elif kind is ast.ConstDecl:
+                if self._declare(decl.name, "const", len(self.const_decls), decl):
+                    self.const_decls[decl.name.id] = decl
+            elif kind is ast.GoalDecl:
+                if decl.expr is None or self._declare(decl.name, "goal", 0, decl):
+                    goal_candidates.append(decl)
+        self._goals(goal_candidates)
 
         # -- pass 2: constants, each after the constants it reads -----------------------
-        self.const_decls: dict[str, ast.ConstDecl] = {}
-        for decl in get(ast.ConstDecl):
-            if decl.name.id in self.symbols or decl.name.id in self.const_decls:
-                first = self.symbols.get(decl.name.id)
-                first_decl = first.decl if first else self.const_decls[decl.name.id]
-                self.sink.error("BN0103", decl.name.span, f"`{decl.name.id}` is already declared as "
-                                f"{KIND_WORDS[first.kind] if first else 'a constant'}",
-                                secondary=first_decl.name.span, secondary_message="first declared here")
-                continue
-            self.const_decls[decl.name.id] = decl
-        self.const_state: dict[str, str] = {}
-        for name in self.const_decls:
-            self._const(name, [])
+        self._constants()
 
         # -- pass 3: everything that reads expressions ----------------------------------
         params = self._settings(get(ast.ParamsBlock), PARAMS, "params")
@@ -184,36 +161,59 @@ class _Checker:
             self._warnings(network)
         return network
 
-    def _const(self, name: str, chain: list[str]) -> None:
-        """Evaluate constant ``name`` after the constants its value reads (any order)."""
-        state = self.const_state.get(name)
-        if state in ("done", "failed"):
-            return
-        decl = self.const_decls[name]
-        if state == "busy":
-            cycle = chain[chain.index(name):] + [name]
-            self.sink.error("BN0215", decl.name.span,
-                            "constants are defined in a circle: " + " → ".join(f"`{n}`" for n in cycle))
-            for member in cycle:
-                self.const_state[member] = "failed"
-            self._quiet(*cycle)
-            return
-        self.const_state[name] = "busy"
-        for used in _names_in(decl.value):
-            if used in self.const_decls:
-                self._const(used, chain + [name])
-        if self.const_state.get(name) == "failed":
-            return
-        value = self.exprs.check(decl.value, CONSTANT_KINDS)
-        if value is not None and not isinstance(value, ir.Const):
-            self.sink.error("BN0209", decl.value.span, "a constant's value must be constant")
-            value = None
-        if value is None:
-            self.const_state[name] = "failed"
-            self._quiet(name)
-            return
-        self.const_state[name] = "done"
-        self.symbols[name] = Symbol("const", 0, decl, type=value.type, value=value.value)
+    def _goals(self, decls: list[ast.GoalDecl]) -> None:
+        """Number the goals in source order; `goal NAME` must name a sensor (declared anywhere)."""
+        self.goal_decls: list[ast.GoalDecl] = []
+        for decl in decls:
+            name = decl.name.id
+            if name in self.goal_names:
+                first = self.goal_decls[self.goal_names[name]]
+                self.sink.error("BN0103", decl.name.span, f"`{name}` is already declared as a goal",
+                                secondary=first.name.span, secondary_message="first declared here")
+                continue
+            symbol = self.symbols.get(name)
+            if decl.expr is None and (symbol is None or symbol.kind != "sensor"):
+                if name not in self.program.broken_names:
+                    what = f"`{name}` is {KIND_WORDS[symbol.kind]}" if symbol else f"there is no sensor `{name}`"
+                    self.sink.error("BN0503", decl.name.span,
+                                    f"`goal {name}` without an expression must name a sensor, and {what}",
+                                    hint=did_you_mean(name, [d.name.id for d in self.sensor_decls])
+                                    or f"declare `sensor {name}` or give the goal an expression")
+                continue
+            self.goal_names[name] = len(self.goal_decls)
+            self.goal_decls.append(decl)
+
+    def _constants(self) -> None:
+        """Evaluate every constant after the constants its value reads; report each circle."""
+        names = list(self.const_decls)
+        reads = {n: [m for m in _names_in(self.const_decls[n].value) if m in self.const_decls] for n in names}
+        for name in names:  # unevaluated: not readable until its value is known
+            del self.symbols[name]
+        failed: set[str] = set()
+        for component in strongly_connected_components(names, reads):
+            if is_circle(component, reads):
+                ordered = sorted(component, key=lambda n: self.const_decls[n].span.line)
+                circle = " → ".join(f"`{n}`" for n in ordered + ordered[:1])
+                self.sink.error("BN0215", self.const_decls[ordered[0]].name.span,
+                                f"constants are defined in a circle: {circle}")
+                failed.update(component)
+                self._quiet(*component)
+                continue
+            name = component[0]
+            if any(m in failed for m in reads[name]):
+                failed.add(name)
+                self._quiet(name)
+                continue
+            decl = self.const_decls[name]
+            value = self.exprs.check(decl.value, CONSTANT_KINDS)
+            if value is not None and not isinstance(value, ir.Const):
+                self.sink.error("BN0209", decl.value.span, "a constant's value must be constant")
+                value = None
+            if value is None:
+                failed.add(name)
+                self._quiet(name)
+                continue
+            self.symbols[name] = Symbol("const", 0, decl, type=value.type, value=value.value)
 
     def _quiet(self, *names: str) -> None:
         """Names whose declaration is broken: reading them raises no further error."""
@@ -301,17 +301,17 @@ class _Checker:
         return ir.Goal(decl.name.id, expr if expr is not None else ir.Const(0.0, ir.REAL_T), None)
 
     def _sensor_order(self) -> tuple[int, ...]:
-        sorter = TopologicalSorter({i: sorted(d) for i, d in self.sensor_deps.items()})
-        try:
-            order = list(sorter.static_order())
-        except CycleError as error:
-            cycle = error.args[1]
-            names = " → ".join(f"`{self.sensor_decls[i].name.id}`" for i in cycle)
-            first = self.sensor_decls[cycle[0]]
-            self.sink.error("BN0210", first.name.span, f"sensors are defined in a circle: {names}")
-            return ()
-        computed = set(self.sensor_deps)
-        return tuple(i for i in order if i in computed)
+        """Computed sensors, each after the sensors it reads; one BN0210 per circle."""
+        reads = {i: sorted(d) for i, d in self.sensor_deps.items()}
+        order = []
+        for component in strongly_connected_components(sorted(reads), reads):
+            if is_circle(component, reads):
+                members = sorted(component)
+                names = " → ".join(f"`{self.sensor_decls[i].name.id}`" for i in members + members[:1])
+                self.sink.error("BN0210", self.sensor_decls[members[0]].name.span,
+                                f"sensors are defined in a circle: {names}")
+            order.extend(component)
+        return tuple(order)
 
     def _resolve_list(self, clause: ast.Clause, behavior: str):
         """The sensors and goals a ``pre``/``add``/``del`` list names, each once."""

@@ -109,11 +109,25 @@ def _underline(source_line: str, span: Span) -> str:
     return prefix + "^" + "~" * (width - 1)
 
 
-def render(diag: Diagnostic, filename: str, source: str | None) -> str:
-    lines = source.splitlines() if source is not None else []
+def source_lines(source: str | None) -> list[str]:
+    """The source's lines as the lexer counts them: split at "\n" only (``str.splitlines``
+    also splits at form feeds, U+2028 and others, which may sit inside comments)."""
+    if source is None:
+        return []
+    return [line[:-1] if line.endswith("\r") else line for line in source.split("\n")]
+
+
+def _shown(text: str) -> str:
+    """A source line as printed under a diagnostic: control and other non-printable
+    characters become `?`, one for one, so the caret line below stays aligned."""
+    return "".join(ch if ch == "\t" or ch.isprintable() else "?" for ch in text)
+
+
+def render(diag: Diagnostic, filename: str, source: str | None, lines: list[str] | None = None) -> str:
+    lines = source_lines(source) if lines is None else lines
     out = [f"{filename}:{diag.span.line}:{diag.span.col}: {diag.severity}[{diag.code}]: {diag.message}"]
     if 0 < diag.span.line <= len(lines):
-        text = lines[diag.span.line - 1]
+        text = _shown(lines[diag.span.line - 1])
         out.append(f"    {text}")
         out.append(f"    {_underline(text, diag.span)}")
     if diag.secondary is not None:
@@ -122,7 +136,7 @@ def render(diag: Diagnostic, filename: str, source: str | None) -> str:
             f"{diag.secondary_message or 'related location'}"
         )
         if 0 < diag.secondary.line <= len(lines):
-            text = lines[diag.secondary.line - 1]
+            text = _shown(lines[diag.secondary.line - 1])
             out.append(f"    {text}")
             out.append(f"    {_underline(text, diag.secondary)}")
     if diag.hint:
@@ -131,7 +145,8 @@ def render(diag: Diagnostic, filename: str, source: str | None) -> str:
 
 
 def render_all(diags: Iterable[Diagnostic], filename: str, source: str | None) -> str:
-    return "\n".join(render(d, filename, source) for d in diags)
+    lines = source_lines(source)
+    return "\n".join(render(d, filename, source, lines) for d in diags)
 
 
 def to_json(diags: Iterable[Diagnostic], filename: str) -> str:

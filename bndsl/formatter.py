@@ -13,6 +13,7 @@ import math
 import re
 
 from bndsl import ast
+from bndsl.diagnostics import source_lines
 
 INDENT = "    "
 
@@ -67,7 +68,7 @@ class _Comments:
     def __init__(self, source: str):
         self.own_line: dict[int, str] = {}
         self.trailing: dict[int, str] = {}
-        for number, line in enumerate(source.splitlines(), 1):
+        for number, line in enumerate(source_lines(source), 1):
             match = _comment_in(line)
             if match is None:
                 continue

@@ -114,7 +114,9 @@ def graph_json(network: ir.Network) -> dict:
 
 
 def _list_names(network: ir.Network, sensors: tuple[int, ...], goals: tuple[int, ...]) -> list[str]:
-    """An add/delete list as written: sensors and goals, a goal on a sensor named once."""
+    """An add/delete list's names: its sensors, then the goals that are not also sensors
+    (a `goal NAME` on a sensor is named once).  The IR keeps the two apart, so the
+    written interleaving of sensors and goals is not preserved."""
     names = [network.sensors[s].name for s in sensors]
     names += [network.goals[g].name for g in goals if network.goals[g].name not in names]
     return names

@@ -11,6 +11,7 @@ checker can stay quiet about them instead of cascading "unknown name" errors.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from functools import lru_cache
 from pathlib import Path
@@ -19,7 +20,7 @@ from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from bndsl import ast
-from bndsl.diagnostics import Diagnostic, DiagnosticSink, Span
+from bndsl.diagnostics import Diagnostic, DiagnosticSink, Span, edit_distance
 
 TOP_LEVEL_KEYWORDS = (
     "network", "params", "plan", "input", "output", "const", "sensor", "goal", "behavior", "init",
@@ -32,13 +33,11 @@ TOKEN_DESCRIPTIONS = {
     "PLUS": "`+`", "MINUS": "`-`", "STAR": "`*`", "SLASH": "`/`",
     "_ASSIGN": "`=`", "_COLON": "`:`", "_COMMA": "`,`", "_SEP": "`;`",
     "_LBRACE": "`{`", "RBRACE": "`}`", "_LBRACKET": "`[`", "_RBRACKET": "`]`",
-    "_LPAR": "`(`", "_RPAR": "`)`", "$END": "end of file",
+    "LPAR": "`(`", "RPAR": "`)`", "$END": "end of file",
     **{kw.upper(): f"`{kw}`" for kw in TOP_LEVEL_KEYWORDS + (
         "pre", "add", "del", "do", "if", "then", "else", "and", "or", "not", "true", "false")},
 }
 
-_DECLARATION_START = re.compile(r"^[ \t]*(" + "|".join(TOP_LEVEL_KEYWORDS) + r")\b", re.MULTILINE)
-_DECLARED_NAME = re.compile(r"^[ \t]*(?:input|output|const|sensor|goal|behavior)[ \t]+([A-Za-z_][A-Za-z0-9_]*)")
 
 
 @lru_cache(maxsize=1)
@@ -107,9 +106,12 @@ class _Builder(Transformer):
         return ast.Index(self._name(children[0]), children[1], Span(span.line, span.col, span.end_line, span.end_col + 1))
 
     def call(self, children):
-        args = tuple(c for c in children[1:] if c is not None)
-        span = self._s(*children)
-        return ast.Call(self._name(children[0]), args, Span(span.line, span.col, span.end_line, span.end_col + 1))
+        args = tuple(c for c in children[2:-1] if c is not None)
+        return ast.Call(self._name(children[0]), args, self._s(*children))
+
+    def parenthesized(self, children):
+        """Parentheses make no node, but the expression's span includes them."""
+        return dataclasses.replace(children[1], span=self._s(*children))
 
     def unary(self, children):
         return ast.Unary(str(children[0]), children[1], self._s(*children))
@@ -188,7 +190,7 @@ class _Builder(Transformer):
 
 
 
-_EXPRESSION_START = {"NAME", "NUMBER", "INT", "TRUE", "FALSE", "_LPAR", "MINUS", "NOT", "IF"}
+_EXPRESSION_START = {"NAME", "NUMBER", "INT", "TRUE", "FALSE", "LPAR", "MINUS", "NOT", "IF"}
 
 
 def _describe(terminals) -> str:
@@ -215,9 +217,10 @@ def _syntax_diagnostic(error: UnexpectedInput, text: str, line_offset: int, sink
         token = error.token
         found = TOKEN_DESCRIPTIONS.get(token.type, "")
         shown = f"`{token}`" if token.type in ("NAME", "INT", "NUMBER") else found
+        keyword = misspelt_keyword(str(token)) if token.type == "NAME" else None
+        hint = f"did you mean `{keyword}`?" if keyword else f"expected {_describe(error.expected)}"
         sink.error("BN0001", Span(token.line + line_offset, token.column, token.end_line + line_offset,
-                                  token.end_column), f"unexpected {shown}",
-                   hint=f"expected {_describe(error.expected)}")
+                                  token.end_column), f"unexpected {shown}", hint=hint)
         return
     expected = getattr(error, "expected", None) or ()
     line, col = _end_of_last_token(text)
@@ -227,27 +230,121 @@ def _syntax_diagnostic(error: UnexpectedInput, text: str, line_offset: int, sink
 
 
 def _end_of_last_token(text: str) -> tuple[int, int]:
-    """Where the last real token of ``text`` ends (comments and blank lines skipped)."""
-    last = None
-    try:
-        for last in _lark()[0].lex(text):
-            pass
-    except UnexpectedInput:
-        pass
-    if last is None:
-        return 1, 1
-    return last.end_line, last.end_column
+    """Where the last real token of ``text`` ends: comments and blank lines are skipped.
+    (No string literals exist, so every ``#`` starts a comment.)"""
+    lines = text.split("\n")
+    for number in range(len(lines), 0, -1):
+        code = lines[number - 1].split("#", 1)[0].rstrip()
+        if code:
+            return number, len(code) + 1
+    return 1, 1
 
 
-def _declarations(source: str) -> list[tuple[int, str]]:
-    """Cut ``source`` at lines that start a top-level declaration: ``(line offset, text)``."""
-    starts = [m.start() for m in _DECLARATION_START.finditer(source)]
-    if not starts or starts[0] != 0:
-        starts.insert(0, 0)
-    pieces = []
-    for begin, end in zip(starts, starts[1:] + [len(source)]):
-        pieces.append((source.count("\n", 0, begin), source[begin:end]))
+_LEADING_WORDS = re.compile(r"[ \t]*([A-Za-z_][A-Za-z0-9_]*)(?:[ \t]+([A-Za-z_][A-Za-z0-9_]*))?")
+
+
+def misspelt_keyword(word: str) -> str | None:
+    """The top-level keyword ``word`` looks like a typo of (``Sensor``, ``behaviour``), if any."""
+    if word in TOP_LEVEL_KEYWORDS or len(word) < 4:
+        return None
+    lowered = word.lower()
+    for keyword in TOP_LEVEL_KEYWORDS:
+        if lowered == keyword or (edit_distance(lowered, keyword) <= 2 and len(keyword) >= 5):
+            return keyword
+    return None
+
+
+def _declarations(source: str) -> list[tuple[int, str, str | None]]:
+    """Cut ``source`` where a top-level declaration starts: ``(line offset, text, name)``.
+
+    A piece starts at every line whose first word is a top-level keyword, or looks like a
+    misspelt one followed by a name (``Sensor far = …``; elsewhere a line never starts with
+    two names).  ``name`` is the name the piece declares, if it can be seen.
+    """
+    pieces: list[tuple[int, str, str | None]] = []
+    current: list[str] = []
+    start = 0
+    name: str | None = None
+    for number, line in enumerate(source.split("\n")):
+        match = _LEADING_WORDS.match(line)
+        starts = False
+        declared = None
+        if match:
+            first, second = match.group(1), match.group(2)
+            if first in TOP_LEVEL_KEYWORDS:
+                starts, declared = True, (second if first != "network" else ast.BROKEN_NETWORK)
+            elif second is not None and misspelt_keyword(first):
+                starts = True
+                declared = second if misspelt_keyword(first) != "network" else ast.BROKEN_NETWORK
+        if starts and current:
+            pieces.append((start, "\n".join(current), name))
+            current, start = [], number
+        if starts or not pieces and not current:
+            name = declared
+        current.append(line)
+    pieces.append((start, "\n".join(current), name))
     return pieces
+
+
+MAX_NESTING = 200
+"""Deepest expression accepted (BN0216).  Every later stage walks expressions
+recursively; a bound here keeps them all far from Python's recursion limit."""
+
+
+def _expressions(item) -> list:
+    if isinstance(item, (ast.ParamsBlock, ast.PlanBlock)):
+        return [s.value for s in item.settings]
+    if isinstance(item, ast.OutputDecl):
+        return [item.default]
+    if isinstance(item, ast.ConstDecl):
+        return [item.value]
+    if isinstance(item, (ast.SensorDecl, ast.GoalDecl)):
+        return [item.expr] if item.expr is not None else []
+    if isinstance(item, ast.BehaviorDecl):
+        return [a.value for c in item.clauses for a in c.assignments]
+    return []
+
+
+def _children(node) -> tuple:
+    if isinstance(node, ast.Binary):
+        return node.left, node.right
+    if isinstance(node, ast.Unary):
+        return (node.operand,)
+    if isinstance(node, ast.IfElse):
+        return node.cond, node.then, node.otherwise
+    if isinstance(node, ast.Call):
+        return node.args
+    if isinstance(node, ast.Index):
+        return (node.index,)
+    return ()
+
+
+def nesting_depth(expr) -> int:
+    """The depth of an expression tree, without recursion."""
+    deepest = 0
+    stack = [(expr, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + 1) for child in _children(node))
+    return deepest
+
+
+def _limit_nesting(items: list, sink: DiagnosticSink, broken: set[str]) -> list:
+    kept = []
+    for item in items:
+        too_deep = [(e, d) for e in _expressions(item) if (d := nesting_depth(e)) > MAX_NESTING]
+        if not too_deep:
+            kept.append(item)
+            continue
+        for expr, depth in too_deep:
+            sink.error("BN0216", expr.span,
+                       f"expression nested too deeply ({depth} levels; at most {MAX_NESTING})",
+                       hint="name parts of it as sensors or constants, or reduce an array with sum/min/max/any/all")
+        name = getattr(item, "name", None)
+        if isinstance(name, ast.Name):
+            broken.add(name.id)
+    return kept
 
 
 def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Diagnostic]]:
@@ -256,19 +353,20 @@ def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Dia
     sink = DiagnosticSink()
     try:
         items = _parse_text(source, 0)
-        return ast.Program(tuple(items)), []
     except UnexpectedInput:
         pass
+    else:
+        broken: set[str] = set()
+        items = _limit_nesting(items, sink, broken)
+        return ast.Program(tuple(items), frozenset(broken), complete=not sink.items), sink.items
     items: list = []
     broken: set[str] = set()
-    for offset, text in _declarations(source):
+    for offset, text, name in _declarations(source):
         try:
             items.extend(_parse_text(text, offset))
         except UnexpectedInput as error:
             _syntax_diagnostic(error, text, offset, sink)
-            match = _DECLARED_NAME.match(text)
-            if match:
-                broken.add(match.group(1))
-            elif text.lstrip().startswith("network"):
-                broken.add(ast.BROKEN_NETWORK)
+            if name is not None:
+                broken.add(name)
+    items = _limit_nesting(items, sink, broken)
     return ast.Program(tuple(items), frozenset(broken), complete=False), sink.items

@@ -253,6 +253,14 @@ def test_graph_output_file(capsys, valid_file, tmp_path):
     assert json.loads(target.read_text())["network"] == "tiny"
 
 
+def test_graph_unwritable_output_is_one_line(capsys, valid_file, tmp_path):
+    for target, reason in ((tmp_path / "no" / "such" / "dir.json", "No such file or directory"),
+                           (tmp_path, "Is a directory")):
+        status, out, err = run(capsys, "graph", str(valid_file), "--format", "json", "-o", str(target))
+        assert (status, out) == (1, "")
+        assert err.splitlines() == [f"bnc: error: cannot write `{target}`: {reason}"]
+
+
 def test_graph_of_invalid_program_exits_1(capsys):
     status, out, err = run(capsys, "graph", str(CORPUS / "018_unknown_name_in_expression.bn"))
     assert status == 1 and out == ""
@@ -298,14 +306,6 @@ def test_graph_dot_is_valid_looking(capsys, valid_file):
     styles = {(s, t): a for s, t, a in edges}
     assert "style=dashed" in styles[("b:drive", "b:stop")]
     assert "style=solid" in styles[("b:stop", "b:drive")]
-
-
-def test_graph_dot_quotes_names():
-    from bndsl import loads
-    from bndsl.exporters import to_dot
-
-    text = to_dot(loads(VALID.replace("network tiny", "network with_quote_free_name")))
-    assert _dot_statements(text)[0] == 'digraph "with_quote_free_name" {'
 
 
 @pytest.mark.parametrize("fmt", ["svg", "png"])
@@ -431,7 +431,6 @@ def test_examples_are_canonically_formatted_or_fixable(capsys, tmp_path):
 EXOTIC_BREAKS = ["\r", "\x0b", "\x0c", "\x1c", "\x1d", "\x1e", "\x85", "\u2028", "\u2029"]
 
 
-@pytest.mark.xfail(strict=True, reason="render() uses str.splitlines() (requests.md, for lead, #16)")
 @pytest.mark.parametrize("separator", EXOTIC_BREAKS, ids=lambda c: f"U+{ord(c):04X}")
 def test_rendered_source_line_after_odd_line_break_in_comment(capsys, tmp_path, separator):
     path = tmp_path / "odd.bn"

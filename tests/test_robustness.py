@@ -230,7 +230,6 @@ def test_missing_file_and_directory(tmp_path):
         assert status == 1 and "error[BN0004]" in err
 
 
-@pytest.mark.xfail(strict=True, reason="RecursionError on deeply nested expressions (requests.md, for lead, #13)")
 @pytest.mark.parametrize("expression", [
     " + ".join(["1"] * 1000) + " > 0",
     "not " * 1000 + "true",
@@ -241,7 +240,6 @@ def test_deeply_nested_expressions(tmp_path, expression):
     check_text(tmp_path, f"network deep\nsensor s = {expression}\nbehavior b {{ pre s }}\n")
 
 
-@pytest.mark.xfail(strict=True, reason="RecursionError on a long chain of constants (requests.md, for lead, #13)")
 def test_long_constant_chain_in_reverse_order(tmp_path):
     """Constants resolve in any order (checker._const recurses into what a constant reads)."""
     count = 1500

@@ -407,7 +407,6 @@ def test_comments_survive_formatting():
     assert sorted(comments(formatted)) == sorted(comments(source))
 
 
-@pytest.mark.xfail(strict=True, reason="formatter splits comments with str.splitlines() (requests.md, for lead, #16)")
 @pytest.mark.parametrize("separator", ["\r", "\x0b", "\x0c", "\x1c", "\x85", "\u2028", "\u2029"],
                          ids=lambda c: f"U+{ord(c):04X}")
 def test_comments_with_odd_line_breaks_survive(separator):

@@ -147,6 +147,13 @@ CATALOGUE: dict[str, tuple[str, str, str, str, tuple[str, ...]]] = {
                "first constant of the circle.",
                "Give one of the constants a value that does not read the others.",
                ("090_const_cycle",)),
+    "BN0216": ("error", "expression nested too deeply",
+               "An expression more than 200 levels deep (for example a sum of hundreds of terms, "
+               "which associates to the left).  The bound keeps every stage that walks "
+               "expressions well inside Python's recursion limit.",
+               "Name parts of it as sensors or constants, or reduce an array input with "
+               "`sum`, `min`, `max`, `any` or `all`.",
+               ("099_nested_too_deeply",)),
     "BN0301": ("error", "precondition is not a sensor",
                "`pre` lists sensors (propositions that are true or false each tick); goals, "
                "inputs and behaviors are not.",
