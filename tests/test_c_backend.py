@@ -246,9 +246,9 @@ def test_c_interpreter_ticks_like_the_interpreter():
         assert np.array_equal(py_state.activation, c_state.activation)
 
 
-@pytest.mark.parametrize("score", [None, "paper"])
+@pytest.mark.parametrize("score, rule", [(None, "mkc"), ("paper", "mkc"), (None, "maes89")])
 @pytest.mark.parametrize("name", ["chain", "two_handed_robot", "blocks_world", "khepera_symbolic"])
-def test_generated_planner_chooses_the_python_planners_path(name: str, score):
+def test_generated_planner_chooses_the_python_planners_path(name: str, score, rule):
     import dataclasses
 
     from runtime.interpreter import Interpreter
@@ -256,7 +256,8 @@ def test_generated_planner_chooses_the_python_planners_path(name: str, score):
     from runtime.worlds.symbolic import SymbolicModel
 
     network = bndsl.load(ROOT / "examples" / f"{name}.bn")
-    network = dataclasses.replace(network, plan=dataclasses.replace(network.plan, score=score, transpositions=False))
+    network = dataclasses.replace(network, plan=dataclasses.replace(network.plan, score=score, transpositions=False),
+                                  params=dataclasses.replace(network.params, rule=rule))
     interpreter = Interpreter(network)
     tree = Planner(interpreter, SymbolicModel(interpreter, network.init)).build(interpreter.initial_state())
     compiled = c_backend.CompiledNetwork(network)
@@ -394,3 +395,54 @@ def test_every_power_of_two_and_random_doubles_print_as_python_repr():
     values += [struct.unpack("<d", struct.pack("<Q", rng.getrandbits(64)))[0] for _ in range(3000)]
     records = [{"x": v} for v in values]
     assert c_lines(echo_network(), records) == python_lines(echo_network(), records)
+
+
+PROGRAMS = EXAMPLES + sorted((ROOT / "spec" / "conformance").glob("*/network.bn"))
+
+
+@pytest.mark.parametrize("path", PROGRAMS, ids=lambda p: p.parent.name if p.name == "network.bn" else p.stem)
+def test_every_program_compiles_strictly_with_its_search_tree_and_driver(path: Path, tmp_path):
+    """What `bnc compile FILE -o DIR --main` writes builds with the issue's flags."""
+    generated = codegen.generate(bndsl.load(path), main=True)
+    generated.write(tmp_path)
+    sources = [str(tmp_path / name) for name in generated.files if name.endswith(".c")]
+    result = subprocess.run([c_backend.compiler(), *c_backend.CC_FLAGS, *sources, "-lm", "-o", str(tmp_path / "a.out")],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+PLAN_DRIVER = r"""
+#include "@P@.h"
+#include <stdio.h>
+int main(void)
+{
+    static @P@_state state;
+    static @P@_inputs inputs;
+    static @P@_planner planner;
+    int i, n;
+    @P@_init(&state);
+    @P@_init_inputs(&inputs);
+    n = @P@_plan(&planner, &state, &inputs, 0);
+    for (i = 0; i < n; ++i) {
+        printf("%d ", @P@_plan_step(&planner, i));
+    }
+    printf("%ld\n", @P@_plan_nodes(&planner));
+    return 0;
+}
+"""
+
+
+@pytest.mark.parametrize("name", ["two_handed_robot", "blocks_world"])
+def test_the_search_tree_under_sanitizers(name: str):
+    import dataclasses
+
+    network = bndsl.load(ROOT / "examples" / f"{name}.bn")
+    network = dataclasses.replace(network, params=dataclasses.replace(network.params, rule="maes89"))
+    generated = codegen.generate(network)
+    text = PLAN_DRIVER.replace("@P@", generated.context.prefix)
+    binary = c_backend.build(generated, "exe", ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g"),
+                             extra_files={"plan.c": text})
+    result = subprocess.run([str(binary)], capture_output=True, text=True)
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    *steps, nodes = result.stdout.split()
+    assert int(nodes) > len(steps) > 0
