@@ -174,3 +174,16 @@ def test_bnc_run_trace_is_byte_identical_for_the_same_seed(tmp_path, capsys):
     assert first == trace("b.jsonl", 4) != trace("c.jsonl", 5)
     assert first.count(b"\n") == 150
     capsys.readouterr()
+
+
+def test_a_program_reading_only_some_inputs_gets_only_those(capsys):
+    program = bndsl.loads("network n\ninput battery : real\noutput left : real = 0\n"
+                          "sensor low = battery < 500\nbehavior b { pre low do { left = 1 } }\n"
+                          "plan { breadth = 1 depth = 2 }\n")
+    host = KheperaHost(program, pose=NEAR_POSE)
+    host.reset(0)
+    assert set(host.observe().inputs) == {"battery"}
+    record = run(program, host, plan=program.plan, planning=True, seed=0, max_ticks=5)
+    assert record.ticks == 5 and record.sequence == ["b"] * 5
+    assert cli.main(["run", str(EXAMPLE.parent / "two_handed_robot.bn"), "--world", "khepera", "--max-ticks", "5"]) == 0
+    assert "Traceback" not in capsys.readouterr().err

@@ -139,6 +139,9 @@ class KheperaHost(World):
         self.simulator = KheperaWorld(get_layout(layout), noise=noise, battery=battery, pose=pose)
         self.model_simulator = noise_free(self.simulator)
         self.counts = tuple(network.init)
+        declared = tuple(i.name for i in network.inputs)
+        self.input_names = None if set(declared) == set(INPUT_TYPES) else declared
+        """The inputs to hand over when the program declares only some (None: all)."""
         self.history = History()
 
     def reset(self, seed: int) -> None:
@@ -149,7 +152,10 @@ class KheperaHost(World):
         self.history.y.append(pose.y)
 
     def observe(self) -> Observation:
-        return Observation(self.simulator.observe(), self.counts)
+        readings = self.simulator.observe()
+        if self.input_names is not None:
+            readings = {name: readings[name] for name in self.input_names}
+        return Observation(readings, self.counts)
 
     def act(self, outputs: Outputs, selected: int | None) -> None:
         simulator, history = self.simulator, self.history
@@ -167,7 +173,8 @@ class KheperaHost(World):
         return STOP_BATTERY_EMPTY if self.simulator.battery <= 0.0 else None
 
     def forward_model(self) -> KheperaModel:
-        return KheperaModel(self.model_simulator, self.simulator.capture(), self.counts, self.plan_step)
+        return KheperaModel(self.model_simulator, self.simulator.capture(), self.counts, self.plan_step,
+                            self.input_names)
 
     def summary(self) -> dict[str, Any]:
         history, simulator = self.history, self.simulator

@@ -50,17 +50,26 @@ class KheperaModel(ForwardModel):
     predicts_inputs = True
 
     def __init__(self, simulator: KheperaWorld, start: Snapshot, counts: tuple[int, ...],
-                 ticks_per_step: int = 1) -> None:
+                 ticks_per_step: int = 1, input_names: tuple[str, ...] | None = None) -> None:
         if ticks_per_step < 1:
             raise ValueError("ticks_per_step must be at least 1")
         self.simulator = simulator
+        self.input_names = input_names
         self.start = start
         self.counts = tuple(counts)
         self.ticks_per_step = int(ticks_per_step)
         self.ticks_simulated = 0
 
+    def _inputs(self) -> dict:
+        """The simulator's readings, restricted to the inputs the network declares (None:
+        it declares them all)."""
+        readings = self.simulator.observe()
+        if self.input_names is None:
+            return readings
+        return {name: readings[name] for name in self.input_names}
+
     def _read(self) -> ModelState:
-        return ModelState(self.simulator.capture(), self.simulator.observe())
+        return ModelState(self.simulator.capture(), self._inputs())
 
     def initial(self) -> ModelState:
         self.simulator.restore(self.start)
@@ -71,7 +80,7 @@ class KheperaModel(ForwardModel):
         simulator.restore(state.snapshot)
         simulator.act(controller(state.inputs))
         for _ in range(self.ticks_per_step - 1):
-            simulator.act(controller(simulator.observe()))
+            simulator.act(controller(self._inputs()))
         self.ticks_simulated += self.ticks_per_step
         return self._read()
 
