@@ -6,6 +6,9 @@ directory as `bnc sweep` does): the Khepera battery network, no planning, three 
 for the whole sweep, pool start-up included, best of two.  Also shown: the same sweep in
 this process (the cost of one episode without any task overhead) and, with ``--dask``, on
 a Dask `LocalCluster` of two worker processes on 127.0.0.1 (the scale-out path's overhead).
+Then, with a timing wrapper around each episode, the workers' *occupancy* (time inside
+episodes / workers x elapsed) and the episodes' CPU share (CPU time / wall time), which
+separate what the executor does (keep every worker busy) from what the machine gives.
 Target (issue 7): speed-up 2 workers / 1 worker >= 1.7 on the 2-core machine.  The machine
 is shared, and Linux's autogroup scheduling divides the CPUs between *sessions*, so under
 other sessions' load the speed-up says more about the load than about the executor; the
@@ -22,7 +25,7 @@ from pathlib import Path
 
 import bndsl
 from runtime.execution import DaskExecutor, InlineExecutor, ProcessExecutor
-from runtime.sweep import ResultStore, SweepDefinition, parse_parameter, run_sweep
+from runtime.sweep import ResultStore, SweepDefinition, parse_parameter, run_sweep, run_task
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAM = ROOT / "examples" / "khepera.bn"
@@ -43,6 +46,29 @@ def time_sweep(definition: SweepDefinition, make_executor) -> tuple[float, list]
         with make_executor() as executor:
             run_sweep(store, executor)
         return time.perf_counter() - start, store.ordered_rows()
+
+
+def timed_task(definition: SweepDefinition, setting_index: int, trial: int, seed: int) -> tuple[float, float]:
+    """`run_task` on a worker, returning (CPU seconds, wall seconds) of the episode."""
+    cpu, wall = time.process_time(), time.perf_counter()
+    run_task(definition, setting_index, trial, seed)
+    return time.process_time() - cpu, time.perf_counter() - wall
+
+
+def occupancy(definition: SweepDefinition, workers: int) -> tuple[float, float]:
+    """(worker occupancy, CPU share) of a sweep on ``workers`` local processes.
+
+    Occupancy is the time the workers spent inside episodes over workers x elapsed time:
+    near 1 when the executor keeps every worker busy.  CPU share is the CPU time those
+    episodes got over their wall time: near 1 on an idle machine, lower when other
+    processes hold the cores.  Speed-up = workers x occupancy x (CPU share / 1-worker share).
+    """
+    with ProcessExecutor(workers, ("runtime.sweep", "runtime.worlds.khepera_host")) as executor:
+        start = time.perf_counter()
+        values = [o.value for o in executor.run(timed_task, definition, definition.tasks())]
+        elapsed = time.perf_counter() - start
+    cpu, wall = sum(v[0] for v in values), sum(v[1] for v in values)
+    return wall / (workers * elapsed), cpu / wall
 
 
 def main() -> None:
@@ -85,6 +111,12 @@ def main() -> None:
     rates = {name: episodes / seconds for name, seconds in best.items()}
     for name, seconds in best.items():
         print(f"{name:<28} {seconds:>8.2f} {rates[name]:>11.1f}")
+    busy = {}
+    for workers in (1, 2):
+        busy[workers], share = occupancy(definition, workers)
+        print(f"{workers} worker{'s' if workers > 1 else ''}: occupancy {busy[workers]:.2f}, "
+              f"CPU share of the episodes {share:.2f}")
+    print(f"speed-up if every episode had a core to itself (2 x occupancy ratio): {2 * busy[2] / busy[1]:.2f}")
     speedup = rates["2 local workers"] / rates["1 local worker"]
     print(f"speed-up 2 workers / 1 worker: {speedup:.2f}  (target >= 1.7: {'met' if speedup >= 1.7 else 'NOT met'})")
     print(f"load average before/after: {load_before:.1f}/{os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
