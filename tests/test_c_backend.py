@@ -446,3 +446,26 @@ def test_the_search_tree_under_sanitizers(name: str):
     assert result.returncode == 0 and result.stderr == "", result.stderr
     *steps, nodes = result.stdout.split()
     assert int(nodes) > len(steps) > 0
+
+
+def test_two_networks_live_in_one_program(tmp_path):
+    """Every global is prefixed: two generated networks link into one program."""
+    main = ['#include "khepera.h"', '#include "two_handed_robot.h"', "#include <stdio.h>", "int main(void)", "{",
+            "    static khepera_state k;", "    static khepera_inputs ki;", "    static khepera_outputs ko;",
+            "    static two_handed_robot_state r;", "    static two_handed_robot_inputs ri;",
+            "    static two_handed_robot_outputs ro;", "    khepera_init(&k);", "    khepera_init_inputs(&ki);",
+            "    two_handed_robot_init(&r);", "    two_handed_robot_init_inputs(&ri);",
+            '    printf("%d %d\\n", khepera_step(&k, &ki, &ko), two_handed_robot_step(&r, &ri, &ro));',
+            "    return 0;", "}", ""]
+    sources = []
+    for name in ("khepera", "two_handed_robot"):
+        generated = codegen.generate(bndsl.load(ROOT / "examples" / f"{name}.bn"))
+        generated.write(tmp_path)
+        sources.append(str(tmp_path / f"{name}.c"))
+    (tmp_path / "both.c").write_text("\n".join(main))
+    binary = tmp_path / "both"
+    subprocess.run([c_backend.compiler(), *c_backend.CC_FLAGS, *sources, str(tmp_path / "both.c"), "-lm", "-o",
+                    str(binary)], check=True, capture_output=True)
+    khepera_winner, robot_winner = map(int, subprocess.run([str(binary)], capture_output=True, text=True,
+                                                             check=True).stdout.split())
+    assert khepera_winner >= -1 and robot_winner >= 0
