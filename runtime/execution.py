@@ -14,7 +14,8 @@ Three executors, one interface:
   that kills its worker every time is found and reported instead of looping.
 * `DaskExecutor` (``--scheduler tcp://HOST:PORT``): the same tasks submitted to a running
   Dask distributed scheduler, so a sweep can use the workers of many machines.  Dask
-  itself reruns the tasks of a worker that dies.
+  itself reruns the tasks of a worker that dies; losing the scheduler ends the run with
+  an `ExecutionError` (the caller keeps what finished).
 * `InlineExecutor` (``--workers 0``): in this process, one after the other; for
   debugging (a breakpoint works) and for reference runs in tests.
 
