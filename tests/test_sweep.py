@@ -15,6 +15,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -213,6 +214,26 @@ def test_sweep_completes_when_a_dask_worker_is_killed(cluster, tmp_path):
         executor.client.wait_for_workers(2, timeout=60)     # the nanny restarts it for the next test
     assert killed
     assert files(tmp_path / "dask") == files(tmp_path / "inline")
+
+
+def test_losing_the_scheduler_ends_the_sweep_and_keeps_what_finished(tmp_path):
+    from distributed import LocalCluster
+
+    store = ResultStore.prepare(tmp_path / "out", definition(trials=4, max_ticks=1000), resume=False)
+    closing: list[threading.Thread] = []
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0") as doomed:
+        def close_cluster(row):
+            if not closing:
+                closing.append(threading.Thread(target=doomed.close))
+                closing[0].start()
+
+        with pytest.raises(ExecutionError, match="lost the connection to the Dask scheduler at tcp://127.0.0.1:"):
+            with DaskExecutor(doomed.scheduler_address, connect_timeout=2) as executor:
+                run_sweep(store, executor, on_row=close_cluster)
+        closing[0].join(timeout=60)
+    kept = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert kept["finished"] >= 1 and not kept["complete"] and kept["failed"] == 0
 
 
 def test_workers_that_cannot_import_the_tasks_are_refused_up_front(cluster):
