@@ -291,7 +291,7 @@ class Interpreter:
             loop = None
             if self._compiled and (self._misses <= _COMPILE_TRIAL or 2 * self._misses < self._lookups):
                 loop = kernels.compile_loop(links, len(self.behavior_names), self._cap)
-            entry = self._link_cache[key] = (links, loop, links.state_drive.tolist())
+            entry = self._link_cache[key] = (links, loop, links.state_drive.tolist() if loop else None)
         return entry
 
     def spread(self, state: State, inputs: Mapping[str, Any],

@@ -111,7 +111,8 @@ def compile_loop(links: TickLinks, n_behaviors: int, cap: float) -> Callable[...
     B = n_behaviors
     into: list[list[str]] = [[] for _ in range(B)]
     for s, t, w in zip(links.src.tolist(), links.dst.tolist(), links.weight.tolist()):
-        into[t].append(f"a{s} * {w!r}")
+        if w != 0.0:     # an inactive link adds an exact zero: leave it out
+            into[t].append(f"a{s} * {w!r}")
     lines = ["a" + ", a".join(map(str, range(B))) + ", = a" if B else "pass",
              "d" + ", d".join(map(str, range(B))) + ", = d" if B else "pass",
              "checked = theta",
@@ -120,6 +121,8 @@ def compile_loop(links: TickLinks, n_behaviors: int, cap: float) -> Callable[...
     takes: list[list[str]] = [[] for _ in range(B)]
     for j, (c, b, w, mutual) in enumerate(zip(links.inhibitor.tolist(), links.inhibited.tolist(),
                                                links.inhibit_weight.tolist(), links.inhibit_mutual.tolist())):
+        if w == 0.0:
+            continue
         amount = f"min(a{c} * {w!r}, a{b})"
         weaker = f"a{c} < a{b} - {TIE_TOLERANCE!r} * a{b}"
         body.append(f"k{j} = 0.0 if {weaker} else {amount}" if mutual else f"k{j} = {amount}")

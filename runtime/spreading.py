@@ -91,8 +91,9 @@ class TickLinks:
     """Everything of one tick's spreading that depends only on the sensor truths.
 
     ``state_drive`` is Δ1 (φ per true precondition; divided by sharing in maes89).
-    ``src``/``dst``/``weight`` are the active linear links (predecessor, successor and,
-    in mkc, conflictor); Δ3 of the linear part is ``Σ weight * a[src]`` into ``dst``.
+    ``src``/``dst``/``weight`` are the linear links (predecessor, successor and, in mkc,
+    conflictor; weight 0 when inactive); Δ3 of the linear part is ``Σ weight * a[src]``
+    into ``dst``.
     ``inhibitor``/``inhibited``/``inhibit_*`` are maes89's conflictor links, nonlinear in a
     (empty for mkc): the inhibitor takes ``min(a[inhibitor] * weight, a[inhibited])``,
     nothing when the link is mutual and the inhibitor is weaker by more than the tie
@@ -138,6 +139,13 @@ class Topology:
         self.pd_need, self.pd_give, self.pd_entry_pair, self.pd_entry_prop = _pairs(
             self.pre_b, self.pre_s, self.dels_b, self.dels_s, S)
         self.n_pa, self.n_pd = len(self.pa_need), len(self.pd_need)
+        self.n_pre = np.bincount(self.pre_b, minlength=B).astype(np.float64)
+        # Static edges, in the order of spec/semantics.md section 3: predecessor links
+        # (needer -> giver), successor links (giver -> needer), then mkc's conflictors.
+        sources = [self.pa_need, self.pa_give] + ([self.pd_need] if rule == "mkc" else [])
+        targets = [self.pa_give, self.pa_need] + ([self.pd_give] if rule == "mkc" else [])
+        self.edge_src = np.concatenate(sources)
+        self.edge_dst = np.concatenate(targets)
         if rule == "mkc":
             self.goal_b = np.concatenate([self.addg_b, self.delg_b])
             self.goal_g = np.concatenate([self.addg_g, self.delg_g])
@@ -161,7 +169,7 @@ class Topology:
                     extra[i] = 0.0  # the same proposition, already counted as a sensor entry
             return size + _sum_by(goals_b, extra, B)
 
-        n_pre = np.bincount(self.pre_b, minlength=B).astype(np.float64)
+        n_pre = self.n_pre
         n_add = list_size(self.adds_b, self.adds_s, self.addg_b, self.addg_g)
         n_del = list_size(self.dels_b, self.dels_s, self.delg_b, self.delg_g)
         needers = np.bincount(self.pre_s, minlength=S).astype(np.float64)      # #M(p)
@@ -190,40 +198,36 @@ class Topology:
 
     def executable(self, truths: np.ndarray) -> np.ndarray:
         """A behavior is executable when none of its preconditions is false."""
-        false = (~truths).astype(np.float64)
-        return _sum_by(self.pre_b, false[self.pre_s], self.n_behaviors) == 0
+        return _sum_by(self.pre_b, truths.astype(np.float64)[self.pre_s], self.n_behaviors) == self.n_pre
 
     def links(self, truths: np.ndarray) -> TickLinks:
-        """The active links and Δ1 for one sensor-truth pattern (``truths``: bool[S])."""
+        """The links and Δ1 for one sensor-truth pattern (``truths``: bool[S]).
+
+        Every static pair is kept, an inactive one with weight 0: masking the edge lists
+        every tick cost more than the zero terms (which leave every sum unchanged, to the
+        bit) cost in the rounds.
+        """
         B = self.n_behaviors
         true = truths.astype(np.float64)
         false = 1.0 - true
-        executable = _sum_by(self.pre_b, false[self.pre_s], B) == 0
+        true_pre = _sum_by(self.pre_b, true[self.pre_s], B)
+        executable = true_pre == self.n_pre
         if self.rule == "mkc":
-            state_drive = self.phi * _sum_by(self.pre_b, true[self.pre_s], B)
-            pa = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop], self.n_pa) > 0
+            state_drive = self.phi * true_pre
+            pa = (_sum_by(self.pa_entry_pair, false[self.pa_entry_prop], self.n_pa) > 0).astype(np.float64)
             pd = _sum_by(self.pd_entry_pair, true[self.pd_entry_prop], self.n_pd) > 0
-            successor = pa & executable[self.pa_give]
-            src = np.concatenate([self.pa_need[pa], self.pa_give[successor], self.pd_need[pd]])
-            dst = np.concatenate([self.pa_give[pa], self.pa_need[successor], self.pd_give[pd]])
-            weight = np.concatenate([np.ones(int(pa.sum())),
-                                     np.full(int(successor.sum()), self.phi / self.gamma),
-                                     np.full(int(pd.sum()), -self.delta / self.gamma)])
-            return TickLinks(executable, state_drive, src, dst, weight)
+            weight = np.concatenate([pa, pa * executable[self.pa_give] * (self.phi / self.gamma),
+                                     np.where(pd, -self.delta / self.gamma, 0.0)])
+            return TickLinks(executable, state_drive, self.edge_src, self.edge_dst, weight)
         state_drive = _sum_by(self.pre_b, true[self.pre_s] * self.pre_w, B)
         backward = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop] * self.bw_entry_w, self.n_pa)
         forward = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop] * self.fw_entry_w,
                           self.n_pa) * executable[self.pa_give]
-        bw, fw = backward > 0, forward > 0
-        src = np.concatenate([self.pa_need[bw], self.pa_give[fw]])
-        dst = np.concatenate([self.pa_give[bw], self.pa_need[fw]])
-        weight = np.concatenate([backward[bw], forward[fw]])
+        weight = np.concatenate([backward, forward])
         take = _sum_by(self.pd_entry_pair, true[self.pd_entry_prop] * self.cf_entry_w, self.n_pd)
-        active = take > 0
-        reverse = self.pd_reverse
-        mutual = (reverse >= 0) & (take[np.maximum(reverse, 0)] > 0) if self.n_pd else active
-        return TickLinks(executable, state_drive, src, dst, weight,
-                         self.pd_need[active], self.pd_give[active], take[active], mutual[active])
+        mutual = (self.pd_reverse >= 0) & (take[np.maximum(self.pd_reverse, 0)] > 0) if self.n_pd else take > 0
+        return TickLinks(executable, state_drive, self.edge_src, self.edge_dst, weight,
+                         self.pd_need, self.pd_give, take, mutual)
 
     # --- per tick and per round -----------------------------------------------------------
 
