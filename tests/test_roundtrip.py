@@ -413,3 +413,17 @@ def test_comments_with_odd_line_breaks_survive(separator):
     source = f"network n  # a{separator}b\ninput x : real  # c\nsensor s = x > 1  # e\nbehavior b {{ pre s }}\n"
     formatted = format_program(parse(source)[0], source)
     assert comments(formatted) == comments(source)
+
+
+@pytest.mark.xfail(strict=True, reason="BN0216 counts a flat chain as nesting (requests.md, for lead, #21)")
+@pytest.mark.parametrize("terms", [250, 1000])
+def test_long_flat_chains_are_valid(terms):
+    """A sum of many terms or a long `or` is flat to its author, however the parser nests
+    it; such programs come out of generators (weighted sums over many sensors)."""
+    inputs = "\n".join(f"input x{i} : real" for i in range(terms))
+    total = " + ".join(f"x{i}" for i in range(terms))
+    either = " or ".join(f"x{i} > 0" for i in range(terms))
+    source = f"network flat\n{inputs}\nsensor s = {total} > 1\nsensor t = {either}\ngoal g = x0\nbehavior b {{ pre s, t add g }}\n"
+    network, diagnostics = check_source(source)
+    assert network is not None, [d.message for d in diagnostics if d.is_error]
+    assert_round_trip(source)
