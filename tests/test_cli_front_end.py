@@ -189,6 +189,24 @@ def test_check_json_hint_and_warnings(capsys):
     assert {d["severity"] for d in report["diagnostics"]} == {"warning"}
 
 
+@pytest.mark.parametrize("name, line, col, hint", [
+    ("018_unknown_name_in_expression", 6, 14, "did you mean `distance`?"),
+    ("019_unknown_name_in_lists", 11, 16, "did you mean `close`?"),
+    pytest.param("019_unknown_name_in_lists", 10, 14, "did you mean `far`?", marks=pytest.mark.xfail(
+        strict=True, reason="a transposition counts 2 in the hint distance (requests.md, for lead, #22)")),
+    ("050_unknown_param", 7, 5, "did you mean `gamma`?"),
+    ("092_misspelt_sensor_keyword", 9, 1, "did you mean `sensor`?"),
+    ("040_unknown_function", 6, 14, "the functions are min, max, sum, abs, any, all"),
+    ("026_unknown_type", 4, 18, "the types are `real` and `bool`"),
+    ("061_init_listed_twice", 9, 17, "write `charged * N` for a count"),
+])
+def test_hints(capsys, name, line, col, hint):
+    """The help lines that make a message actionable ("did you mean", the valid choices)."""
+    _status, out, _err = run(capsys, "check", "--format", "json", str(CORPUS / f"{name}.bn"))
+    hints = {(d["line"], d["col"]): d.get("hint") for d in json.loads(out)["diagnostics"]}
+    assert hints[(line, col)] == hint
+
+
 def test_check_json_unreadable_file(capsys, tmp_path):
     status, out, _err = run(capsys, "check", "--format", "json", str(tmp_path / "nope.bn"))
     assert status == 1
