@@ -202,3 +202,49 @@ def _plain(value: Any) -> Any:
         value = value.tolist()
         return tuple(value) if isinstance(value, list) else value
     return value
+
+
+def reads_sensor(expr: ir.Expr | None) -> bool:
+    """Whether ``expr`` reads a sensor (then the compiled code needs the truth list)."""
+    return bool(sensor_refs(expr, set()))
+
+
+def sensor_refs(expr: ir.Expr | None, into: set[int]) -> set[int]:
+    """The indices of the sensors ``expr`` reads, added to ``into``."""
+    if isinstance(expr, ir.SensorRef):
+        into.add(expr.index)
+    elif isinstance(expr, ir.Unary):
+        sensor_refs(expr.operand, into)
+    elif isinstance(expr, ir.Binary):
+        sensor_refs(expr.left, into)
+        sensor_refs(expr.right, into)
+    elif isinstance(expr, ir.IfElse):
+        for e in (expr.cond, expr.then, expr.otherwise):
+            sensor_refs(e, into)
+    elif isinstance(expr, ir.Call):
+        for a in expr.args:
+            sensor_refs(a, into)
+    return into
+
+
+def sensor_order(network: ir.Network) -> list[int]:
+    """Computed sensors in dependency order, for IRs built without `sensor_order`."""
+    order: list[int] = []
+    done: set[int] = set()
+    visiting: set[int] = set()
+
+    def visit(i: int) -> None:
+        if i in done or network.sensors[i].is_state:
+            return
+        if i in visiting:
+            raise ValueError(f"sensor `{network.sensors[i].name}` depends on itself")
+        visiting.add(i)
+        for j in sorted(sensor_refs(network.sensors[i].expr, set())):
+            visit(j)
+        visiting.discard(i)
+        done.add(i)
+        order.append(i)
+
+    for i in range(len(network.sensors)):
+        visit(i)
+    return order

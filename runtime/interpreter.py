@@ -27,6 +27,7 @@ import numpy as np
 
 from bndsl import ir
 from runtime import expressions, kernels
+from runtime.inputs import FLOAT_ONLY, InputValueError, convert_count, convert_value
 from runtime.spreading import RULES, TickLinks, Topology
 
 TIE_TOLERANCE = kernels.TIE_TOLERANCE
@@ -40,10 +41,6 @@ _COMPILE_TRIAL = 64
 """After this many patterns, stop generating kernels when most ticks bring a new pattern:
 compiling (~0.3 ms) would then cost more than the numpy loop saves.  Results do not
 change: both kernels compute the same bits."""
-
-
-class InputValueError(ValueError):
-    """An input mapping does not fit the network's declared inputs (one-line message)."""
 
 
 @dataclass(eq=False)
@@ -157,10 +154,10 @@ class Interpreter:
     def _compile(self, network: ir.Network) -> None:
         """Compile sensors, goals and `do` blocks once into Python functions."""
         to_py = expressions.to_python
-        order = list(network.sensor_order) or _sensor_order(network)
+        order = list(network.sensor_order) or expressions.sensor_order(network)
         self._computed = np.array(order, dtype=np.intp)
-        reads_sensors = any(_reads_sensor(network.sensors[i].expr) for i in order) or any(
-            g.expr is not None and _reads_sensor(g.expr) for g in network.goals)
+        reads_sensors = any(expressions.reads_sensor(network.sensors[i].expr) for i in order) or any(
+            g.expr is not None and expressions.reads_sensor(g.expr) for g in network.goals)
         self._needs_truth_list = reads_sensors
         lines = []
         for i in order:
@@ -196,7 +193,7 @@ class Interpreter:
                 values[output.name] = f"{cast}({to_py(assign.expr)})"
             body = ["return {" + ", ".join(f"{name!r}: {code}" for name, code in values.items()) + "}"]
             self._do.append(expressions.compile_function(f"do_{k}", "v, s", body, f"<{behavior.name} do>"))
-            self._do_reads_sensors.append(any(_reads_sensor(a.expr) for a in behavior.actions))
+            self._do_reads_sensors.append(any(expressions.reads_sensor(a.expr) for a in behavior.actions))
 
     # --- states and inputs ----------------------------------------------------------------
 
@@ -237,10 +234,10 @@ class Interpreter:
                     values.append(value)
                     continue
             elif (kind is list or kind is tuple) and len(value) == size and base == ir.REAL \
-                    and set(map(type, value)) == _FLOAT_ONLY:
+                    and set(map(type, value)) == FLOAT_ONLY:
                 values.append(tuple(value))
                 continue
-            values.append(_convert(name, base, size, value))
+            values.append(convert_value(name, base, size, value))
         overrides: dict[int, int] = {}
         if len(inputs) != len(self._input_specs):
             for key, value in inputs.items():
@@ -249,7 +246,7 @@ class Interpreter:
                 index = self._state_sensor_index.get(key)
                 if index is None:
                     raise InputValueError(f"unknown input `{key}`")
-                overrides[index] = _convert_count(key, value)
+                overrides[index] = convert_count(key, value)
         return tuple(values), overrides
 
     # --- the tick -------------------------------------------------------------------------
@@ -424,129 +421,3 @@ class Interpreter:
         for inputs in records:
             yield self.tick(state, inputs)
 
-
-# --- helpers -----------------------------------------------------------------------------
-
-_FLOAT_ONLY = {float}
-
-
-def _describe(value: Any) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, (bool, np.bool_)):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return "a string"
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return "a list"
-    if isinstance(value, dict):
-        return "an object"
-    return repr(value)
-
-
-def _convert(name: str, base: str, size: int | None, value: Any):
-    if size is None:
-        return _convert_scalar(name, base, value)
-    if isinstance(value, np.ndarray):
-        if value.ndim != 1:
-            raise InputValueError(f"input `{name}` needs a list of {size} {_plural(base)}, got a {value.ndim}-d array")
-        value = value.tolist()
-    elif not isinstance(value, (list, tuple)):
-        raise InputValueError(f"input `{name}` needs a list of {size} {_plural(base)}, got {_describe(value)}")
-    if len(value) != size:
-        raise InputValueError(f"input `{name}` needs {size} values, got {len(value)}")
-    kinds = set(map(type, value))
-    if base == ir.REAL:
-        if kinds <= {float}:
-            return tuple(value)
-        if kinds <= {float, int}:
-            return tuple(map(float, value))
-    elif kinds <= {bool}:
-        return tuple(value)
-    return tuple(_convert_scalar(f"{name}[{i}]", base, x, element=True) for i, x in enumerate(value))
-
-
-def _plural(base: str) -> str:
-    return "numbers" if base == ir.REAL else "booleans"
-
-
-def _convert_scalar(name: str, base: str, value: Any, element: bool = False):
-    what = "element" if element else "input"
-    kind = type(value)
-    if base == ir.REAL:
-        if kind is float:
-            return value
-        if kind is int or isinstance(value, (np.integer, np.floating)) or (
-                isinstance(value, int) and not isinstance(value, bool)):
-            try:
-                return float(value)
-            except OverflowError:
-                raise InputValueError(f"{what} `{name}` is too large for a real") from None
-        raise InputValueError(f"{what} `{name}` must be a number, got {_describe(value)}")
-    if kind is bool or isinstance(value, np.bool_):
-        return bool(value)
-    raise InputValueError(f"{what} `{name}` must be true or false, got {_describe(value)}")
-
-
-def _convert_count(name: str, value: Any) -> int:
-    if isinstance(value, (bool, np.bool_)):
-        return int(bool(value))
-    if isinstance(value, (int, np.integer)) and value >= 0:
-        return int(value)
-    raise InputValueError(f"state proposition `{name}` must be true, false or a count >= 0, got {_describe(value)}")
-
-
-def _reads_sensor(expr: ir.Expr | None) -> bool:
-    if expr is None:
-        return False
-    if isinstance(expr, ir.SensorRef):
-        return True
-    if isinstance(expr, ir.Unary):
-        return _reads_sensor(expr.operand)
-    if isinstance(expr, ir.Binary):
-        return _reads_sensor(expr.left) or _reads_sensor(expr.right)
-    if isinstance(expr, ir.IfElse):
-        return _reads_sensor(expr.cond) or _reads_sensor(expr.then) or _reads_sensor(expr.otherwise)
-    if isinstance(expr, ir.Call):
-        return any(_reads_sensor(a) for a in expr.args)
-    return False
-
-
-def _sensor_refs(expr: ir.Expr | None, into: set[int]) -> set[int]:
-    if isinstance(expr, ir.SensorRef):
-        into.add(expr.index)
-    elif isinstance(expr, ir.Unary):
-        _sensor_refs(expr.operand, into)
-    elif isinstance(expr, ir.Binary):
-        _sensor_refs(expr.left, into)
-        _sensor_refs(expr.right, into)
-    elif isinstance(expr, ir.IfElse):
-        for e in (expr.cond, expr.then, expr.otherwise):
-            _sensor_refs(e, into)
-    elif isinstance(expr, ir.Call):
-        for a in expr.args:
-            _sensor_refs(a, into)
-    return into
-
-
-def _sensor_order(network: ir.Network) -> list[int]:
-    """Computed sensors in dependency order, for IRs built without `sensor_order`."""
-    order: list[int] = []
-    done: set[int] = set()
-    visiting: set[int] = set()
-
-    def visit(i: int) -> None:
-        if i in done or network.sensors[i].is_state:
-            return
-        if i in visiting:
-            raise ValueError(f"sensor `{network.sensors[i].name}` depends on itself")
-        visiting.add(i)
-        for j in sorted(_sensor_refs(network.sensors[i].expr, set())):
-            visit(j)
-        visiting.discard(i)
-        done.add(i)
-        order.append(i)
-
-    for i in range(len(network.sensors)):
-        visit(i)
-    return order
