@@ -66,22 +66,28 @@ int main(int argc, char **argv)
         long rows = atol(argv[3]), width = atol(argv[4]), counts = atol(argv[5]), r;
         double seconds = atof(argv[6]);
         double *values = malloc(sizeof(double) * (size_t)(rows * (width + counts) + 1));
+        int *truths = malloc(sizeof(int) * (size_t)(rows * counts + 1));
         FILE *file = fopen(argv[2], "rb");
-        if (!values || !file || fread(values, sizeof(double), (size_t)(rows * (width + counts)), file)
-                                    != (size_t)(rows * (width + counts))) {
+        if (!values || !truths || !file
+            || fread(values, sizeof(double), (size_t)(rows * (width + counts)), file)
+                   != (size_t)(rows * (width + counts))) {
             return 1;
         }
         fclose(file);
+        for (r = 0; r < rows; ++r) {   /* counts as ints up front: a host hands them over as such */
+            long i;
+            for (i = 0; i < counts; ++i) {
+                truths[r * counts + i] = (int)values[r * (width + counts) + width + i];
+            }
+        }
         start = now();
         do {
             for (r = 0; r < rows; ++r) {
-                const double *row = values + r * (width + counts);
-                long i;
                 if (width) {
-                    @P@_inputs_from_doubles(&inputs, row);
+                    @P@_inputs_from_doubles(&inputs, values + r * (width + counts));
                 }
-                for (i = 0; i < counts; ++i) {
-                    state.count[i] = (int)row[width + i];
+                if (counts) {
+                    memcpy(state.count, truths + r * counts, sizeof(int) * (size_t)counts);
                 }
                 checksum += @P@_step(&state, &inputs, &outputs);
                 ++done;
@@ -90,6 +96,7 @@ int main(int argc, char **argv)
         } while (elapsed < seconds);
         printf("%ld %.9f %ld\n", done, elapsed, checksum);
         free(values);
+        free(truths);
         return 0;
     }
 #ifdef @PU@_PLAN_DEPTH
