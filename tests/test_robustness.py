@@ -207,6 +207,20 @@ def test_ten_megabyte_file(tmp_path):
     assert f"{path}:{last_line}:13: error[BN0003]" in err
 
 
+def test_ten_thousand_broken_declarations(tmp_path):
+    """Every broken declaration is its own error, each at its own line (the recovery path
+    at scale; it was quadratic once, front-end report #14)."""
+    count = 10_000
+    path = tmp_path / "broken.bn"
+    path.write_text("network many\n" + "sensor s = 1 >\n" * count)
+    status, out, err = bnc_check(path)
+    assert_clean_report(path, status, out, err, line_count=count + 1)
+    lines = [line for line in err.splitlines() if HEADER.match(line)]
+    assert len(lines) == count
+    assert lines[0].startswith(f"{path}:2:15: error[BN0003]")
+    assert lines[-1].startswith(f"{path}:{count + 1}:15: error[BN0003]")
+
+
 @pytest.mark.parametrize("data, code", [
     (b"network x\n# caf\xe9\n", "BN0005"),                 # Latin-1
     (b"\xff\xfenetwork x\n", "BN0005"),                    # UTF-16 byte order mark
