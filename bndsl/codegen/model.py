@@ -112,8 +112,57 @@ class Context:
         return struct_size(self.state_fields)
 
 
+FIXED_MACROS = ("H", "N_BEHAVIORS", "N_SENSORS", "N_GOALS", "PHI", "GAMMA", "DELTA", "THETA", "PI",
+                "THETA_DECAY", "MAX_ROUNDS", "RESET_THETA", "RESET_WINNER", "N_ENABLE", "N_CONFLICT",
+                "PLAN_BREADTH", "PLAN_DEPTH", "PLAN_MAX_NODES")
+"""The upper-case names every generated file defines after the network's prefix."""
+
+
 def _ctype(base: str) -> str:
     return "int" if base == ir.BOOL else "double"
+
+
+def _state_fields(rule: str, nb: int, ns: int, ng: int, n_enable: int, n_conflict: int,
+                  pair_type: str) -> list[Field]:
+    """The members of `NAME_state`, in order (the header prints them, the report sizes them)."""
+    state_fields = [
+        Field("double", "activation", nb, "a: after the last round, or after the commit's reset"),
+        Field("double", "committed_activation", None, "the committed behavior's activation before its reset"),
+        Field("double", "theta", None, "the threshold the next tick starts from"),
+        Field("double", "theta_compared", None, "the threshold the last round was compared with"),
+        Field("double", "theta_after", None, "the threshold after the last spread's loop"),
+        Field("double", "goal", ng, "goal activations of the last perception"),
+        Field("double", "drive", nb, "delta1 + delta2 of this tick"),
+        Field("double", "internal", nb, "scratch: delta3 of the round being computed"),
+    ]
+    if rule == "maes89":
+        state_fields += [
+            Field("double", "inhibition", nb, "scratch: activation taken by conflictors"),
+            Field("double", "enable_backward", n_enable, "per enabling pair: backward weight this tick"),
+            Field("double", "enable_forward", n_enable, "per enabling pair: forward weight this tick"),
+            Field("double", "conflict_take", n_conflict, "per conflicting pair: weight this tick"),
+        ]
+    state_fields += [
+        Field("long", "tick", None, "ticks committed since init"),
+        Field("int", "rounds", None, "spreading rounds of the last spread"),
+        Field("int", "winner", None, "the last spread's winner, -1 for none"),
+        Field("int", "committed", None, "the behavior the last commit ran, -1 for none"),
+        Field("int", "n_executable", None, "executable behaviors this tick"),
+        Field("int", "n_backward", None, "active predecessor (backward) links this tick"),
+        Field("int", "n_forward", None, "active successor (forward) links this tick"),
+        Field("int", "n_conflict", None, "active conflictor links this tick"),
+        Field("int", "count", ns, "proposition counts (state propositions are true while > 0)"),
+        Field(index_ctype(max(nb - 1, 0)), "executable_list", nb, "the executable behaviors, in order"),
+        Field(pair_type, "backward", n_enable, "enabling pairs whose predecessor link is active"),
+        Field(pair_type, "forward", n_enable, "enabling pairs whose successor link is active"),
+        Field(pair_type, "conflict", n_conflict, "conflicting pairs whose conflictor link is active"),
+        Field("unsigned char", "sensor", ns, "sensor truth of the last perception"),
+        Field("unsigned char", "executable", nb, "executable behaviors of the last perception"),
+    ]
+    if rule == "maes89":
+        state_fields.append(Field("unsigned char", "conflict_mutual", n_conflict,
+                                  "per conflicting pair: the reverse pair is active too"))
+    return state_fields
 
 
 def build_context(network: ir.Network, plan: bool = True, rule: str | None = None) -> Context:
@@ -125,9 +174,8 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     prefix = sanitize(network.name)
     PREFIX = prefix.upper()
     namer = Namer()
-    for fixed in ("inputs", "outputs", "state", "behavior", "sensor", "goal", "init", "step",
-                  "activation", "spread_activation", "theta", "selected"):
-        namer.take(f"{prefix}_{fixed}")
+    for fixed in FIXED_MACROS:   # source-derived constants are PREFIX_B_/_S_/_G_…; keep these apart anyway
+        namer.take(f"{PREFIX}_{fixed}")
 
     def items(kind: str, names: list[str]) -> list[Item]:
         return [Item(i, n, namer.take(f"{PREFIX}_{kind}_{sanitize(n).upper()}"), json_key(n), c_string(n))
@@ -177,44 +225,8 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     tables = tbl.spreading_tables(network, prefix, rule, enabling, conflicting)
     nb, ns, ng = len(behaviors), len(sensors), len(goals)
     n_enable, n_conflict = len(enabling), len(conflicting)
-    state_fields = [
-        Field("double", "activation", nb, "a: after the last round, or after the commit's reset"),
-        Field("double", "committed_activation", None, "the committed behavior's activation before its reset"),
-        Field("double", "theta", None, "the threshold the next tick starts from"),
-        Field("double", "theta_compared", None, "the threshold the last round was compared with"),
-        Field("double", "theta_after", None, "the threshold after the last spread's loop"),
-        Field("double", "goal", ng, "goal activations of the last perception"),
-        Field("double", "drive", nb, "delta1 + delta2 of this tick"),
-        Field("double", "internal", nb, "scratch: delta3 of the round being computed"),
-    ]
     pair_type = index_ctype(max(n_enable, n_conflict, 1))
-    if rule == "maes89":
-        state_fields += [
-            Field("double", "inhibition", nb, "scratch: activation taken by conflictors"),
-            Field("double", "enable_backward", n_enable, "per enabling pair: backward weight this tick"),
-            Field("double", "enable_forward", n_enable, "per enabling pair: forward weight this tick"),
-            Field("double", "conflict_take", n_conflict, "per conflicting pair: weight this tick"),
-        ]
-    state_fields += [
-        Field("long", "tick", None, "ticks committed since init"),
-        Field("int", "rounds", None, "spreading rounds of the last spread"),
-        Field("int", "winner", None, "the last spread's winner, -1 for none"),
-        Field("int", "committed", None, "the behavior the last commit ran, -1 for none"),
-        Field("int", "n_executable", None, "executable behaviors this tick"),
-        Field("int", "n_backward", None, "active predecessor (backward) links this tick"),
-        Field("int", "n_forward", None, "active successor (forward) links this tick"),
-        Field("int", "n_conflict", None, "active conflictor links this tick"),
-        Field("int", "count", ns, "proposition counts (state propositions are true while > 0)"),
-        Field(index_ctype(max(nb - 1, 0)), "executable_list", nb, "the executable behaviors, in order"),
-        Field(pair_type, "backward", n_enable, "enabling pairs whose predecessor link is active"),
-        Field(pair_type, "forward", n_enable, "enabling pairs whose successor link is active"),
-        Field(pair_type, "conflict", n_conflict, "conflicting pairs whose conflictor link is active"),
-        Field("unsigned char", "sensor", ns, "sensor truth of the last perception"),
-        Field("unsigned char", "executable", nb, "executable behaviors of the last perception"),
-    ]
-    if rule == "maes89":
-        state_fields.append(Field("unsigned char", "conflict_mutual", n_conflict,
-                                  "per conflicting pair: the reverse pair is active too"))
+    state_fields = _state_fields(rule, nb, ns, ng, n_enable, n_conflict, pair_type)
     input_fields = [Field(i.ctype, i.ident, i.size, f"input `{i.name}`") for i in inputs]
     output_fields = [Field(o.ctype, o.ident, None, f"output `{o.name}`") for o in outputs]
     init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
