@@ -271,14 +271,17 @@ FILE:LINE:COL: error[BN0104]: unknown name `distnce`
 
 then, where useful, a `note:` line pointing at a related place ("first declared here") and
 a `= help:` line.  Lines and columns are 1-based; a column counts characters (a tab is
-one).  `bnc check --format json` prints the same diagnostics as JSON (`file`, `line`,
-`col`, `end_line`, `end_col`, `severity`, `code`, `message`, and `hint` / `secondary`
-when present).  Exit status: 0 when there is no error (warnings allowed), 1 when there is
-at least one error, 2 for usage errors.
+one).  `bnc check --format json` prints one JSON object instead, for editors and CI:
+`file`, `valid`, `errors` and `warnings` (counts) and `diagnostics`, a list of objects with
+`file`, `line`, `col`, `end_line`, `end_col` (exclusive), `severity`, `code`, `message`, and
+`hint` and `secondary` (`line`, `col`, `message`) when present.  Exit status: 0 when
+there is no error (warnings allowed), 1 when there is at least one error, 2 for usage
+errors.
 
 All errors of a file are reported in one run, without cascades: a syntax error drops only
-the declaration it is in (the next line that starts with a top-level keyword starts a new
-declaration), and names that a broken declaration declares are not reported as unknown.
+the declaration it is in (a new declaration starts at every line that begins with a
+top-level keyword, or with a misspelt one such as `Sensor` or `behaviour` followed by a
+name), and names that a broken declaration declares are not reported as unknown.
 Warnings (`BN1xxx`) are reported only for a program without errors.
 
 Codes: `BN00xx` reading and parsing, `BN01xx` declarations and names, `BN02xx` types and
