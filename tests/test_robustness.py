@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 from bndsl import check_source
 from bndsl.cli import main
+from bndsl.parser import parse
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = {path.name: path.read_text(encoding="utf-8") for path in sorted((ROOT / "examples").glob("*.bn"))}
@@ -260,3 +261,49 @@ def test_long_constant_chain_in_reverse_order(tmp_path):
     lines = [f"const c{i} = c{i - 1} + 1" for i in range(count - 1, 0, -1)] + ["const c0 = 0"]
     check_text(tmp_path, "network chain\ninput d : real\n" + "\n".join(lines)
                + f"\nsensor s = d > c{count - 1}\ngoal g = d\nbehavior b {{ pre s add g }}\n")
+
+
+# --- recovery from a misspelt declaration keyword -----------------------------------------
+
+KEYWORDS = ("network", "params", "plan", "input", "output", "const", "sensor", "goal", "behavior", "init")
+
+
+def _keyword_typos(keyword: str) -> list[str]:
+    """One deleted letter, two adjacent letters swapped, a capital: each not a keyword."""
+    typos = {keyword[:i] + keyword[i + 1:] for i in range(len(keyword))}
+    typos |= {keyword[:i] + keyword[i + 1] + keyword[i] + keyword[i + 2:] for i in range(len(keyword) - 1)}
+    typos.add(keyword.capitalize())
+    return sorted(t for t in typos if t not in KEYWORDS and t != keyword)
+
+
+KNOWN_RECOVERY_BUGS = {
+    "goal": "short keywords are not recognised when misspelt (requests.md, for lead, #23)",
+    "params": "a misspelt block keyword swallows the previous declaration (requests.md, for lead, #24)",
+    "plan": "a misspelt block keyword swallows the previous declaration (requests.md, for lead, #24)",
+    "init": "a misspelt block keyword swallows the previous declaration (requests.md, for lead, #24)",
+}
+
+
+@pytest.mark.parametrize("keyword", [
+    pytest.param(k, marks=[pytest.mark.xfail(strict=True, reason=KNOWN_RECOVERY_BUGS[k])] if k in KNOWN_RECOVERY_BUGS else [])
+    for k in KEYWORDS
+])
+def test_misspelt_keyword_gives_one_error(keyword):
+    """In every example, the first declaration of each kind with its keyword misspelt:
+    exactly one error, on that line, and every other declaration still parses."""
+    tried = 0
+    for name, source in EXAMPLES.items():
+        original = parse(source)[0].items
+        lines = source.split("\n")
+        number = next((i for i, line in enumerate(lines) if re.match(rf"{keyword}\b", line)), None)
+        if number is None:
+            continue
+        for typo in _keyword_typos(keyword):
+            broken = "\n".join(lines[:number] + [typo + lines[number][len(keyword):]] + lines[number + 1:])
+            _network, diagnostics = check_source(broken, name)
+            errors = [(d.code, d.span.line) for d in diagnostics if d.is_error]
+            assert len(errors) == 1 and errors[0][1] == number + 1, (name, typo, errors)
+            kept = [item for item in original if item.span.line != number + 1]
+            assert list(parse(broken)[0].items) == kept, (name, typo, "a neighbouring declaration was dropped")
+            tried += 1
+    assert tried, f"no example declares a `{keyword}`"
