@@ -187,3 +187,18 @@ def test_a_program_reading_only_some_inputs_gets_only_those(capsys):
     assert record.ticks == 5 and record.sequence == ["b"] * 5
     assert cli.main(["run", str(EXAMPLE.parent / "two_handed_robot.bn"), "--world", "khepera", "--max-ticks", "5"]) == 0
     assert "Traceback" not in capsys.readouterr().err
+
+
+def test_first_trials_of_the_experiment_recharge_both_ways_and_planning_is_faster(network):
+    # Trials 0, 2 and 4 of the README's experiment (seed 2026): same start, same noise.
+    from runtime.execution import task_seed
+
+    interpreter = Interpreter(network)
+    until = network.behavior_index("recharge_battery")
+    for trial in (0, 2, 4):
+        seed = task_seed(2026, trial)
+        alone = run(network, KheperaHost(network), interpreter=interpreter, seed=seed, max_ticks=6000, until=until)
+        planned = run(network, KheperaHost(network), interpreter=interpreter, plan=network.plan, planning=True,
+                      seed=seed, max_ticks=6000, until=until)
+        assert alone.achieved and planned.achieved
+        assert planned.selections < alone.selections
