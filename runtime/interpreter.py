@@ -318,6 +318,8 @@ class Interpreter:
         """`spread` from already evaluated sensor truths (bool[S]) and goal activations
         (float[G]): for hosts that predict propositions rather than inputs, and for tests
         that drive the spreading rules directly."""
+        truths = np.asarray(truths, dtype=bool)      # the pattern cache keys on a bool array's bytes
+        goals = np.asarray(goals, dtype=np.float64)
         links, loop, state_drive = self.links(truths)
         params = self.params
         if loop is not None:
