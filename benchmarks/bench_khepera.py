@@ -98,14 +98,15 @@ def main() -> int:
     print(f"{'restore':<34} {restore * 1e6:>10.1f} us")
     print(f"{'Space.copy() for comparison':<34} {copy * 1e6:>10.1f} us   ({copy / restore:.0f}x a restore)")
     print("planning decision, breadth 2 / depth 8, world forward model (CPU time, best of 5)")
-    worst = 0.0
+    decisions = {}
     for step in sorted({1, PLAN_STEP_TICKS}):
         ms, nodes = decision_ms(network, step)
-        worst = max(worst, ms) if step == PLAN_STEP_TICKS else worst
+        decisions[step] = ms
         print(f"{f'{step} tick(s) per plan step':<34} {ms:>10.1f} ms   {nodes} nodes, {ms * 1000 / nodes:.0f} us/node")
-    print(f"target <= {TARGET_MS_PER_DECISION:.0f} ms per decision")
-    met = closed >= TARGET_TICKS_PER_SECOND and worst <= TARGET_MS_PER_DECISION
-    print("targets met" if met else "targets NOT met")
+    print(f"closed loop >= {TARGET_TICKS_PER_SECOND} ticks/s: {'met' if closed >= TARGET_TICKS_PER_SECOND else 'NOT met'}")
+    for step, ms in decisions.items():
+        verdict = "met" if ms <= TARGET_MS_PER_DECISION else "NOT met"
+        print(f"decision <= {TARGET_MS_PER_DECISION:.0f} ms at {step} tick(s) per plan step: {verdict}")
     return 0
 
 
