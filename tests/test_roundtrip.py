@@ -249,7 +249,6 @@ def valid_programs(draw) -> str:
     names = Names(draw)
     scope = Scope()
     items: list[str] = []
-    constants: list[str] = []          # kept in order: a constant reads earlier ones only
 
     for _ in range(draw(st.integers(0, 4))):
         name, base = names.fresh(), draw(st.sampled_from(["real", "bool"]))
@@ -263,7 +262,8 @@ def valid_programs(draw) -> str:
 
     for _ in range(draw(st.integers(0, 3))):
         name = names.fresh()
-        constants.append(f"const {name} = {real_expr(draw, scope, 2, constant=True)}")
+        # reads earlier constants only (no circle), but is placed anywhere: order is free
+        items.append(f"const {name} = {real_expr(draw, scope, 2, constant=True)}")
         scope.constants.append(name)
     scope.real += scope.constants
 
@@ -311,8 +311,6 @@ def valid_programs(draw) -> str:
         items.append(settings_choice(draw, "plan", PLAN, scope))
 
     items = list(draw(st.permutations(items)))
-    position = draw(st.integers(0, len(items)))
-    items[position:position] = constants
     text = []
     for item in [f"network {names.fresh()}"] + items:
         if draw(st.integers(0, 4)) == 0:
