@@ -143,6 +143,13 @@ def test_usage_errors_exit_2_with_one_error_line(capsys, argv):
     assert [line for line in err.splitlines() if line.startswith("bnc: error:")], err
 
 
+@pytest.mark.parametrize("argv", [["--help"], ["check", "--help"], ["graph", "--help"], ["fmt", "--help"]])
+def test_help_exits_0(capsys, argv):
+    status, out, err = run(capsys, *argv)
+    assert (status, err) == (0, "")
+    assert out.startswith("usage: bnc")
+
+
 @pytest.mark.parametrize("command", ["check", "graph", "fmt"])
 def test_missing_file_and_directory_exit_1_with_a_diagnostic(capsys, tmp_path, command):
     for path, reason in ((tmp_path / "nope.bn", "no such file"), (tmp_path, "it is a directory")):
