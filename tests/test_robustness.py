@@ -1,12 +1,14 @@
 """No input ever produces a Python traceback from `bnc check` (issue 2's acceptance).
 
 Hypothesis feeds random text, token soup, random bytes, truncated and mutated versions of
-the examples; fixed cases cover a 10 MB file, a non-UTF-8 file, a NUL byte, a missing file
-and a directory.  Every run must return 0 or 1 (never raise), and everything it prints to
-stderr must be one of the documented line shapes: a diagnostic
+the examples (to `bnc fmt` as well); fixed cases cover a 10 MB file, 10,000 broken
+declarations, non-UTF-8 files, a NUL byte, a missing file, a directory, deep nesting and
+a long chain of constants.  Every run must return 0 or 1 (never raise), and everything it
+prints to stderr must be one of the documented line shapes: a diagnostic
 ``FILE:LINE:COL: error[BNxxxx]: message`` (or ``warning``), a ``note:`` line, an indented
-source / caret / help line, or the summary.  Example counts are modest so the file runs in
-seconds on the shared machine.
+source / caret / help line, or the summary.  The last section checks recovery: a misspelt
+declaration keyword costs one error and no neighbouring declaration.  Example counts are
+modest (and derandomized) so the file runs in seconds on the shared machine.
 """
 
 from __future__ import annotations
