@@ -11,9 +11,11 @@ line breaks, redundant parentheses, separators, comments).  For each program:
 - ``parse(format(x)) == parse(x)`` (AST equality ignores spans);
 - formatting is idempotent: ``format(format(x)) == format(x)``;
 - every comment's text survives (possibly moved to a neighbouring line, or joined with
-  the other comments of a one-line element).
+  the other comments of a one-line element);
+- the link-graph JSON and DOT exporters take the network.
 
-Every file of `examples/` and `spec/conformance/` gets the same round trip.
+Every file of `examples/` and `spec/conformance/`, and every corpus program that parses,
+gets the same round trip.
 """
 
 from __future__ import annotations
