@@ -12,7 +12,8 @@ line breaks, redundant parentheses, separators, comments).  For each program:
 - formatting is idempotent: ``format(format(x)) == format(x)``;
 - every comment's text survives (possibly moved to a neighbouring line, or joined with
   the other comments of a one-line element);
-- the link-graph JSON and DOT exporters take the network.
+- the link-graph JSON and DOT exporters take the network;
+- no cascades: misspelling one use of a name gives exactly one error, at that use.
 
 Every file of `examples/` and `spec/conformance/`, and every corpus program that parses,
 gets the same round trip.
@@ -21,6 +22,7 @@ gets the same round trip.
 from __future__ import annotations
 
 import json
+import re
 import string
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,7 +31,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bndsl import check_source
+from bndsl import ast, check_source
 from bndsl.exporters import to_dot
 from bndsl.formatter import format_program
 from bndsl.linkgraph import graph_json
@@ -427,3 +429,65 @@ def test_long_flat_chains_are_valid(terms):
     network, diagnostics = check_source(source)
     assert network is not None, [d.message for d in diagnostics if d.is_error]
     assert_round_trip(source)
+
+
+def name_uses(program: ast.Program) -> list[ast.Name]:
+    """Every name a program *uses* (in expressions, lists, `do` targets, `init`)."""
+    found: list[ast.Name] = []
+
+    def visit(node) -> None:
+        if isinstance(node, ast.Name):
+            found.append(node)
+        elif isinstance(node, ast.Index):
+            found.append(node.base)
+            visit(node.index)
+        elif isinstance(node, ast.Call):
+            for argument in node.args:
+                visit(argument)
+        elif isinstance(node, ast.Unary):
+            visit(node.operand)
+        elif isinstance(node, ast.Binary):
+            visit(node.left)
+            visit(node.right)
+        elif isinstance(node, ast.IfElse):
+            for part in (node.cond, node.then, node.otherwise):
+                visit(part)
+
+    for item in program.items:
+        if isinstance(item, (ast.SensorDecl, ast.GoalDecl)) and item.expr is not None:
+            visit(item.expr)
+        elif isinstance(item, ast.ConstDecl):
+            visit(item.value)
+        elif isinstance(item, ast.OutputDecl):
+            visit(item.default)
+        elif isinstance(item, (ast.ParamsBlock, ast.PlanBlock)):
+            for setting in item.settings:
+                if not isinstance(setting.value, ast.Name):   # a word (`mkc`, `paper`) is no use
+                    visit(setting.value)
+        elif isinstance(item, ast.InitBlock):
+            found.extend(entry.name for entry in item.entries)
+        elif isinstance(item, ast.BehaviorDecl):
+            for clause in item.clauses:
+                found.extend(clause.names)
+                for assignment in clause.assignments:
+                    found.append(assignment.target)
+                    visit(assignment.value)
+    return found
+
+
+@settings(max_examples=100, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(source=valid_programs(), data=st.data())
+def test_one_unknown_name_gives_one_error(source, data):
+    """No cascades: misspell one use of a name in a valid program and exactly one error
+    is reported, at that use (however the name is used, and whatever depends on it)."""
+    uses = name_uses(parse(source)[0])
+    if not uses:
+        return
+    name = data.draw(st.sampled_from(uses))
+    lines = source.split("\n")
+    line = lines[name.span.line - 1]
+    start = re.compile(rf"\b{name.id}\b").search(line, name.span.col - 1).start()
+    lines[name.span.line - 1] = line[:start] + "zz_unknown" + line[start + len(name.id):]
+    _network, diagnostics = check_source("\n".join(lines))
+    errors = [(d.code, d.span.line, d.span.col) for d in diagnostics if d.is_error]
+    assert len(errors) == 1 and errors[0][1:] == (name.span.line, name.span.col), errors
