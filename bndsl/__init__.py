@@ -59,7 +59,8 @@ def read_source(path: str | Path) -> tuple[str | None, list[Diagnostic]]:
     except UnicodeDecodeError as exc:
         before = data[: exc.start]
         line = before.count(b"\n") + 1
-        col = exc.start - (before.rfind(b"\n") + 1) + 1
+        line_start = before.rfind(b"\n") + 1
+        col = len(data[line_start: exc.start].decode("utf-8")) + 1   # characters, as elsewhere
         from bndsl.diagnostics import Span
 
         sink.error("BN0005", Span.point(line, col), f"`{path}` is not valid UTF-8 (byte 0x{data[exc.start]:02x})")

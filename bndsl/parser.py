@@ -54,7 +54,11 @@ def _lark() -> tuple[Lark, "_Builder"]:
 def _parse_text(text: str, line_offset: int) -> list:
     parser, builder = _lark()
     builder.offset = line_offset
-    return parser.parse(text)
+    builder.extents = {}
+    try:
+        return parser.parse(text)
+    finally:
+        builder.extents = {}
 
 
 class _Builder(Transformer):
@@ -67,6 +71,7 @@ class _Builder(Transformer):
     def __init__(self, offset: int = 0):
         super().__init__()
         self.offset = offset
+        self.extents: dict[int, Span] = {}   # id(node) -> span including its parentheses
 
     def _s(self, *children) -> Span:
         """The span from the first to the last present child (a token, a node or a tuple)."""
@@ -81,10 +86,12 @@ class _Builder(Transformer):
         if type(first) is Token:
             line, col = first.line + offset, first.column
         else:
-            line, col = first.span.line, first.span.col
+            span = self.extents.get(id(first), first.span)
+            line, col = span.line, span.col
         if type(last) is Token:
             return Span(line, col, last.end_line + offset, last.end_column)
-        return Span(line, col, last.span.end_line, last.span.end_col)
+        span = self.extents.get(id(last), last.span)
+        return Span(line, col, span.end_line, span.end_col)
 
     def _name(self, token: Token) -> ast.Name:
         offset = self.offset
@@ -110,8 +117,12 @@ class _Builder(Transformer):
         return ast.Call(self._name(children[0]), args, self._s(*children))
 
     def parenthesized(self, children):
-        """Parentheses make no node, but the expression's span includes them."""
-        return dataclasses.replace(children[1], span=self._s(*children))
+        """Parentheses make no node and leave the expression's own span alone (a name in
+        parentheses is still reported at the name), but the span of an *enclosing*
+        expression reaches out to them: ``extents`` remembers them for `_s`."""
+        inner = children[1]
+        self.extents[id(inner)] = self._s(*children)
+        return inner
 
     def unary(self, children):
         return ast.Unary(str(children[0]), children[1], self._s(*children))
@@ -245,11 +256,12 @@ _LEADING_WORDS = re.compile(r"[ \t]*([A-Za-z_][A-Za-z0-9_]*)(?:[ \t]+([A-Za-z_][
 
 def misspelt_keyword(word: str) -> str | None:
     """The top-level keyword ``word`` looks like a typo of (``Sensor``, ``behaviour``), if any."""
-    if word in TOP_LEVEL_KEYWORDS or len(word) < 4:
+    if word in TOP_LEVEL_KEYWORDS or len(word) < 3:
         return None
     lowered = word.lower()
     for keyword in TOP_LEVEL_KEYWORDS:
-        if lowered == keyword or (edit_distance(lowered, keyword) <= 2 and len(keyword) >= 5):
+        allowed = 2 if len(keyword) >= 5 and len(word) >= 4 else 1
+        if lowered == keyword or edit_distance(lowered, keyword) <= allowed:
             return keyword
     return None
 
@@ -347,6 +359,40 @@ def _limit_nesting(items: list, sink: DiagnosticSink, broken: set[str]) -> list:
     return kept
 
 
+def _split_at_failing_line(error: UnexpectedInput, text: str, offset: int):
+    """When a piece fails at the first token of a later line and the lines before it parse
+    on their own, keep those and make the failing line start a piece of its own.  This is
+    what stops a line with a misspelt or missing keyword (``gaol g = …``, ``Params {``,
+    ``distance : real``) from taking the valid declaration above it down with it."""
+    line = getattr(error, "line", None)
+    if not isinstance(line, int) or line <= 1:
+        return None
+    lines = text.split("\n")
+    before = "\n".join(lines[: line - 1])
+    if lines[line - 1][: error.column - 1].strip():
+        return None  # the failing token is not the first on its line
+    try:
+        parsed = _parse_text(before, offset)
+    except UnexpectedInput:
+        return None
+    rest = "\n".join(lines[line - 1:])
+    return parsed, (offset + line - 1, rest, _declared_by_line(lines[line - 1]))
+
+
+def _declared_by_line(line: str) -> str | None:
+    """The name a (broken) declaration line seems to declare: the word after a keyword or
+    keyword-like first word, else the first word."""
+    match = _LEADING_WORDS.match(line)
+    if not match:
+        return None
+    first, second = match.group(1), match.group(2)
+    if first == "network" or misspelt_keyword(first) == "network":
+        return ast.BROKEN_NETWORK
+    if second is not None and (first in TOP_LEVEL_KEYWORDS or misspelt_keyword(first)):
+        return second
+    return first
+
+
 def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Diagnostic]]:
     """Parse ``source``.  Returns the program (every declaration that parsed) and the syntax
     diagnostics; ``program.broken_names`` lists the names of declarations that failed."""
@@ -361,10 +407,18 @@ def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Dia
         return ast.Program(tuple(items), frozenset(broken), complete=not sink.items), sink.items
     items: list = []
     broken: set[str] = set()
-    for offset, text, name in _declarations(source):
+    pending = list(reversed(_declarations(source)))
+    while pending:
+        offset, text, name = pending.pop()
         try:
             items.extend(_parse_text(text, offset))
         except UnexpectedInput as error:
+            split = _split_at_failing_line(error, text, offset)
+            if split is not None:
+                parsed, rest = split
+                items.extend(parsed)
+                pending.append(rest)
+                continue
             _syntax_diagnostic(error, text, offset, sink)
             if name is not None:
                 broken.add(name)

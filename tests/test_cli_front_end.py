@@ -199,8 +199,7 @@ def test_check_json_hint_and_warnings(capsys):
 @pytest.mark.parametrize("name, line, col, hint", [
     ("018_unknown_name_in_expression", 6, 14, "did you mean `distance`?"),
     ("019_unknown_name_in_lists", 11, 16, "did you mean `close`?"),
-    pytest.param("019_unknown_name_in_lists", 10, 14, "did you mean `far`?", marks=pytest.mark.xfail(
-        strict=True, reason="a transposition counts 2 in the hint distance (requests.md, for lead, #22)")),
+    ("019_unknown_name_in_lists", 10, 14, "did you mean `far`?"),
     ("050_unknown_param", 7, 5, "did you mean `gamma`?"),
     ("092_misspelt_sensor_keyword", 9, 1, "did you mean `sensor`?"),
     ("040_unknown_function", 6, 14, "the functions are min, max, sum, abs, any, all"),

@@ -278,12 +278,7 @@ def _keyword_typos(keyword: str) -> list[str]:
     return sorted(t for t in typos if t not in KEYWORDS and t != keyword)
 
 
-KNOWN_RECOVERY_BUGS = {
-    "goal": "short keywords are not recognised when misspelt (requests.md, for lead, #23)",
-    "params": "a misspelt block keyword swallows the previous declaration (requests.md, for lead, #24)",
-    "plan": "a misspelt block keyword swallows the previous declaration (requests.md, for lead, #24)",
-    "init": "a misspelt block keyword swallows the previous declaration (requests.md, for lead, #24)",
-}
+KNOWN_RECOVERY_BUGS: dict[str, str] = {}  # all fixed (front-end reports #23, #24)
 
 
 @pytest.mark.parametrize("keyword", [
