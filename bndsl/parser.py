@@ -82,15 +82,15 @@ class _Builder(Transformer):
             if first is None:
                 first = child[0] if type(child) is tuple else child
             last = child[-1] if type(child) is tuple else child
-        offset = self.offset
+        offset, extents = self.offset, self.extents
         if type(first) is Token:
             line, col = first.line + offset, first.column
         else:
-            span = self.extents.get(id(first), first.span)
+            span = extents.get(id(first), first.span) if extents else first.span
             line, col = span.line, span.col
         if type(last) is Token:
             return Span(line, col, last.end_line + offset, last.end_column)
-        span = self.extents.get(id(last), last.span)
+        span = extents.get(id(last), last.span) if extents else last.span
         return Span(line, col, span.end_line, span.end_col)
 
     def _name(self, token: Token) -> ast.Name:
