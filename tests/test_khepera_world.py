@@ -218,6 +218,35 @@ def test_skipping_rays_that_cannot_hit_changes_no_reading(layout):
     assert compared > 100
 
 
+
+@pytest.mark.parametrize("layout", ["paper", "cluttered"])
+def test_grid_point_query_finds_what_pymunk_point_query_finds(layout):
+    # `StaticShapes.planes` replaces `space.point_query` (khepera_chipmunk): same hits, same
+    # numbers, including outside the grid and when the robot is deep inside an obstacle.
+    from runtime.worlds.khepera import IR_INSET, IR_REACH, SENSE_FILTER
+
+    rng = np.random.default_rng(2)
+    world = KheperaWorld(layout, noise=NO_NOISE)
+    inside = ROBOT_RADIUS - IR_INSET
+    found = deep = 0
+    for _ in range(4000):
+        x, y = rng.uniform(-150.0, world.layout.size + 150.0, 2).tolist()
+        expected = []
+        for hit in world.space.point_query((x, y), IR_REACH, SENSE_FILTER):
+            if hit.distance <= inside:
+                expected = None
+                break
+            expected.append((hit.point.x, hit.point.y, -hit.gradient.x, -hit.gradient.y))
+        planes = world._static.planes(x, y, inside)
+        if expected is None:
+            assert planes is None
+            deep += 1
+        else:
+            assert sorted(planes) == sorted(expected)
+            found += bool(expected)
+    assert found > 300 and deep > 300
+
+
 from hypothesis import given, settings, strategies as st  # noqa: E402
 
 speeds = st.floats(-MOTOR_LIMIT, MOTOR_LIMIT, allow_nan=False)

@@ -22,6 +22,9 @@ Why it is built this way (DESIGN.md section 3b):
 * An IR ray is cast only when it can reach an obstacle (one point query finds the obstacles
   within reach and their tangent lines; see `_obstacle_planes`): in open floor no ray is
   cast at all, next to a wall only the rays facing it are.
+* The per-tick and per-restore work calls Chipmunk directly (`khepera_chipmunk`): the same
+  C calls with the same arguments in the same order as through pymunk's wrappers, so the
+  same numbers, without their Python overhead (a planning decision is ~2,000 ticks).
 * Noise is a pure function of (seed, tick) (`khepera_noise`), so the snapshot is a handful
   of floats and the tick counter.
 """
@@ -35,14 +38,16 @@ from typing import Mapping
 import numpy as np
 import pymunk
 
+from runtime.worlds.khepera_chipmunk import RayCaster, StaticShapes, lib, new_drive_joints
 from runtime.worlds.khepera_layouts import Box, Disc, Layout, get_layout
 from runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig, NoiseTable
 from runtime.worlds.khepera_sensors import (
     IR_MAX,
     IR_RANGE,
+    LIGHT_D0,
     LIGHT_DARK,
+    LIGHT_SPAN,
     ir_response,
-    light_response,
     sensor_frames,
 )
 
@@ -148,9 +153,13 @@ class KheperaWorld:
         self._dt = 1.0 / self.substeps
         self._frames = sensor_frames(ROBOT_RADIUS)
         self.space = build_arena(self.layout)
+        self._static = StaticShapes(self.space, IR_REACH)
+        self._rays = RayCaster(self.space, SENSE_FILTER)
         self._control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.space.add(self._control)
-        self._robot: tuple | None = None
+        self._joints: tuple | None = None
+        self._cp_space = self.space._space
+        self._cp_control = self._control._body
         self.reset(seed=seed, pose=pose)
 
     # --- construction -------------------------------------------------------------------
@@ -160,34 +169,43 @@ class KheperaWorld:
         state left over (see the module docstring): the shape is taken out of the space and
         put back (which drops its cached contacts), the joints are new (no accumulated
         impulses to warm-start from), and a zero-length position update applies and clears
-        the body's pending position correction without moving it."""
-        space, control = self.space, self._control
-        if self._robot is None:
-            body = pymunk.Body(ROBOT_MASS, pymunk.moment_for_circle(ROBOT_MASS, 0.0, ROBOT_RADIUS))
-            shape = pymunk.Circle(body, ROBOT_RADIUS)
+        the body's pending position correction without moving it.
+
+        These are the Chipmunk calls that ``space.remove(shape, pivot, gear)``, the body's
+        and control body's property setters, ``Body.update_position(body, 0)``, the joints'
+        constructors and setters and ``space.add(shape, pivot, gear)`` make, in that order,
+        made directly (`khepera_chipmunk`).  pymunk keeps knowing the shape as part of the
+        space (it is out of it only inside this method); it never learns of the joints."""
+        space, control = self._cp_space, self._cp_control
+        first = self._joints is None
+        if first:
+            robot = pymunk.Body(ROBOT_MASS, pymunk.moment_for_circle(ROBOT_MASS, 0.0, ROBOT_RADIUS))
+            shape = pymunk.Circle(robot, ROBOT_RADIUS)
             shape.friction = FRICTION
             shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY)
-            space.add(body)
-            self._body, self._shape = body, shape
+            self.space.add(robot)
+            self._body, self._shape = robot, shape
+            self._cp_body = robot._body
         else:
-            body, shape = self._body, self._shape
-            space.remove(*self._robot)
-        body.position = (x, y)
-        body.angle = angle
-        body.velocity = (vx, vy)
-        body.angular_velocity = w
-        pymunk.Body.update_position(body, 0.0)
-        control.position = (x, y)
-        control.angle = angle
-        pivot = pymunk.PivotJoint(control, body, (0.0, 0.0), (0.0, 0.0))
-        pivot.max_bias = 0.0
-        pivot.max_force = DRIVE_FORCE
-        gear = pymunk.GearJoint(control, body, 0.0, 1.0)
-        gear.error_bias = 0.0
-        gear.max_bias = 0.0
-        gear.max_force = TURN_TORQUE
-        self._robot = (shape, pivot, gear)
-        space.add(*self._robot)
+            pivot, gear = self._joints
+            lib.cpSpaceRemoveShape(space, self._shape._shape)
+            lib.cpSpaceRemoveConstraint(space, pivot)
+            lib.cpSpaceRemoveConstraint(space, gear)
+        body = self._cp_body
+        lib.cpBodySetPosition(body, (x, y))
+        lib.cpBodySetAngle(body, angle)
+        lib.cpBodySetVelocity(body, (vx, vy))
+        lib.cpBodySetAngularVelocity(body, w)
+        lib.cpBodyUpdatePosition(body, 0.0)
+        lib.cpBodySetPosition(control, (x, y))
+        lib.cpBodySetAngle(control, angle)
+        pivot, gear = self._joints = new_drive_joints(self._control, self._body, DRIVE_FORCE, TURN_TORQUE)
+        if first:
+            self.space.add(self._shape)          # pymunk registers the shape once
+        else:
+            lib.cpSpaceAddShape(space, self._shape._shape)
+        lib.cpSpaceAddConstraint(space, pivot)
+        lib.cpSpaceAddConstraint(space, gear)
 
     # --- the host interface ---------------------------------------------------------------
 
@@ -209,9 +227,8 @@ class KheperaWorld:
 
     @property
     def pose(self) -> Pose:
-        body = self._body
-        x, y = body.position
-        return Pose(x, y, math.atan2(math.sin(body.angle), math.cos(body.angle)))
+        position, angle = lib.cpBodyGetPosition(self._cp_body), lib.cpBodyGetAngle(self._cp_body)
+        return Pose(position.x, position.y, math.atan2(math.sin(angle), math.cos(angle)))
 
     def in_area(self) -> bool:
         x, y = self._body.position
@@ -228,45 +245,43 @@ class KheperaWorld:
         lies beyond that tangent line, and a ray whose end stays on the robot's side of every
         line cannot hit anything: it reads 0 without being cast (the same reading, cheaper).
         None (cast every ray) when the robot overlaps an obstacle so deeply that a ray could
-        start beyond a tangent line."""
-        planes = []
-        for hit in self.space.point_query((x, y), IR_REACH, SENSE_FILTER):
-            if hit.distance <= ROBOT_RADIUS - IR_INSET:
-                return None
-            point, gradient = hit.point, hit.gradient
-            planes.append((point.x, point.y, -gradient.x, -gradient.y))
-        return planes
+        start beyond a tangent line.  The hits are ``space.point_query((x, y), IR_REACH,
+        SENSE_FILTER)``'s, found through a grid of the static shapes near each cell
+        (`khepera_chipmunk.StaticShapes`)."""
+        return self._static.planes(x, y, ROBOT_RADIUS - IR_INSET)
 
     def observe(self) -> dict:
         """The program's inputs at the current tick (cached until the next `act`)."""
         if self._observation is not None:
             return self._observation
-        body = self._body
-        x, y = body.position
-        c, s = math.cos(body.angle), math.sin(body.angle)
+        position, angle = lib.cpBodyGetPosition(self._cp_body), lib.cpBodyGetAngle(self._cp_body)
+        x, y = position.x, position.y
+        c, s = math.cos(angle), math.sin(angle)
         lx, ly = self.layout.light
-        query = self.space.segment_query_first
-        planes = self._obstacle_planes(x, y)
-        ir: list[float] = []
+        planes = self._static.planes(x, y, ROBOT_RADIUS - IR_INSET)
+        cast = self._rays.first_alpha
+        ir = [0.0] * len(self._frames)
         light: list[float] = []
-        for mx, my, fx, fy in self._frames:
+        for index, (mx, my, fx, fy) in enumerate(self._frames):
             px, py = x + c * mx - s * my, y + s * mx + c * my
             dx, dy = c * fx - s * fy, s * fx + c * fy
-            ex, ey = px + dx * IR_RANGE, py + dy * IR_RANGE
-            reaches = planes is None
-            if planes:
-                for qx, qy, nx, ny in planes:
-                    if (ex - qx) * nx + (ey - qy) * ny >= 0.0:
-                        reaches = True
-                        break
-            if reaches:
-                hit = query((px - dx * IR_INSET, py - dy * IR_INSET), (ex, ey), 0.0, SENSE_FILTER)
-                ir.append(0.0 if hit is None else ir_response(hit.alpha * IR_RAY - IR_INSET))
-            else:
-                ir.append(0.0)
+            if planes != []:                     # something within reach: this ray's turn
+                ex, ey = px + dx * IR_RANGE, py + dy * IR_RANGE
+                reaches = planes is None
+                if planes:
+                    for qx, qy, nx, ny in planes:
+                        if (ex - qx) * nx + (ey - qy) * ny >= 0.0:
+                            reaches = True
+                            break
+                if reaches:
+                    alpha = cast((px - dx * IR_INSET, py - dy * IR_INSET), (ex, ey))
+                    if alpha is not None:
+                        ir[index] = ir_response(alpha * IR_RAY - IR_INSET)
             rx, ry = lx - px, ly - py
             d = math.hypot(rx, ry)
-            light.append(light_response(d, (dx * rx + dy * ry) / d if d > 0.0 else 1.0))
+            cosine = (dx * rx + dy * ry) / d if d > 0.0 else 1.0
+            # `light_response(d, cosine)`, inlined (the same expression, so the same bits):
+            light.append(LIGHT_DARK - LIGHT_SPAN * (LIGHT_D0 / (LIGHT_D0 + d)) * (1.0 + cosine) * 0.5)
         noise = self.noise
         if noise.ir > 0.0 or noise.light > 0.0:
             row = self._noise_table.row(self.tick)
@@ -294,17 +309,16 @@ class KheperaWorld:
             row = self._noise_table.row(self.tick)
             left *= 1.0 + self.noise.motor * row[16]
             right *= 1.0 + self.noise.motor * row[17]
-        body = self._body
-        x, y = body.position
-        charging = bool(outputs.get("charge", False)) and self.layout.in_area(x, y)
+        body, control, space = self._cp_body, self._cp_control, self._cp_space
+        position = lib.cpBodyGetPosition(body)
+        charging = bool(outputs.get("charge", False)) and self.layout.in_area(position.x, position.y)
         speed = MM_PER_SPEED_UNIT * 0.5 * (left + right)
-        angle = body.angle
-        control = self._control
-        control.velocity = (speed * math.cos(angle), speed * math.sin(angle))
-        control.angular_velocity = MM_PER_SPEED_UNIT * (right - left) / WHEEL_BASE
-        step, dt = self.space.step, self._dt
+        angle = lib.cpBodyGetAngle(body)
+        lib.cpBodySetVelocity(control, (speed * math.cos(angle), speed * math.sin(angle)))
+        lib.cpBodySetAngularVelocity(control, MM_PER_SPEED_UNIT * (right - left) / WHEEL_BASE)
+        step, dt = lib.cpSpaceStep, self._dt      # what `Space.step` calls (no callbacks here)
         for _ in range(self.substeps):
-            step(dt)
+            step(space, dt)
         self.battery = self.battery_model.next_level(self.battery, left, right, charging)
         self.tick += 1
         self._observation = None
@@ -315,10 +329,10 @@ class KheperaWorld:
         """The current state as a snapshot, without touching the simulation.  Restoring it
         continues like this world *would after a `save()`*; use `save()` when the original
         must continue identically too."""
-        body = self._body
-        x, y = body.position
-        vx, vy = body.velocity
-        return Snapshot(x, y, body.angle, vx, vy, body.angular_velocity, self.battery, self.tick)
+        body = self._cp_body
+        position, velocity = lib.cpBodyGetPosition(body), lib.cpBodyGetVelocity(body)
+        return Snapshot(position.x, position.y, lib.cpBodyGetAngle(body), velocity.x, velocity.y,
+                        lib.cpBodyGetAngularVelocity(body), self.battery, self.tick)
 
     def save(self) -> Snapshot:
         """Snapshot the world and put it in the canonical state the snapshot restores to, so
