@@ -135,6 +135,24 @@ def test_random_networks_match_the_interpreter(data):
     assert_traces_match(c_lines(network, records), python_lines(network, records))
 
 
+@settings(max_examples=8, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+          suppress_health_check=list(HealthCheck))
+@given(st.data())
+def test_random_networks_match_the_interpreter_in_the_general_loop(data):
+    """Small mkc networks get the threshold loop written out (model.UNROLL_BEHAVIORS); the
+    same networks through the list-walking loop of large ones must match too."""
+    from bndsl.codegen import model
+    from strategies import input_records, networks
+
+    network = data.draw(networks(rule="mkc"))
+    records = data.draw(input_records(network))
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(model, "UNROLL_BEHAVIORS", 0)
+        assert not codegen.generate(network).context.extra["unrolled"]
+        c = c_lines(network, records)
+    assert_traces_match(c, python_lines(network, records))
+
+
 # --- names and numbers --------------------------------------------------------------------------
 
 

@@ -118,6 +118,12 @@ FIXED_MACROS = ("H", "N_BEHAVIORS", "N_SENSORS", "N_GOALS", "PHI", "GAMMA", "DEL
 """The upper-case names every generated file defines after the network's prefix."""
 
 
+UNROLL_BEHAVIORS, UNROLL_PAIRS = 16, 64
+"""mkc networks up to these sizes get the threshold loop written out (`loop_unrolled.c.j2`):
+activations in registers and no list walks, which is what bounds a small network's
+rounds; beyond them the code would grow faster than the time it saves."""
+
+
 def _ctype(base: str) -> str:
     return "int" if base == ir.BOOL else "double"
 
@@ -138,9 +144,9 @@ def _state_fields(rule: str, nb: int, ns: int, ng: int, n_enable: int, n_conflic
     if rule == "maes89":
         state_fields += [
             Field("double", "inhibition", nb, "scratch: activation taken by conflictors"),
-            Field("double", "enable_backward", n_enable, "per enabling pair: backward weight this tick"),
-            Field("double", "enable_forward", n_enable, "per enabling pair: forward weight this tick"),
-            Field("double", "conflict_take", n_conflict, "per conflicting pair: weight this tick"),
+            Field("double", "backward_weight", n_enable, "per active backward link (list order): its weight this tick"),
+            Field("double", "forward_weight", n_enable, "per active forward link (list order): its weight this tick"),
+            Field("double", "take_weight", n_conflict, "per active conflictor link (list order): its weight this tick"),
         ]
     state_fields += [
         Field("long", "tick", None, "ticks committed since init"),
@@ -160,8 +166,12 @@ def _state_fields(rule: str, nb: int, ns: int, ng: int, n_enable: int, n_conflic
         Field("unsigned char", "executable", nb, "executable behaviors of the last perception"),
     ]
     if rule == "maes89":
-        state_fields.append(Field("unsigned char", "conflict_mutual", n_conflict,
-                                  "per conflicting pair: the reverse pair is active too"))
+        state_fields += [
+            Field("unsigned char", "conflict_listed", n_conflict + 1,
+                  "per conflicting pair: its conflictor link is active (one more: never)"),
+            Field("unsigned char", "conflict_mutual", n_conflict,
+                  "per active conflictor link (list order): the reverse link is active too"),
+        ]
     return state_fields
 
 
@@ -227,6 +237,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     n_enable, n_conflict = len(enabling), len(conflicting)
     pair_type = index_ctype(max(n_enable, n_conflict, 1))
     state_fields = _state_fields(rule, nb, ns, ng, n_enable, n_conflict, pair_type)
+    unrolled = rule == "mkc" and nb <= UNROLL_BEHAVIORS and n_enable + n_conflict <= UNROLL_PAIRS
     input_fields = [Field(i.ctype, i.ident, i.size, f"input `{i.name}`") for i in inputs]
     output_fields = [Field(o.ctype, o.ident, None, f"output `{o.name}`") for o in outputs]
     init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
@@ -239,5 +250,6 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    state_fields=state_fields, input_fields=input_fields, output_fields=output_fields,
                    helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
                    extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
+                          "unrolled": unrolled,
                           "finite_weights": not any(v in ("NAN", "HUGE_VAL", "(-HUGE_VAL)")
                                                     for t in tables for v in t.values)})

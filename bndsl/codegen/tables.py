@@ -22,7 +22,7 @@ from collections import Counter
 
 from bndsl import ir
 from bndsl.expressions import ieee_divide
-from bndsl.codegen.layout import Table, index_ctype, signed_ctype
+from bndsl.codegen.layout import Table, index_ctype
 from bndsl.codegen.numbers import c_double
 
 
@@ -121,7 +121,7 @@ def maes_tables(network: ir.Network, prefix: str, enabling, conflicting) -> list
     forward = [div(div(ratio, needers[x]), n_pre[h]) for h, _, shared in enabling for x in shared]
     take = [div(div(div(delta, gamma), deleters[x]), n_del[d]) for _, d, shared in conflicting for x in shared]
     index = {(h, d): k for k, (h, d, _) in enumerate(conflicting)}
-    reverse = [index.get((d, h), -1) for h, d, _ in conflicting]
+    reverse = [index.get((d, h), len(conflicting)) for h, d, _ in conflicting]
     return [
         doubles(prefix, "pre_weight", pre_w, "phi / #M(s) / #c(b) per precondition"),
         doubles(prefix, "add_goal_weight", addg_w, "gamma / #A(g) / #a(b) per added goal"),
@@ -129,8 +129,8 @@ def maes_tables(network: ir.Network, prefix: str, enabling, conflicting) -> list
         doubles(prefix, "enable_backward_weight", backward, "1 / #A(x) / #a(adder) per shared sensor"),
         doubles(prefix, "enable_forward_weight", forward, "(phi / gamma) / #M(x) / #c(holder) per shared sensor"),
         doubles(prefix, "conflict_weight", take, "(delta / gamma) / #U(x) / #d(deleter) per shared sensor"),
-        Table(signed_ctype(-1, max(len(conflicting) - 1, 0)), f"{prefix}_conflict_reverse",
-              tuple(map(str, reverse)), "the reverse conflicting pair, -1 for none"),
+        Table(index_ctype(len(conflicting)), f"{prefix}_conflict_reverse",
+              tuple(map(str, reverse)), "the reverse conflicting pair, N_CONFLICT for none"),
     ]
 
 
