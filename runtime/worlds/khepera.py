@@ -17,7 +17,7 @@ Why it is built this way (DESIGN.md section 3b):
   write.  `save()` therefore puts the world into a *canonical* state -- the robot's shape
   re-inserted, new joints, the body's pending correction cleared, from the saved numbers --
   and `restore()` builds the same canonical state, so a restored world continues bit for
-  bit like the original did after the save.  That costs ~20 us instead of ~1.2 ms for
+  bit like the original did after the save.  That costs ~5 us instead of ~1 ms for
   `Space.copy()`, and only the robot is touched: the static arena never is.
 * An IR ray is cast only when it can reach an obstacle (one point query finds the obstacles
   within reach and their tangent lines; see `_obstacle_planes`): in open floor no ray is
@@ -258,7 +258,7 @@ class KheperaWorld:
         x, y = position.x, position.y
         c, s = math.cos(angle), math.sin(angle)
         lx, ly = self.layout.light
-        planes = self._static.planes(x, y, ROBOT_RADIUS - IR_INSET)
+        planes = self._obstacle_planes(x, y)
         cast = self._rays.first_alpha
         ir = [0.0] * len(self._frames)
         light: list[float] = []
