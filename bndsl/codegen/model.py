@@ -124,6 +124,11 @@ activations in registers and no list walks, which is what bounds a small network
 rounds; beyond them the code would grow faster than the time it saves."""
 
 
+LOCAL_SENSORS = 256
+"""Networks with at most this many sensors compute a tick's truths in a local array (on the
+stack: at most this many bytes) and copy them into the state once."""
+
+
 def _ctype(base: str) -> str:
     return "int" if base == ir.BOOL else "double"
 
@@ -159,9 +164,9 @@ def _state_fields(rule: str, nb: int, ns: int, ng: int, n_enable: int, n_conflic
         Field("int", "n_conflict", None, "active conflictor links this tick"),
         Field("int", "count", ns, "proposition counts (state propositions are true while > 0)"),
         Field(index_ctype(max(nb - 1, 0)), "executable_list", nb, "the executable behaviors, in order"),
-        Field(pair_type, "backward", n_enable, "enabling pairs whose predecessor link is active"),
-        Field(pair_type, "forward", n_enable, "enabling pairs whose successor link is active"),
-        Field(pair_type, "conflict", n_conflict, "conflicting pairs whose conflictor link is active"),
+        Field(pair_type, "backward", n_enable, "enabling pairs whose predecessor link is active (or a flag per pair)"),
+        Field(pair_type, "forward", n_enable, "enabling pairs whose successor link is active (or a flag per pair)"),
+        Field(pair_type, "conflict", n_conflict, "conflicting pairs whose conflictor link is active (or a flag per pair)"),
         Field("unsigned char", "sensor", ns, "sensor truth of the last perception"),
         Field("unsigned char", "executable", nb, "executable behaviors of the last perception"),
     ]
@@ -250,6 +255,6 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    state_fields=state_fields, input_fields=input_fields, output_fields=output_fields,
                    helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
                    extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
-                          "unrolled": unrolled,
+                          "unrolled": unrolled, "local_perception": ns <= LOCAL_SENSORS,
                           "finite_weights": not any(v in ("NAN", "HUGE_VAL", "(-HUGE_VAL)")
                                                     for t in tables for v in t.values)})
