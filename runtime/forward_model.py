@@ -64,6 +64,14 @@ class ForwardModel(ABC):
     """True when `observe` returns predicted *inputs* (so the program's `score`
     expression can be evaluated on them); False when only the counts are predicted."""
 
+    trusted_inputs: bool = False
+    """True when `observe` (and the inputs `predict` hands its controller) map exactly
+    the network's declared inputs to values of the declared types (float, bool, a list or
+    tuple of floats of the declared length), produced by the model itself from an
+    interface checked once: the planner then reads them with
+    `Interpreter.trusted_values` instead of re-validating them at every node and
+    simulated tick.  Leave False for anything that passes on outside data."""
+
     ticks_per_step: int = 1
     """How many world ticks one plan step lasts: `predict` rolls a behavior forward that
     long, and the run loop holds each planned behavior for as many real ticks (each still

@@ -19,6 +19,7 @@ The normative rules are in `spec/semantics.md`; `runtime.spreading` holds the Δ
 
 from __future__ import annotations
 
+import operator
 import struct
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence
@@ -131,6 +132,7 @@ class Interpreter:
         self._state_sensor_index = {s.name: i for i, s in enumerate(network.sensors) if s.is_state}
         self._input_specs = tuple((i.name, i.type.base, i.type.size) for i in network.inputs)
         self._input_set = frozenset(self.input_names)
+        self._pick_inputs = _picker(self.input_names)
         self._cap = float(params.pi) * len(network.behaviors)
         self._decay = float(params.theta_decay)
         self._compiled = kernel == "compiled" or (kernel == "auto" and len(network.behaviors) <= kernels.SMALL_NETWORK)
@@ -248,6 +250,37 @@ class Interpreter:
                     raise InputValueError(f"unknown input `{key}`")
                 overrides[index] = convert_count(key, value)
         return tuple(values), overrides
+
+    def trusted_values(self, inputs: Mapping[str, Any]) -> tuple:
+        """The input values of ``inputs`` in declaration order, *without* any check.
+
+        For a host that produced the mapping itself with exactly the declared inputs, each
+        of the declared type (float / bool, a list or tuple of floats of the declared
+        length for an array): a forward model reading its own simulator, whose interface
+        was checked once when it was built.  `convert_inputs` would return the same values
+        (arrays as tuples rather than lists, which the compiled code reads alike), so the
+        planner skips its per-call type checks, some 1.3 us per call on the Khepera
+        inputs; it runs four times per tree node.  Anything else goes through
+        `convert_inputs`.
+        """
+        return self._pick_inputs(inputs)
+
+    def controller(self, behavior: int | str | None, trusted: bool = False) -> Callable[[Mapping[str, Any]], dict]:
+        """``behavior``'s `do` block as a function ``inputs -> outputs``: `outputs` with the
+        behavior resolved once, and with ``trusted`` inputs read by `trusted_values`
+        (a forward model calls it every simulated tick, so the per-call checks add up)."""
+        if behavior is None or not trusted:
+            return lambda inputs: self.outputs(behavior, inputs)
+        index = self.index(behavior)
+        do, pick = self._do[index], self._pick_inputs
+        if not self._do_reads_sensors[index]:
+            return lambda inputs: do(pick(inputs), None)
+        init_counts = self._init_counts
+
+        def run(inputs: Mapping[str, Any]) -> dict:
+            values = pick(inputs)
+            return do(values, self.evaluate(values, init_counts)[0].tolist())
+        return run
 
     # --- the tick -------------------------------------------------------------------------
 
@@ -423,3 +456,13 @@ class Interpreter:
         for inputs in records:
             yield self.tick(state, inputs)
 
+
+def _picker(names: tuple[str, ...]) -> Callable[[Mapping[str, Any]], tuple]:
+    """``mapping -> tuple of mapping[name] for names`` in one C call (`operator.itemgetter`
+    returns a bare value, not a 1-tuple, for a single name)."""
+    if not names:
+        return lambda mapping: ()
+    if len(names) == 1:
+        name = names[0]
+        return lambda mapping: (mapping[name],)
+    return operator.itemgetter(*names)

@@ -35,7 +35,7 @@ from typing import Any, Hashable
 from bndsl import ir
 from runtime import expressions
 from runtime.forward_model import Controller, ForwardModel, Observation
-from runtime.interpreter import Interpreter, State, select_winner
+from runtime.interpreter import TIE_TOLERANCE, Interpreter, State
 
 SCORE_LEXICOGRAPHIC = "lexicographic"
 SCORE_PAPER = "paper"
@@ -120,14 +120,21 @@ def rank_executable(activation, executable, limit: int) -> list[int]:
     Applies the interpreter's selection rule (`select_winner`: largest activation, ties
     within 1e-9 relative won by the earlier-declared behavior) again and again to the
     behaviors not yet ranked, so the first entry is the behavior the network itself
-    selects whenever it selects one, and ties break exactly as in a real tick.
+    selects whenever it selects one, and ties break exactly as in a real tick.  Written
+    over Python lists: with a handful of behaviors, each numpy call of `select_winner`
+    costs more than the whole comparison (6.6 us against about 1 us per expansion for
+    the Khepera network).  Activations are finite (capped at pi * N), so the float
+    comparisons are the numpy ones.
     """
-    remaining = executable.copy()
+    values = activation.tolist()
+    remaining = np.flatnonzero(executable).tolist()
     ranked: list[int] = []
-    while len(ranked) < limit and remaining.any():
-        winner = select_winner(activation, remaining)
+    while remaining and len(ranked) < limit:
+        best = max([values[i] for i in remaining])
+        floor = best - TIE_TOLERANCE * best
+        winner = next(i for i in remaining if values[i] >= floor)
         ranked.append(winner)
-        remaining[winner] = False
+        remaining.remove(winner)
     return ranked
 
 
@@ -161,8 +168,10 @@ class Planner:
         if self.plan_settings.breadth < 1 or self.plan_settings.depth < 1:
             raise ValueError("plan breadth and depth must be at least 1")
         self.score_mode = score_mode(self.plan_settings, model)
-        self._controllers: dict[int, Controller] = {}
+        self._controllers: dict[tuple[int, bool], Controller] = {}
         self._score_fn = None
+        self._trusted = False
+        self._last_counts: tuple = (None, None)
         if self.score_mode == SCORE_EXPRESSION:
             self._score_fn = expressions.compile_expression(self.plan_settings.score)
 
@@ -182,15 +191,13 @@ class Planner:
     # --- the tree --------------------------------------------------------------------
 
     def controller(self, behavior: int) -> Controller:
-        """The `do` block of ``behavior`` as a function of the inputs (cached)."""
-        found = self._controllers.get(behavior)
+        """The `do` block of ``behavior`` as a function of the inputs (cached).  With a
+        model whose inputs are trusted (`ForwardModel.trusted_inputs`) the controller
+        reads them without re-validating them on every simulated tick."""
+        trusted = self.model.trusted_inputs
+        found = self._controllers.get((behavior, trusted))
         if found is None:
-            interpreter = self.interpreter
-
-            def found(inputs, _b=behavior):
-                return interpreter.outputs(_b, inputs)
-
-            self._controllers[behavior] = found
+            found = self._controllers[(behavior, trusted)] = self.interpreter.controller(behavior, trusted)
         return found
 
     def _key(self, node: SearchNode) -> Hashable | None:
@@ -209,12 +216,21 @@ class Planner:
         computes them: converted inputs, the counts (the observation's, else the root
         state's, then any state proposition named in the inputs), sensor truths, goals."""
         inputs = observation.inputs
-        if inputs is self._last_inputs:
+        if self._trusted:
+            values, overrides = self.interpreter.trusted_values(inputs), None
+        elif inputs is self._last_inputs:
             values, overrides = self._last_conversion
         else:
             values, overrides = self._last_conversion = self.interpreter.convert_inputs(inputs)
             self._last_inputs = inputs
-        counts = np.asarray(observation.counts, dtype=np.int64) if observation.counts else self._no_counts
+        given = observation.counts
+        if not given:
+            counts = self._no_counts
+        elif given is self._last_counts[0]:      # a model hands out one tuple for all nodes
+            counts = self._last_counts[1]
+        else:
+            counts = np.asarray(given, dtype=np.int64)
+            self._last_counts = (given, counts)
         if overrides:
             counts = counts.copy()
             for index, count in overrides.items():
@@ -241,6 +257,8 @@ class Planner:
             model_state = self.model.initial()
         self._no_counts = network_state.counts.copy()
         self._last_inputs, self._last_conversion = None, None
+        self._last_counts = (None, None)
+        self._trusted = self.model.trusted_inputs
         root = self._node(None, None, 0, network_state, model_state, 0.0)
         tree = SearchTree(root=root, best=root, score_mode=self.score_mode)
         table: dict[Hashable, SearchNode] | None = {} if settings.transpositions else None

@@ -48,6 +48,9 @@ class KheperaModel(ForwardModel):
     a Khepera program is computed from the inputs)."""
 
     predicts_inputs = True
+    trusted_inputs = True
+    """The readings come from our own simulator with the types of `khepera_host.INPUT_TYPES`,
+    and `khepera_host.check_interface` checked the program's declarations against them."""
 
     def __init__(self, simulator: KheperaWorld, start: Snapshot, counts: tuple[int, ...],
                  ticks_per_step: int = 1, input_names: tuple[str, ...] | None = None) -> None:
