@@ -43,9 +43,10 @@ SCORE_EXPRESSION = "expression"
 
 
 
-@dataclass(eq=False)
+@dataclass(eq=False, slots=True)
 class SearchNode:
-    """One node of the behavior search tree: B_ij of Figure 2 with its a_ij.
+    """One node of the behavior search tree: B_ij of Figure 2 with its a_ij.  (Slots: a
+    decision builds hundreds, and attribute access and creation get cheaper.)
 
     ``behavior`` is the behavior whose selection led here (None at the root) and
     ``activation`` its activation in the parent's tick.  ``network_state`` is the
