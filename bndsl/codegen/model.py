@@ -129,6 +129,19 @@ LOCAL_SENSORS = 256
 stack: at most this many bytes) and copy them into the state once."""
 
 
+def _all_positive(tables: list[Table], suffixes: tuple[str, ...]) -> bool:
+    """Whether every value of the tables named ``*suffix`` is a finite positive double (a
+    sum of such weights over a nonempty set is positive, so a link is listed exactly when
+    one of its sensors counts)."""
+    def positive(text: str) -> bool:
+        try:
+            value = float(text)
+        except ValueError:          # HUGE_VAL, NAN
+            return False
+        return 0.0 < value < float("inf")
+    return all(positive(v) for t in tables if t.name.endswith(suffixes) for v in t.values)
+
+
 def _ctype(base: str) -> str:
     return "int" if base == ir.BOOL else "double"
 
@@ -256,5 +269,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
                    extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
                           "unrolled": unrolled, "local_perception": ns <= LOCAL_SENSORS,
+                          "positive_weights": _all_positive(tables, ("_enable_backward_weight",
+                                                                     "_enable_forward_weight", "_conflict_weight")),
                           "finite_weights": not any(v in ("NAN", "HUGE_VAL", "(-HUGE_VAL)")
                                                     for t in tables for v in t.values)})
