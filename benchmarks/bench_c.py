@@ -36,6 +36,7 @@ from bndsl import codegen, ir  # noqa: E402
 from bench_interpreter import khepera_inputs, random_counts, random_network  # noqa: E402
 from runtime import c_backend  # noqa: E402
 from runtime.interpreter import Interpreter  # noqa: E402
+from timing import rate  # noqa: E402
 
 DRIVER = r"""
 #define _POSIX_C_SOURCE 199309L
@@ -120,19 +121,6 @@ int main(int argc, char **argv)
 """
 
 
-def rate(run_tick, records: list, budget: float) -> float:
-    """Ticks per CPU second of ``run_tick(record)`` over ``records`` (cycled).  CPU time,
-    not wall time, for both sides: the machine is shared, and the C driver measures its
-    own process CPU time the same way."""
-    done = 0
-    start = time.process_time()
-    while True:
-        for record in records:
-            run_tick(record)
-            done += 1
-        elapsed = time.process_time() - start
-        if elapsed >= budget:
-            return done / elapsed
 
 
 def driver(network: ir.Network, rule: str | None = None) -> Path:

@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import random
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +28,7 @@ import bndsl  # noqa: E402
 from bndsl import ir  # noqa: E402
 from oracle import Oracle  # noqa: E402
 from runtime.interpreter import Interpreter  # noqa: E402
+from timing import rate  # noqa: E402
 
 
 def khepera_inputs(n: int, seed: int = 1) -> list[dict]:
@@ -65,17 +65,6 @@ def random_counts(network: ir.Network, n: int, seed: int = 2) -> list[dict]:
     return [dict(zip(names, row.tolist())) for row in table]
 
 
-def rate(run_tick, records: list, budget: float) -> float:
-    """Ticks per second of ``run_tick(record)`` over ``records`` (cycled), for ``budget`` s."""
-    done = 0
-    start = time.perf_counter()
-    while True:
-        for record in records:
-            run_tick(record)
-            done += 1
-        elapsed = time.perf_counter() - start
-        if elapsed >= budget:
-            return done / elapsed
 
 
 def interpreter_rate(network, records, budget, kernel="auto", via_counts=False) -> float:
