@@ -53,7 +53,8 @@ def run_demo(out: Path, trials: int = 4) -> int:
     from runtime.experiment import demo as khepera_demo
 
     khepera_demo(out / "experiment", trials=trials)
-    print(f"for the full experiment: bnc experiment examples/khepera.bn --world khepera --trials 30 --out {out}/full")
+    print("for the full experiment (about 6 minutes on 2 cores): bnc experiment examples/khepera.bn "
+          f"--world khepera --trials 40 --seed 2026 --workers 2 --out {out}/full")
     return 0
 
 
