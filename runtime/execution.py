@@ -37,6 +37,8 @@ name, ...) — which is sent to each local worker once, and to Dask with every t
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
+import io
 import multiprocessing
 import os
 import re
@@ -263,12 +265,21 @@ class ProcessExecutor(Executor):
         if pool is None:
             return
         processes = list((getattr(pool, "_processes", None) or {}).values())
-        pool.shutdown(wait=False, cancel_futures=True)
-        for process in processes:
-            if process.is_alive():
-                process.terminate()
-        for process in processes:
-            process.join(timeout=5)
+        manager = getattr(pool, "_executor_manager_thread", None)
+        # Terminated workers make the pool's manager thread tear the pool down as broken;
+        # its queue feeder thread may then write the shutdown sentinels into a pipe that is
+        # already closed, and CPython prints that error's traceback from the feeder thread
+        # (gh-94777).  It is noise about a pool we are discarding on purpose, so stderr is
+        # held back until the manager thread (which joins the feeder) has finished.
+        with contextlib.redirect_stderr(io.StringIO()):
+            pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
+                if process.is_alive():
+                    process.terminate()
+            for process in processes:
+                process.join(timeout=5)
+            if manager is not None:
+                manager.join(timeout=10)
 
     def close(self) -> None:
         self._stop()
