@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT.parent / "tests"))
 
 import bndsl  # noqa: E402
 from bndsl import codegen, ir  # noqa: E402
-from bench_interpreter import khepera_inputs, random_counts, random_network  # noqa: E402
+from bench_interpreter import count_arrays, khepera_inputs, random_counts, random_network  # noqa: E402
 from runtime import c_backend  # noqa: E402
 from runtime.interpreter import Interpreter  # noqa: E402
 from timing import rate  # noqa: E402
@@ -201,13 +201,7 @@ def main(argv: list[str] | None = None) -> int:
         records = random_counts(network, 1000)   # more patterns than the interpreter's cache holds
         interpreter = Interpreter(network)
         state = interpreter.initial_state()
-        index = {s.name: i for i, s in enumerate(network.sensors)}
-        arrays = []
-        for record in records:
-            counts = np.zeros(len(network.sensors), dtype=np.int64)
-            counts[[index[k] for k, v in record.items() if v]] = 1
-            arrays.append(counts)
-        py = rate(lambda c: interpreter.tick(state, {}, counts=c), arrays, budget)
+        py = rate(lambda c: interpreter.tick(state, {}, counts=c), count_arrays(network, records), budget)
         c = c_tick_rate(network, count_rows(network, records), 0, budget)
         rows.append((f"random-1000 ({rule})", 1000, c, py, ">= 10x"))
     print(f"{'network':<24}{'behaviors':>10}{'C ticks/s':>14}{'interpreter':>14}{'ratio':>9}  target")

@@ -67,19 +67,24 @@ def random_counts(network: ir.Network, n: int, seed: int = 2) -> list[dict]:
 
 
 
+def count_arrays(network, records: list[dict]) -> list[np.ndarray]:
+    """Each record's true propositions as the counts array hosts pass to `tick`."""
+    index = {s.name: i for i, s in enumerate(network.sensors)}
+    arrays = []
+    for record in records:
+        counts = np.zeros(len(network.sensors), dtype=np.int64)
+        counts[[index[k] for k, v in record.items() if v]] = 1
+        arrays.append(counts)
+    return arrays
+
+
 def interpreter_rate(network, records, budget, kernel="auto", via_counts=False) -> float:
     """Ticks/s of the interpreter; ``via_counts`` hands the proposition counts as an
     array (how worlds and the planner call it) instead of a name -> value mapping."""
     it = Interpreter(network, kernel=kernel)
     state = it.initial_state()
     if via_counts:   # the host hands counts directly (the planner's and worlds' path)
-        index = {s.name: i for i, s in enumerate(network.sensors)}
-        arrays = []
-        for record in records:
-            counts = np.zeros(len(network.sensors), dtype=np.int64)
-            counts[[index[k] for k, v in record.items() if v]] = 1
-            arrays.append(counts)
-        return rate(lambda c: it.tick(state, {}, counts=c), arrays, budget)
+        return rate(lambda c: it.tick(state, {}, counts=c), count_arrays(network, records), budget)
     for record in records[:50]:
         it.tick(state, record)    # warm the pattern cache, as a running robot would
     return rate(lambda r: it.tick(state, r), records, budget)

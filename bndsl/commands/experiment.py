@@ -13,8 +13,7 @@ import sys
 
 from bndsl.cli import InputError
 from bndsl.commands._load import ProgramInvalid, load_or_report
-from bndsl.commands.run import _positive
-from bndsl.commands.sweep import _non_negative
+from bndsl.commands._arguments import non_negative, positive
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,10 +22,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("experiment", help="network alone vs with planning, paired trials (the paper's experiment)")
     parser.add_argument("file", help="the .bn program (examples/khepera.bn)")
     parser.add_argument("--world", required=True, choices=("khepera",), help="the world (only khepera has the task)")
-    parser.add_argument("--trials", type=_positive, required=True, help="start poses (each runs in both conditions)")
-    parser.add_argument("--seed", type=_non_negative, default=0, help="experiment seed (default 0)")
+    parser.add_argument("--trials", type=positive, required=True, help="start poses (each runs in both conditions)")
+    parser.add_argument("--seed", type=non_negative, default=0, help="experiment seed (default 0)")
     parser.add_argument("--out", required=True, metavar="DIR", help="directory for results and plots")
-    parser.add_argument("--max-ticks", type=_positive, default=None,
+    parser.add_argument("--max-ticks", type=positive, default=None,
                         help="give up a trial after N ticks (default 20000)")
     parser.add_argument("--layout", help="the arena (shorthand for -W layout=LAYOUT)")
     parser.add_argument("--world-option", "-W", action="append", default=[], metavar="KEY=VALUE",

@@ -17,6 +17,7 @@ import sys
 
 from bndsl import ir
 from bndsl.cli import InputError, UsageError
+from bndsl.commands._arguments import positive
 from bndsl.commands._load import ProgramInvalid, load_or_report
 from runtime.worlds import WORLDS, create_world
 
@@ -27,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--world", required=True, choices=sorted(WORLDS), help="the world to run in")
     parser.add_argument("--plan", action="store_true", help="select by the behavior search tree")
     parser.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
-    parser.add_argument("--max-ticks", type=_positive, default=1000, help="stop after N ticks (default 1000)")
+    parser.add_argument("--max-ticks", type=positive, default=1000, help="stop after N ticks (default 1000)")
     parser.add_argument("--until", metavar="BEHAVIOR", help="stop once BEHAVIOR has been selected")
     parser.add_argument("--trace", metavar="F", help="write one JSON line per tick to F")
     parser.add_argument("--plot", metavar="F", help="plot the run to F (png, svg, pdf)")
@@ -43,8 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def add_plan_overrides(parser: argparse.ArgumentParser) -> None:
     """Options that override the program's `plan` block (shared with `bnc plan`)."""
     group = parser.add_argument_group("plan overrides (default: the program's plan block)")
-    group.add_argument("--breadth", type=_positive, help="children kept per node")
-    group.add_argument("--depth", type=_positive, help="levels of the tree")
+    group.add_argument("--breadth", type=positive, help="children kept per node")
+    group.add_argument("--depth", type=positive, help="levels of the tree")
     group.add_argument("--score", choices=("default", "paper", "program"),
                        help="leaf score: lexicographic default, the paper's f_goal + a_max, or the program's")
     group.add_argument("--execute", choices=("sequence", "first"), help="run the whole path or only its first step")
@@ -218,12 +219,3 @@ def _progress(total: int):
 
     return tqdm(total=total, unit="tick", file=sys.stderr, delay=1.0, leave=False)
 
-
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got `{text}`") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got `{text}`")
-    return value

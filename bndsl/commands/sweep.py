@@ -26,7 +26,8 @@ from pathlib import Path
 
 from bndsl.cli import InputError, UsageError
 from bndsl.commands._load import ProgramInvalid, load_or_report
-from bndsl.commands.run import _positive, parse_world_options
+from bndsl.commands._arguments import non_negative, positive
+from bndsl.commands.run import parse_world_options
 from runtime.worlds import WORLDS
 
 PLOT_NAME = "sweep.png"
@@ -39,22 +40,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUES",
                         help="a setting to sweep (repeatable): a list 2,4,8 or an inclusive range START:STOP[:STEP]; "
                              "NAME is any params or plan setting (phi, gamma, ..., breadth, depth, ...)")
-    parser.add_argument("--trials", type=_non_negative, default=1, help="episodes per setting (default 1)")
-    parser.add_argument("--seed", type=_non_negative, default=0, help="the sweep's seed; trial t of every setting "
+    parser.add_argument("--trials", type=non_negative, default=1, help="episodes per setting (default 1)")
+    parser.add_argument("--seed", type=non_negative, default=0, help="the sweep's seed; trial t of every setting "
                                                                       "runs with the same world seed (default 0)")
     parser.add_argument("--out", required=True, metavar="DIR", help="where results.csv, results.json and the plot go")
     parser.add_argument("--resume", action="store_true", help="finish the sweep already in DIR: run only the "
                                                               "missing or failed episodes")
     parser.add_argument("--plan", action="store_true", help="select by the behavior search tree (needed to sweep "
                                                             "plan settings)")
-    parser.add_argument("--max-ticks", type=_positive, default=1000,
+    parser.add_argument("--max-ticks", type=positive, default=1000,
                         help="stop each episode after N ticks (default 1000)")
     parser.add_argument("--until", metavar="BEHAVIOR", help="stop each episode once BEHAVIOR has been selected")
     parser.add_argument("--metric", choices=("selections", "ticks", "achieved"), default="selections",
                         help="what ranks the settings after the achieved rate (default selections)")
     parser.add_argument("--world-option", "-W", action="append", default=[], metavar="KEY=VALUE",
                         help="an option for the world (repeatable), e.g. -W layout=maze")
-    parser.add_argument("--top", type=_positive, default=5, help="settings shown in the table (default 5)")
+    parser.add_argument("--top", type=positive, default=5, help="settings shown in the table (default 5)")
     add_execution_options(parser)
     parser.set_defaults(func=run)
 
@@ -62,7 +63,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def add_execution_options(parser: argparse.ArgumentParser) -> None:
     """``--workers W | --scheduler ADDRESS``, for every command that runs tasks."""
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--workers", type=_non_negative, metavar="W",
+    group.add_argument("--workers", type=non_negative, metavar="W",
                        help="local worker processes (default: one per CPU; 0 runs in this process)")
     group.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on the Dask cluster whose scheduler listens at tcp://HOST:PORT")
@@ -221,12 +222,3 @@ def _show(value) -> str:
 
     return format_value(value)
 
-
-def _non_negative(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got `{text}`") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected 0 or more, got `{text}`")
-    return value
