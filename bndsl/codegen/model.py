@@ -89,11 +89,11 @@ class Context:
 
     @property
     def n_enable(self) -> int:
-        return tbl.row_count(self.tables, "enable_sensor")
+        return tbl.pair_count(self.tables, "enable")
 
     @property
     def n_conflict(self) -> int:
-        return tbl.row_count(self.tables, "conflict_sensor")
+        return tbl.pair_count(self.tables, "conflict")
 
     @property
     def n_behaviors(self) -> int:
@@ -162,9 +162,9 @@ def _state_fields(rule: str, nb: int, ns: int, ng: int, n_enable: int, n_conflic
     if rule == "maes89":
         state_fields += [
             Field("double", "inhibition", nb, "scratch: activation taken by conflictors"),
-            Field("double", "backward_weight", n_enable, "per active backward link (list order): its weight this tick"),
-            Field("double", "forward_weight", n_enable, "per active forward link (list order): its weight this tick"),
-            Field("double", "take_weight", n_conflict, "per active conflictor link (list order): its weight this tick"),
+            Field("double", "backward_weight", n_enable, "per enabling pair: its backward link's weight this tick"),
+            Field("double", "forward_weight", n_enable, "per enabling pair: its forward link's weight this tick"),
+            Field("double", "take_weight", n_conflict, "per conflicting pair: its conflictor link's weight this tick"),
         ]
     state_fields += [
         Field("long", "tick", None, "ticks committed since init"),
@@ -269,7 +269,12 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
                    extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
                           "unrolled": unrolled, "local_perception": ns <= LOCAL_SENSORS,
-                          "positive_weights": _all_positive(tables, ("_enable_backward_weight",
-                                                                     "_enable_forward_weight", "_conflict_weight")),
+                          "enable_multi": sum(len(shared) > 1 for _, _, shared in enabling),
+                          "conflict_multi": sum(len(shared) > 1 for _, _, shared in conflicting),
+                          "add_goals": any(b.add_goals for b in network.behaviors),
+                          "del_goals": any(b.del_goals for b in network.behaviors),
+                          "positive_weights": _all_positive(tables, ("_enable_backward_weight", "_enable_forward_weight",
+                                                                     "_conflict_weight", "_backward_first",
+                                                                     "_forward_first", "_take_first")),
                           "finite_weights": not any(v in ("NAN", "HUGE_VAL", "(-HUGE_VAL)")
                                                     for t in tables for v in t.values)})

@@ -56,12 +56,34 @@ def pairs(network: ir.Network, other_list: str) -> list[tuple[int, int, list[int
 
 def pair_tables(prefix: str, name: str, found: list[tuple[int, int, list[int]]], nb: int, ns: int,
                 comment: str) -> list[Table]:
+    """Holder, other and shared sensors per pair; besides the CSR of all shared sensors, each
+    pair's first one directly and the (few) pairs sharing more, so that the per-tick pass
+    over the pairs reads one sensor index per pair and tests the rest only where they are."""
     bt = index_ctype(max(nb - 1, 0))
+    multi = has_several(found)
     return [
         Table(bt, f"{prefix}_{name}_holder", tuple(str(h) for h, _, _ in found), f"{comment}: precondition holder"),
         Table(bt, f"{prefix}_{name}_other", tuple(str(o) for _, o, _ in found), f"{comment}: the other behavior"),
+        Table(index_ctype(max(ns - 1, 0)), f"{prefix}_{name}_first", tuple(str(s[0]) for _, _, s in found),
+              f"{comment}: the first shared sensor"),
+        *(several_sensors(prefix, name, found, ns, comment) if multi else []),
+    ]
+
+
+def several_sensors(prefix: str, name: str, found: list[tuple[int, int, list[int]]], ns: int,
+                    comment: str) -> list[Table]:
+    """For networks where some pair shares several sensors: those pairs (ascending, then the
+    pair count as a sentinel) and every pair's shared sensors, CSR."""
+    multi = [k for k, (_, _, shared) in enumerate(found) if len(shared) > 1]
+    return [
+        Table(index_ctype(len(found)), f"{prefix}_{name}_multi", tuple(map(str, multi + [len(found)])),
+              f"{comment}: those sharing several sensors, ascending, then N (a sentinel)"),
         *csr(prefix, f"{name}_sensor", [s for _, _, s in found], ns, f"{comment}: shared sensors"),
     ]
+
+
+def has_several(found: list[tuple[int, int, list[int]]]) -> bool:
+    return any(len(shared) > 1 for _, _, shared in found)
 
 
 def unique(entries: tuple[int, ...]) -> list[int]:
@@ -80,8 +102,11 @@ def spreading_tables(network: ir.Network, prefix: str, rule: str, enabling, conf
     bs = network.behaviors
     tables = [
         *csr(prefix, "pre", [unique(b.pre) for b in bs], ns, "preconditions"),
-        *csr(prefix, "add_goal", [unique(b.add_goals) for b in bs], ng, "goals in add lists"),
-        *csr(prefix, "del_goal", [unique(b.del_goals) for b in bs], ng, "goals in delete lists"),
+        # goal lists only where some behavior has one: the code reading them is left out too
+        *(csr(prefix, "add_goal", [unique(b.add_goals) for b in bs], ng, "goals in add lists")
+          if any(b.add_goals for b in bs) else []),
+        *(csr(prefix, "del_goal", [unique(b.del_goals) for b in bs], ng, "goals in delete lists")
+          if any(b.del_goals for b in bs) else []),
         *pair_tables(prefix, "enable", enabling, nb, ns, "enabling pairs"),
         *pair_tables(prefix, "conflict", conflicting, nb, ns, "conflicting pairs"),
     ]
@@ -122,16 +147,39 @@ def maes_tables(network: ir.Network, prefix: str, enabling, conflicting) -> list
     take = [div(div(div(delta, gamma), deleters[x]), n_del[d]) for _, d, shared in conflicting for x in shared]
     index = {(h, d): k for k, (h, d, _) in enumerate(conflicting)}
     reverse = [index.get((d, h), len(conflicting)) for h, d, _ in conflicting]
+    firsts = first_entries(enabling)
+    per_sensor = []
+    if has_several(enabling):
+        per_sensor += [doubles(prefix, "enable_backward_weight", backward, "1 / #A(x) / #a(adder) per shared sensor"),
+                       doubles(prefix, "enable_forward_weight", forward,
+                               "(phi / gamma) / #M(x) / #c(holder) per shared sensor")]
+    if has_several(conflicting):
+        per_sensor.append(doubles(prefix, "conflict_weight", take,
+                                  "(delta / gamma) / #U(x) / #d(deleter) per shared sensor"))
     return [
         doubles(prefix, "pre_weight", pre_w, "phi / #M(s) / #c(b) per precondition"),
-        doubles(prefix, "add_goal_weight", addg_w, "gamma / #A(g) / #a(b) per added goal"),
-        doubles(prefix, "del_goal_weight", delg_w, "delta / #U(g) / #d(b) per deleted goal"),
-        doubles(prefix, "enable_backward_weight", backward, "1 / #A(x) / #a(adder) per shared sensor"),
-        doubles(prefix, "enable_forward_weight", forward, "(phi / gamma) / #M(x) / #c(holder) per shared sensor"),
-        doubles(prefix, "conflict_weight", take, "(delta / gamma) / #U(x) / #d(deleter) per shared sensor"),
+        *([doubles(prefix, "add_goal_weight", addg_w, "gamma / #A(g) / #a(b) per added goal")] if addg_w else []),
+        *([doubles(prefix, "del_goal_weight", delg_w, "delta / #U(g) / #d(b) per deleted goal")] if delg_w else []),
+        # 0.0 + w: the first step of a pair's sum, done here in the same IEEE arithmetic
+        doubles(prefix, "enable_backward_first", [0.0 + backward[i] for i in firsts],
+                "per enabling pair: 0.0 + its first shared sensor's backward weight"),
+        doubles(prefix, "enable_forward_first", [0.0 + forward[i] for i in firsts],
+                "per enabling pair: 0.0 + its first shared sensor's forward weight"),
+        doubles(prefix, "conflict_take_first", [0.0 + take[i] for i in first_entries(conflicting)],
+                "per conflicting pair: 0.0 + its first shared sensor's weight"),
+        *per_sensor,
         Table(index_ctype(len(conflicting)), f"{prefix}_conflict_reverse",
               tuple(map(str, reverse)), "the reverse conflicting pair, N_CONFLICT for none"),
     ]
+
+
+def first_entries(found: list[tuple[int, int, list[int]]]) -> list[int]:
+    """Per pair, the position of its first shared sensor in the CSR of all of them."""
+    positions, at = [], 0
+    for _, _, shared in found:
+        positions.append(at)
+        at += len(shared)
+    return positions
 
 
 def effect_tables(network: ir.Network, prefix: str) -> list[Table]:
@@ -144,7 +192,6 @@ def effect_tables(network: ir.Network, prefix: str) -> list[Table]:
     ]
 
 
-def row_count(tables: list[Table], name: str) -> int:
-    """How many rows the CSR table ``name`` has (its ``_start`` table has one more)."""
-    start = next(t for t in tables if t.name.endswith(f"_{name}_start"))
-    return len(start.values) - 1
+def pair_count(tables: list[Table], name: str) -> int:
+    """How many pairs of kind ``name`` (enable, conflict) the tables hold."""
+    return len(next(t for t in tables if t.name.endswith(f"_{name}_first")).values)
