@@ -6,7 +6,8 @@
   tick: 1,000 input rows, more truth patterns than the interpreter's link cache keeps),
   against `runtime.interpreter.Interpreter` on the same inputs, both in CPU seconds.  The C figure is
   measured inside a small C driver (below), so it is the generated code's speed, not
-  ctypes'; inputs are read from a precomputed table, as a robot's sensor buffer would be.
+  ctypes'; inputs are read from a precomputed table of `NAME_inputs` structs, as from a
+  robot's sensor buffer (the interpreter likewise gets its records ready-made).
 - The time of one generated breadth-2 / depth-8 symbolic decision (`NAME_plan`) on the
   symbolic Khepera model, and on a variant whose goals are unreachable (so the tree is
   grown to its full depth), against `runtime.planner.Planner` on the same model.
@@ -68,15 +69,21 @@ int main(int argc, char **argv)
         double seconds = atof(argv[6]);
         double *values = malloc(sizeof(double) * (size_t)(rows * (width + counts) + 1));
         int *truths = malloc(sizeof(int) * (size_t)(rows * counts + 1));
+        @P@_inputs *table = malloc(sizeof(@P@_inputs) * (size_t)rows);
         FILE *file = fopen(argv[2], "rb");
-        if (!values || !truths || !file
+        if (!values || !truths || !table || !file
             || fread(values, sizeof(double), (size_t)(rows * (width + counts)), file)
                    != (size_t)(rows * (width + counts))) {
             return 1;
         }
         fclose(file);
-        for (r = 0; r < rows; ++r) {   /* counts as ints up front: a host hands them over as such */
+        for (r = 0; r < rows; ++r) {   /* inputs as structs, counts as ints, up front: the sensor
+                                          buffer a host hands over */
             long i;
+            @P@_init_inputs(&table[r]);
+            if (width) {
+                @P@_inputs_from_doubles(&table[r], values + r * (width + counts));
+            }
             for (i = 0; i < counts; ++i) {
                 truths[r * counts + i] = (int)values[r * (width + counts) + width + i];
             }
@@ -84,13 +91,10 @@ int main(int argc, char **argv)
         start = now();
         do {
             for (r = 0; r < rows; ++r) {
-                if (width) {
-                    @P@_inputs_from_doubles(&inputs, values + r * (width + counts));
-                }
                 if (counts) {
                     memcpy(state.count, truths + r * counts, sizeof(int) * (size_t)counts);
                 }
-                checksum += @P@_step(&state, &inputs, &outputs);
+                checksum += @P@_step(&state, &table[r], &outputs);
                 ++done;
             }
             elapsed = now() - start;
@@ -98,6 +102,7 @@ int main(int argc, char **argv)
         printf("%ld %.9f %ld\n", done, elapsed, checksum);
         free(values);
         free(truths);
+        free(table);
         return 0;
     }
 #ifdef @PU@_PLAN_DEPTH

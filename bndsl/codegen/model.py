@@ -12,7 +12,8 @@ keeps code size linear in the network and the RAM/ROM split explicit.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass, field, replace
 
 from bndsl import ir
 from bndsl.codegen import tables as tbl
@@ -193,6 +194,49 @@ def _state_fields(rule: str, nb: int, ns: int, ng: int, n_enable: int, n_conflic
     return state_fields
 
 
+def share_reductions(prefix: str, code: list[Computed]) -> tuple[list[Computed], list[tuple[str, str, str]]]:
+    """A reduction over an input array that several sensors or goals read (Khepera reads
+    max(ir) twice) computed once: ``(ctype, local, call)`` per shared call, and the code with
+    the calls replaced.  Exact: the helpers are pure and always in range, so evaluating one
+    up front, even where only one branch of a conditional used it, changes no value."""
+    calls = re.compile(rf"\b{re.escape(prefix)}_(min|max|sum|sum_bool|any|all)_array\(in->\w+, \d+\)")
+    found: dict[str, int] = {}
+    for c in code:
+        for m in calls.finditer(c.code):
+            found[m.group(0)] = found.get(m.group(0), 0) + 1
+    shared = [(("int" if call.split("_array")[0].endswith(("_any", "_all")) else "double"), f"reduced{n}", call)
+              for n, call in enumerate(c for c, times in found.items() if times > 1)]
+    out = []
+    for c in code:
+        text = c.code
+        for _, local, call in shared:
+            text = text.replace(call, local)
+        out.append(replace(c, code=text))
+    return out, shared
+
+
+def drive_rows(network: ir.Network, prefix: str, enabling, conflicting) -> dict:
+    """What the written-out drive of a small network (`drive_unrolled.c.j2`) spells out:
+    per behavior its preconditions (deduplicated, in index order, as the semantics count
+    them) and its delta2, the sum from 0.0 of gamma * G over added goals, then -delta * G
+    over deleted goals, parenthesized left to right as the general loop adds; per pair its
+    shared sensors and the other behavior; and the sensors any of it reads."""
+    PU = prefix.upper()
+    behaviors = []
+    for k, b in enumerate(network.behaviors):
+        text = "0.0"
+        for term in ([f"{PU}_GAMMA * g[{j}]" for j in tbl.unique(b.add_goals)]
+                     + [f"(-{PU}_DELTA) * g[{j}]" for j in tbl.unique(b.del_goals)]):
+            text = f"({text} + {term})"
+        behaviors.append((k, tbl.unique(b.pre), text))
+    enable = [(k, shared, o) for k, (_, o, shared) in enumerate(enabling)]
+    conflict = [(k, shared) for k, (_, _, shared) in enumerate(conflicting)]
+    used = sorted({s for _, pre, _ in behaviors for s in pre} | {s for _, shared, _ in enable for s in shared}
+                  | {s for _, shared in conflict for s in shared})
+    return {"behaviors": behaviors, "enable": enable, "conflict": conflict, "sensors": used,
+            "reads_goals": any(b.add_goals or b.del_goals for b in network.behaviors)}
+
+
 def build_context(network: ir.Network, plan: bool = True, rule: str | None = None) -> Context:
     """Everything the templates need for ``network`` (``plan=False`` leaves the tree out;
     ``rule`` overrides the program's spreading dialect, as `bnc step --rule` does)."""
@@ -236,6 +280,8 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
             goal_code.append(Computed(j, goals[j].ident, f"{prefix}_clip01({emitter.emit_real(g.expr)})"))
         else:
             goal_code.append(Computed(j, goals[j].ident, f"(sensor[{sensors[g.sensor].ident}] ? 0.0 : 1.0)"))
+    shared_code, shared = share_reductions(prefix, sensor_code + goal_code)
+    sensor_code, goal_code = shared_code[:len(sensor_code)], shared_code[len(sensor_code):]
     actions = []
     for b in network.behaviors:
         actions.append([Computed(a.output, outputs[a.output].ident,
@@ -256,6 +302,9 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     pair_type = index_ctype(max(n_enable, n_conflict, 1))
     state_fields = _state_fields(rule, nb, ns, ng, n_enable, n_conflict, pair_type)
     unrolled = rule == "mkc" and nb <= UNROLL_BEHAVIORS and n_enable + n_conflict <= UNROLL_PAIRS
+    if unrolled:   # the written-out drive spells the lists out; the loop still indexes the pairs
+        tables = [t for t in tables if t.name.endswith(("_enable_holder", "_enable_other",
+                                                        "_conflict_holder", "_conflict_other"))]
     input_fields = [Field(i.ctype, i.ident, i.size, f"input `{i.name}`") for i in inputs]
     output_fields = [Field(o.ctype, o.ident, None, f"output `{o.name}`") for o in outputs]
     init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
@@ -269,6 +318,8 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
                    extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
                           "unrolled": unrolled, "local_perception": ns <= LOCAL_SENSORS,
+                          "shared_reductions": shared,
+                          "drive_rows": drive_rows(network, prefix, enabling, conflicting) if unrolled else None,
                           "enable_multi": sum(len(shared) > 1 for _, _, shared in enabling),
                           "conflict_multi": sum(len(shared) > 1 for _, _, shared in conflicting),
                           "add_goals": any(b.add_goals for b in network.behaviors),

@@ -194,4 +194,4 @@ def effect_tables(network: ir.Network, prefix: str) -> list[Table]:
 
 def pair_count(tables: list[Table], name: str) -> int:
     """How many pairs of kind ``name`` (enable, conflict) the tables hold."""
-    return len(next(t for t in tables if t.name.endswith(f"_{name}_first")).values)
+    return len(next(t for t in tables if t.name.endswith(f"_{name}_holder")).values)
