@@ -494,3 +494,28 @@ def test_two_networks_live_in_one_program(tmp_path):
     khepera_winner, robot_winner = map(int, subprocess.run([str(binary)], capture_output=True, text=True,
                                                              check=True).stdout.split())
     assert khepera_winner >= -1 and robot_winner >= 0
+
+
+def extremes_network(size: int) -> ir.Network:
+    """Outputs min(v) and max(v) of an input array of ``size`` every tick."""
+    array = ir.ValueType(ir.REAL, size)
+    actions = tuple(ir.Assign(k, ir.Call(func, (ir.InputRef(0, array),), R)) for k, func in enumerate(("min", "max")))
+    behavior = ir.Behavior("reduce", (), (), (), (0,), (), actions)
+    return ir.Network(f"extremes{size}", "<extremes>", ir.Params(), None, (ir.Input("v", array),),
+                      (ir.Output("lo", R, 0.0), ir.Output("hi", R, 0.0)), (),
+                      (ir.Goal("always", ir.Const(1.0, R), None),), (behavior,), ())
+
+
+SPECIAL = [math.nan, math.inf, -math.inf, 0.0, -0.0, 1.0, -1.0, 2.5, 5e-324]
+
+
+@pytest.mark.parametrize("size", [1, 2, 3, 5, 8, 16, 17])
+def test_min_and_max_of_an_array_keep_the_loops_value_to_the_bit(size):
+    """Arrays up to expressions.TREE_LIMIT reduce as a tree, longer ones by the loop; either
+    way the value is the left-to-right loop's, nan skipped and the first of equal values
+    (0.0 and -0.0) kept: the printed traces, signs of zero included, are the interpreter's."""
+    rng = random.Random(size)
+    records = [{"v": [rng.choice(SPECIAL) for _ in range(size)]} for _ in range(60)]
+    records += [{"v": [-0.0] + [0.0] * (size - 1)}, {"v": [math.nan] * size}, {"v": [0.0] * (size - 1) + [-0.0]}]
+    network = extremes_network(size)
+    assert c_lines(network, records) == python_lines(network, records)

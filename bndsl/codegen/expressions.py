@@ -20,6 +20,10 @@ from bndsl import ir
 from bndsl.codegen.numbers import c_bool, c_double
 
 
+TREE_LIMIT = 16
+"""Real arrays up to this size get their min and max as a tree written out (`_tree`)."""
+
+
 class ExpressionEmitter:
     """Emits C for expressions of one network.
 
@@ -34,6 +38,7 @@ class ExpressionEmitter:
         self.input_member = input_member
         self.sensor = sensor
         self.helpers: set[str] = set()
+        self.trees: dict[tuple[str, int], str] = {}   # (min|max, n): the body of NAME_max_array<n>
 
     def emit(self, expr: ir.Expr) -> str:
         return getattr(self, f"visit_{type(expr).__name__}")(expr)
@@ -129,5 +134,23 @@ class ExpressionEmitter:
         if func in ("min", "max", "sum"):
             if kind != "real":
                 raise ValueError(f"{func} needs a real array")
+            if func != "sum" and size <= TREE_LIMIT:
+                return f"{self._tree(func, size)}({self.input_member(arg.index)})"
             return f"{self._helper(func + '_array')}({self.input_member(arg.index)}, {size})"
         raise ValueError(f"unknown builtin {func!r}")
+
+    def _tree(self, func: str, n: int) -> str:
+        """``NAME_max_array<n>``: the array's min or max as a balanced tree of the two-argument
+        helper over contiguous halves.  Exact: that helper keeps the first of equal values
+        and skips nan, so combining the results of two adjacent runs gives the result of the
+        whole run, and the value is the left-to-right loop's of spec/semantics.md section 9;
+        the tree's depth, log2 n, is the latency a loop's n - 1 dependent steps would be."""
+        pair = self._helper(func + "2") if n > 1 else ""
+
+        def part(lo: int, hi: int) -> str:
+            if hi - lo == 1:
+                return f"x[{lo}]"
+            mid = (lo + hi) // 2
+            return f"{pair}({part(lo, mid)}, {part(mid, hi)})"
+        self.trees[(func, n)] = part(0, n)
+        return f"{self.prefix}_{func}_array{n}"

@@ -199,7 +199,7 @@ def share_reductions(prefix: str, code: list[Computed]) -> tuple[list[Computed],
     max(ir) twice) computed once: ``(ctype, local, call)`` per shared call, and the code with
     the calls replaced.  Exact: the helpers are pure and always in range, so evaluating one
     up front, even where only one branch of a conditional used it, changes no value."""
-    calls = re.compile(rf"\b{re.escape(prefix)}_(min|max|sum|sum_bool|any|all)_array\(in->\w+, \d+\)")
+    calls = re.compile(rf"\b{re.escape(prefix)}_(min|max|sum|sum_bool|any|all)_array(\d+\(in->\w+\)|\(in->\w+, \d+\))")
     found: dict[str, int] = {}
     for c in code:
         for m in calls.finditer(c.code):
@@ -318,7 +318,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
                    extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
                           "unrolled": unrolled, "local_perception": ns <= LOCAL_SENSORS,
-                          "shared_reductions": shared,
+                          "shared_reductions": shared, "trees": emitter.trees,
                           "drive_rows": drive_rows(network, prefix, enabling, conflicting) if unrolled else None,
                           "enable_multi": sum(len(shared) > 1 for _, _, shared in enabling),
                           "conflict_multi": sum(len(shared) > 1 for _, _, shared in conflicting),
