@@ -519,3 +519,21 @@ def test_min_and_max_of_an_array_keep_the_loops_value_to_the_bit(size):
     records += [{"v": [-0.0] + [0.0] * (size - 1)}, {"v": [math.nan] * size}, {"v": [0.0] * (size - 1) + [-0.0]}]
     network = extremes_network(size)
     assert c_lines(network, records) == python_lines(network, records)
+
+
+@settings(max_examples=10, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+          suppress_health_check=list(HealthCheck))
+@given(st.data(), st.sampled_from([(0.0, 50.0), (20.0, 0.0), (0.0, 0.0)]))
+def test_zero_gains_match_the_interpreter(data, gains):
+    """phi = 0 or delta = 0 (both allowed) make maes89's forward or conflictor weights 0, so
+    a link whose sensor counts can still stay off the lists (the generated code's path for
+    weights that are not all positive)."""
+    import dataclasses
+
+    from strategies import input_records, networks
+
+    network = data.draw(networks(rule="maes89"))
+    phi, delta = gains
+    network = dataclasses.replace(network, params=dataclasses.replace(network.params, phi=phi, delta=delta))
+    records = data.draw(input_records(network))
+    assert_traces_match(c_lines(network, records), python_lines(network, records))
