@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -128,14 +129,39 @@ int main(int argc, char **argv)
 
 
 
-def driver(network: ir.Network, rule: str | None = None) -> Path:
+OPT_LEVELS = ("-O2", "-O3")
+"""The builds measured: -O2, what the backend and the acceptance build use, and -O3, a usual
+release setting (neither lets the compiler reassociate or contract floating-point
+arithmetic, so both give the same trace)."""
+
+
+def driver(network: ir.Network, rule: str | None = None, flags: tuple[str, ...] = ()) -> Path:
     generated = codegen.generate(network, rule=rule)
     text = DRIVER.replace("@PU@", generated.context.PREFIX).replace("@P@", generated.context.prefix)
-    return c_backend.build(generated, "exe", extra_files={"bench.c": text})
+    return c_backend.build(generated, "exe", extra_flags=flags, extra_files={"bench.c": text})
 
 
-def c_tick_rate(network: ir.Network, rows: np.ndarray, n_inputs: int, budget: float, rule=None) -> float:
-    binary = driver(network, rule)
+def paired(py_rate, c_rate, budget: float, repeats: int):
+    """The interpreter's median rate, and per optimization level the C median rate and the
+    (lowest, median, highest) of the per-run ratios.  The two sides alternate, each run
+    timing the interpreter and then every C build for ``budget / repeats`` CPU seconds, so a
+    change in the machine's load reaches both sides of a ratio alike."""
+    share = budget / repeats
+    py_runs, c_runs = [], {flag: [] for flag in OPT_LEVELS}
+    for _ in range(repeats):
+        py_runs.append(py_rate(share))
+        for flag in OPT_LEVELS:
+            c_runs[flag].append(c_rate(share, (flag,)))
+    out = {}
+    for flag, runs in c_runs.items():
+        ratios = sorted(c / py for c, py in zip(runs, py_runs))
+        out[flag] = (statistics.median(runs), (ratios[0], statistics.median(ratios), ratios[-1]))
+    return statistics.median(py_runs), out
+
+
+def c_tick_rate(network: ir.Network, rows: np.ndarray, n_inputs: int, budget: float, rule=None,
+                flags: tuple[str, ...] = ()) -> float:
+    binary = driver(network, rule, flags)
     with tempfile.NamedTemporaryFile(suffix=".bin", delete=False) as handle:
         handle.write(np.ascontiguousarray(rows, dtype=np.float64).tobytes())
     out = subprocess.run([str(binary), "ticks", handle.name, str(len(rows)), str(n_inputs),
@@ -190,35 +216,46 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short timing budgets")
     args = parser.parse_args(argv)
-    budget = 0.3 if args.quick else 1.5
+    budget = 0.9 if args.quick else 5.0
     if not c_backend.available():
         print("bench_c: no C compiler, skipped")
         return 0
+    repeats = 3 if args.quick else 5
     rows = []
     khepera = bndsl.load(ROOT.parent / "examples" / "khepera.bn")
     records = khepera_inputs(2000)
     interpreter = Interpreter(khepera)
     state = interpreter.initial_state()
-    py = rate(lambda r: interpreter.tick(state, r), records, budget)
-    rows.append(("khepera", 4, c_tick_rate(khepera, khepera_rows(records), 19, budget), py, ">= 100x"))
+    binary_rows = khepera_rows(records)
+    rows.append(("khepera", 4, ">= 100x", *paired(
+        lambda b: rate(lambda r: interpreter.tick(state, r), records, b),
+        lambda b, flags: c_tick_rate(khepera, binary_rows, 19, b, flags=flags), budget, repeats)))
     for rule in ("mkc", "maes89"):
         network = random_network(1000, rule=rule)
         records = random_counts(network, 1000)   # more patterns than the interpreter's cache holds
         interpreter = Interpreter(network)
         state = interpreter.initial_state()
-        py = rate(lambda c: interpreter.tick(state, {}, counts=c), count_arrays(network, records), budget)
-        c = c_tick_rate(network, count_rows(network, records), 0, budget)
-        rows.append((f"random-1000 ({rule})", 1000, c, py, ">= 10x"))
-    print(f"{'network':<24}{'behaviors':>10}{'C ticks/s':>14}{'interpreter':>14}{'ratio':>9}  target")
-    for name, size, c, py, target in rows:
-        print(f"{name:<24}{size:>10,}{c:>14,.0f}{py:>14,.0f}{c / py:>8,.0f}x  {target}")
+        arrays, binary_rows = count_arrays(network, records), count_rows(network, records)
+        rows.append((f"random-1000 ({rule})", 1000, ">= 10x", *paired(
+            lambda b: rate(lambda c: interpreter.tick(state, {}, counts=c), arrays, b),
+            lambda b, flags: c_tick_rate(network, binary_rows, 0, b, rule, flags), budget, repeats)))
+    print(f"ticks per CPU second, median of {repeats} alternating runs of {budget / repeats:.2f} s each;"
+          " ratio: median [lowest-highest] of the runs' own ratios")
+    print(f"{'network':<22}{'behaviors':>10}{'interpreter':>13}{'C -O2':>12}{'ratio':>18}"
+          f"{'C -O3':>12}{'ratio':>18}  target")
+    for name, size, target, py, by_flags in rows:
+        cells = ""
+        for flag in OPT_LEVELS:
+            c, (low, mid, high) = by_flags[flag]
+            cells += f"{c:>12,.0f}{f'{mid:,.0f}x [{low:,.0f}-{high:,.0f}]':>18}"
+        print(f"{name:<22}{size:>10,}{py:>13,.0f}{cells}  {target}")
     print()
     print(f"{'symbolic decision (b2/d8)':<34}{'nodes':>7}{'C ms':>10}{'Python ms':>12}{'ratio':>9}  target")
     symbolic = bndsl.load(ROOT.parent / "examples" / "khepera_symbolic.bn")
     for network in (dataclasses.replace(symbolic, plan=dataclasses.replace(symbolic.plan, transpositions=False)),
                     unreachable(symbolic)):
-        c_time, c_nodes = c_plan_time(network, budget)
-        py_time, py_nodes = py_plan_time(network, budget)
+        c_time, c_nodes = c_plan_time(network, budget / repeats)
+        py_time, py_nodes = py_plan_time(network, budget / repeats)
         assert c_nodes == py_nodes, (c_nodes, py_nodes)
         print(f"{network.name:<34}{c_nodes:>7}{c_time * 1e3:>10.4f}{py_time * 1e3:>12.3f}{py_time / c_time:>8,.0f}x  < 1 ms")
     return 0
