@@ -235,6 +235,14 @@ class CompiledNetwork:
         self.n_goals = len(network.goals)
         self.n_input_values = sum(i.type.size or 1 for i in network.inputs)
 
+    def raw(self, name: str, restype, argtypes: list) -> Any:
+        """A second handle on ``NAME_name`` taking plain pointers: the per-tick calls of
+        `CInterpreter` pass cached addresses, and ndpointer's argument checks cost more than
+        a tick of compiled code."""
+        function = self.lib[f"{self.prefix}_{name}"]   # a new function object, not the one above
+        function.restype, function.argtypes = restype, argtypes
+        return function
+
     def buffer(self, kind: str) -> ctypes.Array:
         """A zeroed buffer for one ``state``, ``inputs``, ``outputs`` or ``planner`` struct."""
         return ctypes.create_string_buffer(int(getattr(self, f"sizeof_{kind}")()))
@@ -256,8 +264,7 @@ class CompiledNetwork:
         self.inputs_from_doubles(buffer, self.flat_inputs(values))
 
 
-def _counts_for_c(counts: np.ndarray) -> np.ndarray:
-    return np.clip(np.asarray(counts, dtype=np.int64), 0, np.iinfo(np.intc).max).astype(np.intc)
+_INT_MAX = int(np.iinfo(np.intc).max)
 
 
 class CInterpreter(Interpreter):
@@ -266,17 +273,19 @@ class CInterpreter(Interpreter):
     Input checking, states, commits and effects stay in Python (they are the same few
     lines for every backend); `spread` (sensors, goals, the threshold loop), the
     propositions and the outputs run in C.  Behind `bnc run --backend c`.
+
+    Per call the work is copying into and out of numpy buffers allocated once, whose
+    addresses are passed to the library as plain pointers; the compiled state remembers
+    which inputs and counts it was last perceived from, so the outputs of the tick just
+    spread (`outputs_for`) need no second load and perception.
     """
 
     backend = "c"
 
     def __init__(self, network: ir.Network, rule: str | None = None):
         super().__init__(network, rule)
-        self.compiled = CompiledNetwork(network, self.rule)
-        c = self.compiled
-        self._work = c.buffer("state")
-        self._inputs = c.buffer("inputs")
-        self._outputs = c.buffer("outputs")
+        self.compiled = c = CompiledNetwork(network, self.rule)
+        self._work, self._inputs, self._outputs = c.buffer("state"), c.buffer("inputs"), c.buffer("outputs")
         c.init(self._work)
         self._activation = np.zeros(c.n_behaviors)
         self._goals = np.zeros(c.n_goals)
@@ -284,16 +293,68 @@ class CInterpreter(Interpreter):
         self._sensors = np.zeros(c.n_sensors, dtype=np.uint8)
         self._info = np.zeros(5)
         self._output_values = np.zeros(max(len(network.outputs), 1))
+        self._load_activation = np.zeros(c.n_behaviors)
+        self._counts = np.zeros(c.n_sensors, dtype=np.intc)
+        self._values = np.zeros(max(c.n_input_values, 1))
+        self._truths = np.zeros(c.n_sensors, dtype=np.uint8)
+        self._goal_input = np.zeros(c.n_goals)
+        self._zeros = np.zeros(c.n_behaviors)
+        self._perceived: tuple | None = None   # (values, counts) the compiled state was perceived from
 
-    def _load(self, state, values, counts) -> None:
-        c = self.compiled
-        c.load_state(self._work, np.ascontiguousarray(state.activation, dtype=np.float64), float(state.theta),
-                     _counts_for_c(counts), int(state.tick))
-        c.load_inputs(self._inputs, values)
+        def address(thing) -> ctypes.c_void_p:
+            return ctypes.c_void_p(thing.ctypes.data if isinstance(thing, np.ndarray) else ctypes.addressof(thing))
+        vp, c_int, c_double, c_long = ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_long
+        self._p = {name: address(thing) for name, thing in (
+            ("work", self._work), ("inputs", self._inputs), ("outputs", self._outputs),
+            ("activation", self._activation), ("goals", self._goals), ("executable", self._executable),
+            ("sensors", self._sensors), ("info", self._info), ("output_values", self._output_values),
+            ("load_activation", self._load_activation), ("counts", self._counts), ("values", self._values),
+            ("truths", self._truths), ("goal_input", self._goal_input), ("zeros", self._zeros))}
+        self._c_load_state = c.raw("load_state", None, [vp, vp, c_double, vp, c_long])
+        self._c_inputs_from_doubles = c.raw("inputs_from_doubles", None, [vp, vp])
+        self._c_read_state = c.raw("read_state", None, [vp, vp, vp, vp, vp, vp])
+        self._c_spread = c.raw("spread", c_int, [vp, vp])
+        self._c_spread_evaluated = c.raw("spread_evaluated", c_int, [vp, vp, vp])
+        self._c_perceive = c.raw("perceive", None, [vp, vp])
+        self._c_outputs_of = c.raw("outputs_of", None, [vp, vp, c_int, vp])
+        self._c_outputs_to_doubles = c.raw("outputs_to_doubles", None, [vp, vp])
+        self._array_inputs = tuple(i.type.size is not None for i in network.inputs)
+        self._scalar_inputs = not any(self._array_inputs)
+
+    def _put_counts(self, counts) -> None:
+        # the C side floors at 0; np.clip's Python wrapper costs more than a tick
+        np.minimum(counts, _INT_MAX, out=self._counts, casting="unsafe")
+
+    def _put_values(self, values) -> None:
+        if self._scalar_inputs:
+            if values:
+                self._values[:len(values)] = values
+            return
+        flat = []
+        for value, is_array in zip(values, self._array_inputs):
+            if is_array:
+                flat.extend(value)
+            else:
+                flat.append(value)
+        self._values[:len(flat)] = flat
+
+    def _load(self, activation, theta: float, counts, tick: int, values) -> None:
+        """State and inputs into the compiled buffers (``activation`` None: zeros)."""
+        p = self._p
+        if activation is None:
+            pointer = p["zeros"]
+        else:
+            self._load_activation[:] = activation
+            pointer = p["load_activation"]
+        self._put_counts(counts)
+        self._c_load_state(p["work"], pointer, theta, p["counts"], tick)
+        if values is not None:
+            self._put_values(values)
+            self._c_inputs_from_doubles(p["inputs"], p["values"])
 
     def _read(self) -> None:
-        self.compiled.read_state(self._work, self._activation, self._goals, self._executable, self._sensors,
-                                 self._info)
+        p = self._p
+        self._c_read_state(p["work"], p["activation"], p["goals"], p["executable"], p["sensors"], p["info"])
 
     def spread(self, state, inputs, counts=None):
         values, overrides = self.convert_inputs(inputs)
@@ -302,43 +363,49 @@ class CInterpreter(Interpreter):
             tick_counts = tick_counts.copy()
             for index, count in overrides.items():
                 tick_counts[index] = count
-        self._load(state, values, tick_counts)
-        winner = self.compiled.spread(self._work, self._inputs)
+        tick_counts = np.array(tick_counts, dtype=np.int64)
+        self._load(state.activation, float(state.theta), tick_counts, int(state.tick), values)
+        winner = self._c_spread(self._p["work"], self._p["inputs"])
+        self._perceived = (values, tick_counts)
         self._read()
         theta, theta_after, rounds = float(self._info[0]), float(self._info[1]), int(self._info[2])
         return Spread(state.tick + 1, theta, theta_after, rounds, self._activation.copy(),
                       self._executable.astype(bool), None if winner < 0 else winner,
-                      self._sensors.astype(bool), self._goals.copy(), np.array(tick_counts, dtype=np.int64),
-                      values)
+                      self._sensors.astype(bool), self._goals.copy(), tick_counts, values)
 
     def spread_evaluated(self, state, truths, goals, counts=None, values=()):
-        c = self.compiled
-        c.load_state(self._work, np.ascontiguousarray(state.activation, dtype=np.float64), float(state.theta),
-                     _counts_for_c(state.counts if counts is None else counts), int(state.tick))
-        winner = c.spread_evaluated(self._work, np.ascontiguousarray(truths, dtype=np.uint8),
-                                    np.ascontiguousarray(goals, dtype=np.float64))
+        self._load(state.activation, float(state.theta), state.counts if counts is None else counts,
+                   int(state.tick), None)
+        self._truths[:] = truths
+        self._goal_input[:] = goals
+        winner = self._c_spread_evaluated(self._p["work"], self._p["truths"], self._p["goal_input"])
+        self._perceived = None
         self._read()
         return Spread(state.tick + 1, float(self._info[0]), float(self._info[1]), int(self._info[2]),
                       self._activation.copy(), self._executable.astype(bool), None if winner < 0 else winner,
                       np.asarray(truths, dtype=bool), np.asarray(goals, dtype=np.float64),
                       state.counts if counts is None else counts, values)
 
+    def _perceive(self, values, counts) -> None:
+        """The compiled state perceived from ``values`` and ``counts`` (skipped when it
+        already is: the same objects as the last spread's, which nothing changes)."""
+        last = self._perceived
+        if last is not None and last[0] is values and last[1] is counts:
+            return
+        self._load(None, float(self.params.theta), counts, 0, values)
+        self._c_perceive(self._p["work"], self._p["inputs"])
+        self._perceived = None
+
     def evaluate(self, values, counts):
-        c = self.compiled
-        c.load_state(self._work, np.zeros(c.n_behaviors), float(self.params.theta), _counts_for_c(counts), 0)
-        c.load_inputs(self._inputs, values)
-        c.perceive(self._work, self._inputs)
+        self._perceive(values, counts)
         self._read()
         return self._sensors.astype(bool), self._goals.copy()
 
     def outputs_for(self, behavior, spread):
-        c = self.compiled
-        c.load_state(self._work, np.zeros(c.n_behaviors), float(self.params.theta),
-                     _counts_for_c(spread.counts), 0)
-        c.load_inputs(self._inputs, spread.values)
-        c.perceive(self._work, self._inputs)
-        c.outputs_of(self._work, self._inputs, -1 if behavior is None else int(behavior), self._outputs)
-        c.outputs_to_doubles(self._outputs, self._output_values)
+        self._perceive(spread.values, spread.counts)
+        p = self._p
+        self._c_outputs_of(p["work"], p["inputs"], -1 if behavior is None else int(behavior), p["outputs"])
+        self._c_outputs_to_doubles(p["outputs"], p["output_values"])
         return {o.name: (bool(v) if o.type.base == ir.BOOL else float(v))
                 for o, v in zip(self.network.outputs, self._output_values.tolist())}
 

@@ -537,3 +537,42 @@ def test_zero_gains_match_the_interpreter(data, gains):
     network = dataclasses.replace(network, params=dataclasses.replace(network.params, phi=phi, delta=delta))
     records = data.draw(input_records(network))
     assert_traces_match(c_lines(network, records), python_lines(network, records))
+
+
+@settings(max_examples=8, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+          suppress_health_check=list(HealthCheck))
+@given(st.data())
+def test_c_interpreter_calls_in_any_order_match_the_interpreter(data):
+    """`CInterpreter` reuses the compiled state's perception for the outputs of the tick it
+    just spread; evaluations, controller outputs and forced commits in between must not
+    leak into what it reports."""
+    from runtime.interpreter import Interpreter
+    from strategies import input_records, networks
+
+    def same(a, b) -> bool:
+        return close(a, b) or (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b))
+
+    network = data.draw(networks())
+    records = data.draw(input_records(network, min_size=2))
+    py, c = Interpreter(network), c_backend.CInterpreter(network)
+    py_state, c_state = py.initial_state(), c.initial_state()
+    for k, inputs in enumerate(records):
+        other = records[(k + 1) % len(records)]
+        a, b = py.spread(py_state, inputs), c.spread(c_state, inputs)
+        if data.draw(st.booleans()):   # a controller query for other inputs in between
+            values, overrides = py.convert_inputs(other)
+            counts = py_state.counts.copy()
+            for index, count in overrides.items():
+                counts[index] = count
+            truths, goals = py.evaluate(values, counts)
+            c_truths, c_goals = c.evaluate(values, counts)
+            assert truths.tolist() == c_truths.tolist() and np.allclose(goals, c_goals, rtol=1e-9, atol=1e-12)
+            want, got = py.outputs(b.winner, other), c.outputs(b.winner, other)
+            assert want.keys() == got.keys() and all(same(want[n], got[n]) for n in want)
+        forced = data.draw(st.sampled_from([a.winner] + [i for i, e in enumerate(a.executable) if e]))
+        ta, tb = py.commit(py_state, a, forced), c.commit(c_state, b, forced)
+        assert (ta.selected, ta.rounds) == (tb.selected, tb.rounds)
+        assert ta.truths.tolist() == tb.truths.tolist()
+        assert ta.outputs.keys() == tb.outputs.keys()
+        assert all(same(ta.outputs[n], tb.outputs[n]) for n in ta.outputs)
+        assert np.allclose(py_state.activation, c_state.activation, rtol=1e-9, atol=1e-12)
