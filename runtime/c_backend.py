@@ -358,12 +358,9 @@ class CInterpreter(Interpreter):
 
     def spread(self, state, inputs, counts=None):
         values, overrides = self.convert_inputs(inputs)
-        tick_counts = state.counts if counts is None else np.asarray(counts, dtype=np.int64)
-        if overrides:
-            tick_counts = tick_counts.copy()
-            for index, count in overrides.items():
-                tick_counts[index] = count
-        tick_counts = np.array(tick_counts, dtype=np.int64)
+        tick_counts = np.array(state.counts if counts is None else counts, dtype=np.int64)   # the tick's own
+        for index, count in overrides.items():
+            tick_counts[index] = count
         self._load(state.activation, float(state.theta), tick_counts, int(state.tick), values)
         winner = self._c_spread(self._p["work"], self._p["inputs"])
         self._perceived = (values, tick_counts)

@@ -233,8 +233,7 @@ def drive_rows(network: ir.Network, prefix: str, enabling, conflicting) -> dict:
     conflict = [(k, shared) for k, (_, _, shared) in enumerate(conflicting)]
     used = sorted({s for _, pre, _ in behaviors for s in pre} | {s for _, shared, _ in enable for s in shared}
                   | {s for _, shared in conflict for s in shared})
-    return {"behaviors": behaviors, "enable": enable, "conflict": conflict, "sensors": used,
-            "reads_goals": any(b.add_goals or b.del_goals for b in network.behaviors)}
+    return {"behaviors": behaviors, "enable": enable, "conflict": conflict, "sensors": used}
 
 
 def build_context(network: ir.Network, plan: bool = True, rule: str | None = None) -> Context:
@@ -320,8 +319,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                           "unrolled": unrolled, "local_perception": ns <= LOCAL_SENSORS,
                           "shared_reductions": shared, "trees": emitter.trees,
                           "drive_rows": drive_rows(network, prefix, enabling, conflicting) if unrolled else None,
-                          "enable_multi": sum(len(shared) > 1 for _, _, shared in enabling),
-                          "conflict_multi": sum(len(shared) > 1 for _, _, shared in conflicting),
+                          "enable_multi": tbl.has_several(enabling), "conflict_multi": tbl.has_several(conflicting),
                           "add_goals": any(b.add_goals for b in network.behaviors),
                           "del_goals": any(b.del_goals for b in network.behaviors),
                           "positive_weights": _all_positive(tables, ("_enable_backward_weight", "_enable_forward_weight",
