@@ -323,6 +323,20 @@ def test_a_large_random_network_matches_the_interpreter(rule: str):
     assert_traces_match(c_lines(network, records), python_lines(network, records))
 
 
+@pytest.mark.parametrize("rule", ["mkc", "maes89"])
+def test_the_general_loop_under_sanitizers(rule: str):
+    """The list-walking code of large networks, including the pairs that share several
+    sensors (this network has some), under ASan + UBSan."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_interpreter import random_counts, random_network
+
+    network = random_network(60, seed=4, rule=rule)
+    assert codegen.generate(network).context.extra["enable_multi"]
+    records = random_counts(network, 20, seed=6)
+    flags = ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g")
+    assert_traces_match(c_lines(network, records, None, flags), python_lines(network, records))
+
+
 def test_bnc_run_with_the_c_backend_gives_the_python_summary(capsys):
     from bndsl.cli import main
 
