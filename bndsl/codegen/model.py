@@ -320,6 +320,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                           "shared_reductions": shared, "trees": emitter.trees,
                           "drive_rows": drive_rows(network, prefix, enabling, conflicting) if unrolled else None,
                           "enable_multi": tbl.has_several(enabling), "conflict_multi": tbl.has_several(conflicting),
+                          "n_goal_behaviors": len(tbl.goal_behaviors(network)),
                           "add_goals": any(b.add_goals for b in network.behaviors),
                           "del_goals": any(b.del_goals for b in network.behaviors),
                           "positive_weights": _all_positive(tables, ("_enable_backward_weight", "_enable_forward_weight",

@@ -86,6 +86,11 @@ def has_several(found: list[tuple[int, int, list[int]]]) -> bool:
     return any(len(shared) > 1 for _, _, shared in found)
 
 
+def goal_behaviors(network: ir.Network) -> list[int]:
+    """The behaviors whose delta2 is not just 0.0: those listing a goal."""
+    return [k for k, b in enumerate(network.behaviors) if b.add_goals or b.del_goals]
+
+
 def unique(entries: tuple[int, ...]) -> list[int]:
     """A list's entries as the semantics count them: each once, in index order."""
     return sorted(set(entries))
@@ -107,6 +112,9 @@ def spreading_tables(network: ir.Network, prefix: str, rule: str, enabling, conf
           if any(b.add_goals for b in bs) else []),
         *(csr(prefix, "del_goal", [unique(b.del_goals) for b in bs], ng, "goals in delete lists")
           if any(b.del_goals for b in bs) else []),
+        *([Table(index_ctype(max(nb - 1, 0)), f"{prefix}_goal_behavior", tuple(map(str, goal_behaviors(network))),
+                 "the behaviors with a goal in their add or delete list, ascending")]
+          if goal_behaviors(network) else []),
         *pair_tables(prefix, "enable", enabling, nb, ns, "enabling pairs"),
         *pair_tables(prefix, "conflict", conflicting, nb, ns, "conflicting pairs"),
     ]
