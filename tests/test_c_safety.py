@@ -102,9 +102,14 @@ def networks():
     from test_c_backend import weird_network
 
     yield weird_network(), None
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_interpreter import random_network
+
+    yield random_network(60, seed=4), "mkc"   # the list-walking loop, pairs sharing several sensors
 
 
-@pytest.mark.parametrize("index", range(3))
+
+@pytest.mark.parametrize("index", range(4))
 def test_generated_code_uses_no_heap_and_no_vla(index: int):
     network, rule = list(networks())[index]
     generated = codegen.generate(network, main=True, rule=rule)
