@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import shutil
 import statistics
 import subprocess
 import sys
@@ -159,16 +160,20 @@ def paired(py_rate, c_rate, budget: float, repeats: int):
     return statistics.median(py_runs), out
 
 
-def c_tick_rate(network: ir.Network, rows: np.ndarray, n_inputs: int, budget: float, rule=None,
-                flags: tuple[str, ...] = ()) -> float:
-    binary = driver(network, rule, flags)
-    with tempfile.NamedTemporaryFile(suffix=".bin", delete=False) as handle:
-        handle.write(np.ascontiguousarray(rows, dtype=np.float64).tobytes())
-    out = subprocess.run([str(binary), "ticks", handle.name, str(len(rows)), str(n_inputs),
-                          str(rows.shape[1] - n_inputs), str(budget)], capture_output=True, text=True, check=True)
-    Path(handle.name).unlink()
-    done, elapsed, _ = out.stdout.split()
-    return int(done) / float(elapsed)
+def c_tick_rater(network: ir.Network, rows: np.ndarray, n_inputs: int, directory: Path, rule=None):
+    """``rate(budget, flags)``: compiled ticks per CPU second of ``network`` on ``rows``.
+    The rows file is written once and each build made once; a call only runs the driver."""
+    data = directory / f"{network.name}-{rule}.bin"
+    data.write_bytes(np.ascontiguousarray(rows, dtype=np.float64).tobytes())
+    binaries = {flag: driver(network, rule, (flag,)) for flag in OPT_LEVELS}
+
+    def rate_of(budget: float, flags: tuple[str, ...]) -> float:
+        out = subprocess.run([str(binaries[flags[0]]), "ticks", str(data), str(len(rows)), str(n_inputs),
+                              str(rows.shape[1] - n_inputs), str(budget)], capture_output=True, text=True,
+                             check=True)
+        done, elapsed, _ = out.stdout.split()
+        return int(done) / float(elapsed)
+    return rate_of
 
 
 def c_plan_time(network: ir.Network, budget: float) -> tuple[float, int]:
@@ -226,19 +231,20 @@ def main(argv: list[str] | None = None) -> int:
     records = khepera_inputs(2000)
     interpreter = Interpreter(khepera)
     state = interpreter.initial_state()
-    binary_rows = khepera_rows(records)
+    scratch = Path(tempfile.mkdtemp(prefix="bench_c-"))
     rows.append(("khepera", 4, ">= 100x", *paired(
         lambda b: rate(lambda r: interpreter.tick(state, r), records, b),
-        lambda b, flags: c_tick_rate(khepera, binary_rows, 19, b, flags=flags), budget, repeats)))
+        c_tick_rater(khepera, khepera_rows(records), 19, scratch), budget, repeats)))
     for rule in ("mkc", "maes89"):
         network = random_network(1000, rule=rule)
         records = random_counts(network, 1000)   # more patterns than the interpreter's cache holds
         interpreter = Interpreter(network)
         state = interpreter.initial_state()
-        arrays, binary_rows = count_arrays(network, records), count_rows(network, records)
+        arrays = count_arrays(network, records)
         rows.append((f"random-1000 ({rule})", 1000, ">= 10x", *paired(
             lambda b: rate(lambda c: interpreter.tick(state, {}, counts=c), arrays, b),
-            lambda b, flags: c_tick_rate(network, binary_rows, 0, b, rule, flags), budget, repeats)))
+            c_tick_rater(network, count_rows(network, records), 0, scratch, rule), budget, repeats)))
+    shutil.rmtree(scratch)
     print(f"ticks per CPU second, median of {repeats} alternating runs of {budget / repeats:.2f} s each;"
           " ratio: median [lowest-highest] of the runs' own ratios")
     print(f"{'network':<22}{'behaviors':>10}{'interpreter':>13}{'C -O2':>12}{'ratio':>18}"
