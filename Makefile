@@ -14,7 +14,7 @@ $(VENV)/.installed: pyproject.toml
 	touch $@
 
 demo: $(VENV)/.installed
-	$(BIN)/python -m bndsl.demo --out $(OUT)
+	$(BIN)/python -m bndsl.cli.demo --out $(OUT)
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest

@@ -37,8 +37,8 @@ sys.path.insert(0, str(ROOT.parent / "tests"))
 import bndsl  # noqa: E402
 from bndsl import codegen, ir  # noqa: E402
 from bench_interpreter import count_arrays, khepera_inputs, random_counts, random_network  # noqa: E402
-from runtime import c_backend  # noqa: E402
-from runtime.interpreter import Interpreter  # noqa: E402
+from bndsl.runtime import c_backend  # noqa: E402
+from bndsl.runtime.interpreter import Interpreter  # noqa: E402
 from timing import rate  # noqa: E402
 
 DRIVER = r"""
@@ -183,8 +183,8 @@ def c_plan_time(network: ir.Network, budget: float) -> tuple[float, int]:
 
 
 def py_plan_time(network: ir.Network, budget: float) -> tuple[float, int]:
-    from runtime.planner import Planner
-    from runtime.worlds.symbolic import SymbolicModel
+    from bndsl.runtime.planner import Planner
+    from bndsl.runtime.worlds.symbolic import SymbolicModel
 
     interpreter = Interpreter(network)
     planner = Planner(interpreter, SymbolicModel(interpreter, network.init), network.plan)

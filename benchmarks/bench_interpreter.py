@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT / "tests"))     # the oracle lives with the tests
 import bndsl  # noqa: E402
 from bndsl import ir  # noqa: E402
 from oracle import Oracle  # noqa: E402
-from runtime.interpreter import Interpreter  # noqa: E402
+from bndsl.runtime.interpreter import Interpreter  # noqa: E402
 from timing import rate  # noqa: E402
 
 

@@ -20,11 +20,11 @@ import time
 from pathlib import Path
 
 import bndsl
-from runtime.interpreter import Interpreter
-from runtime.planner import Planner
-from runtime.runner import run
-from runtime.worlds.khepera import KheperaWorld, Pose
-from runtime.worlds.khepera_host import PLAN_STEP_TICKS, KheperaHost
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.planner import Planner
+from bndsl.runtime.runner import run
+from bndsl.runtime.worlds.khepera import KheperaWorld, Pose
+from bndsl.runtime.worlds.khepera_host import PLAN_STEP_TICKS, KheperaHost
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "khepera.bn"
 TARGET_TICKS_PER_SECOND = 10_000

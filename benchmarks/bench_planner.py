@@ -20,9 +20,9 @@ from pathlib import Path
 
 import bndsl
 from bndsl import ir
-from runtime.interpreter import Interpreter
-from runtime.planner import Planner, SearchTree
-from runtime.worlds.symbolic import SymbolicModel
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.planner import Planner, SearchTree
+from bndsl.runtime.worlds.symbolic import SymbolicModel
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 TARGET_MS = 20.0
@@ -114,8 +114,8 @@ def comparison_table(max_ticks: int = 100) -> None:
     """Selections to reach every goal: the network alone, the planner with the default
     (lexicographic) score and with `score = paper`, against the breadth-first optimum.
     Printed as Markdown: spec/planner.md and the README carry this table."""
-    from runtime.runner import run
-    from runtime.worlds.symbolic import SymbolicWorld, shortest_plan
+    from bndsl.runtime.runner import run
+    from bndsl.runtime.worlds.symbolic import SymbolicWorld, shortest_plan
 
     print()
     print(f"selections to reach every goal (symbolic worlds; the examples' breadth/depth; fails = not within {max_ticks} ticks)")
@@ -139,8 +139,8 @@ def comparison_table(max_ticks: int = 100) -> None:
 
 def robot_sweep(max_ticks: int = 100) -> None:
     """The two-handed robot over breadth 2-3 and depth 4-8, both scores, both execute modes."""
-    from runtime.runner import run
-    from runtime.worlds.symbolic import SymbolicWorld
+    from bndsl.runtime.runner import run
+    from bndsl.runtime.worlds.symbolic import SymbolicWorld
 
     network = bndsl.load(EXAMPLES / "two_handed_robot.bn")
     depths = (4, 5, 6, 7, 8)

@@ -1,6 +1,6 @@
 """Sweep throughput: episodes per second on 1 and 2 local worker processes, and the speed-up.
 
-The workload is a real sweep (`runtime.sweep.run_sweep`, results written to a temporary
+The workload is a real sweep (`bndsl.runtime.sweep_loop.run_sweep`, results written to a temporary
 directory as `bnc sweep` does): the Khepera battery network, no planning, three values of
 θ × N trials, each episode 1000 ticks of the pymunk world (~0.15 s).  Times are wall-clock
 for the whole sweep, pool start-up included, best of two.  Also shown: the same sweep in
@@ -24,8 +24,9 @@ import time
 from pathlib import Path
 
 import bndsl
-from runtime.execution import DaskExecutor, InlineExecutor, ProcessExecutor
-from runtime.sweep import ResultStore, SweepDefinition, parse_parameter, run_sweep, run_task
+from bndsl.runtime.execution import DaskExecutor, InlineExecutor, ProcessExecutor
+from bndsl.runtime.sweep import ResultStore, SweepDefinition, parse_parameter, run_task
+from bndsl.runtime.sweep_loop import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAM = ROOT / "examples" / "khepera.bn"
@@ -63,7 +64,7 @@ def occupancy(definition: SweepDefinition, workers: int) -> tuple[float, float]:
     episodes got over their wall time: near 1 on an idle machine, lower when other
     processes hold the cores.  Speed-up = workers x occupancy x (CPU share / 1-worker share).
     """
-    with ProcessExecutor(workers, ("runtime.sweep", "runtime.worlds.khepera_host")) as executor:
+    with ProcessExecutor(workers, ("bndsl.runtime.sweep", "bndsl.runtime.worlds.khepera_host")) as executor:
         start = time.perf_counter()
         values = [o.value for o in executor.run(timed_task, definition, definition.tasks())]
         elapsed = time.perf_counter() - start
@@ -86,7 +87,7 @@ def main() -> None:
     print(f"bnc sweep throughput: khepera.bn, theta=30,45,60 x {args.trials} trials = {episodes} episodes "
           f"of {TICKS} ticks, best of {args.repeats}")
     print(f"{'executor':<28} {'seconds':>8} {'episodes/s':>11}")
-    preload = ("runtime.sweep", "runtime.worlds.khepera_host")
+    preload = ("bndsl.runtime.sweep", "bndsl.runtime.worlds.khepera_host")
     configurations = [("in this process", InlineExecutor),
                       ("1 local worker", lambda: ProcessExecutor(1, preload)),
                       ("2 local workers", lambda: ProcessExecutor(2, preload))]

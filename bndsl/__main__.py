@@ -1,5 +1,7 @@
+"""`python -m bndsl`: the `bnc` command line."""
+
 import sys
 
-from bndsl.cli import main
+from bndsl.cli.main import main
 
 sys.exit(main())

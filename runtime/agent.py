@@ -5,7 +5,7 @@ with a dict of inputs each tick; it gets back which behavior to run and its outp
 Everything is by name, so the host never sees indices; `AgentStep.result` keeps the
 full `TickResult` for hosts that want arrays.
 
-    from runtime import Agent
+    from bndsl.runtime import Agent
     agent = Agent("examples/khepera.bn")
     step = agent.step({"ir": [0.0] * 8, "light": [480.0] * 8, "battery": 300.0,
                        "light_dist": 900.0, "in_area": False})
@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from bndsl import ir
-from runtime.interpreter import Interpreter, State, TickResult
+from bndsl.runtime.interpreter import Interpreter, State, TickResult
 
 
 @dataclass(frozen=True)
@@ -42,9 +42,9 @@ class Agent:
 
     def __init__(self, network: ir.Network | str | Path, rule: str | None = None):
         if not isinstance(network, ir.Network):
-            import bndsl
+            from bndsl import frontend
 
-            network = bndsl.load(network)
+            network = frontend.load(network)
         self.network = network
         self.interpreter = Interpreter(network, rule)
         self.state: State = self.interpreter.initial_state()
@@ -52,9 +52,9 @@ class Agent:
     @classmethod
     def from_source(cls, source: str, filename: str = "<input>", rule: str | None = None) -> "Agent":
         """An agent for `.bn` source text (raises `bndsl.CheckFailed` when it does not check)."""
-        import bndsl
+        from bndsl import frontend
 
-        return cls(bndsl.loads(source, filename), rule)
+        return cls(frontend.loads(source, filename), rule)
 
     def reset(self) -> None:
         """Back to the initial state (activations 0, θ initial, `init` counts)."""

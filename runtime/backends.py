@@ -22,8 +22,8 @@ from typing import Any, Callable, Iterable, Iterator, Mapping
 from bndsl import ir
 
 BACKENDS: dict[str, str] = {
-    "py": "runtime.trace:run_trace",
-    "c": "runtime.c_backend:run_trace",
+    "py": "bndsl.runtime.trace:run_trace",
+    "c": "bndsl.runtime.c_backend:run_trace",
 }
 
 TraceRunner = Callable[[ir.Network, Iterable[Mapping[str, Any]], "str | None"], Iterator[dict[str, Any]]]

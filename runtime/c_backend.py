@@ -29,7 +29,7 @@ from typing import Any, Iterable, Iterator, Mapping, Sequence
 import numpy as np
 
 from bndsl import codegen, ir
-from runtime.interpreter import Interpreter, Spread
+from bndsl.runtime.interpreter import Interpreter, Spread
 
 CC_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2")
 

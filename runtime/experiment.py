@@ -185,10 +185,10 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
     """One trial of one condition: the run loop of `bnc run --until recharge_battery`.
 
     The result depends on the arguments only, except ``timing`` (wall clock)."""
-    from runtime.interpreter import Interpreter
-    from runtime.runner import run
-    from runtime.worlds import create_world
-    from runtime.worlds.khepera import start_poses
+    from bndsl.runtime.interpreter import Interpreter
+    from bndsl.runtime.runner import run
+    from bndsl.runtime.worlds import create_world
+    from bndsl.runtime.worlds.khepera import start_poses
 
     network = shared.network
     host = create_world("khepera", network, dict(shared.world_options))
@@ -272,7 +272,7 @@ def run_experiment(network: ir.Network, *, trials: int, seed: int, executor, max
                    world_options: dict[str, str] | None = None,
                    progress: Callable[[dict], None] | None = None) -> ExperimentResult:
     """Run both conditions of ``trials`` trials on ``executor`` (`runtime.execution`)."""
-    from runtime.execution import Task, task_seed
+    from bndsl.runtime.execution import Task, task_seed
 
     options = tuple(sorted((world_options or {}).items()))
     config = {"network": network.name, "source": network.source, "world": "khepera", "trials": trials,
@@ -367,7 +367,7 @@ def write_results(result: ExperimentResult, out: str | Path, *, plots: bool = Tr
     path.write_text(json.dumps(timing, indent=1) + "\n", encoding="utf-8")
     written.append(path)
     if plots and result.trials:
-        from runtime.plots import plot_experiment
+        from bndsl.runtime.plots import plot_experiment
 
         written.extend(plot_experiment(result, out))
     return written
@@ -387,11 +387,11 @@ def demo(out_dir: str | Path, *, trials: int = 4, seed: int = 1, workers: int = 
     cores): prints the table and where the files are, returns the result."""
     import sys
 
-    import bndsl
-    from runtime.execution import open_executor
+    from bndsl import frontend
+    from bndsl.runtime.execution import open_executor
 
     stream = stream or sys.stdout
-    network = bndsl.load(Path(__file__).resolve().parent.parent / "examples" / "khepera.bn")
+    network = frontend.load(Path(__file__).resolve().parent.parent / "examples" / "khepera.bn")
     with open_executor(workers=workers) as executor:
         result = run_experiment(network, trials=trials, seed=seed, executor=executor, max_ticks=max_ticks)
     written = write_results(result, out_dir)

@@ -27,9 +27,9 @@ from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence
 import numpy as np
 
 from bndsl import ir
-from runtime import expressions, kernels
-from runtime.inputs import FLOAT_ONLY, InputValueError, convert_count, convert_value
-from runtime.spreading import RULES, TickLinks, Topology
+from bndsl.runtime import expressions, kernels
+from bndsl.runtime.inputs import FLOAT_ONLY, InputValueError, convert_count, convert_value
+from bndsl.runtime.spreading import RULES, TickLinks, Topology
 
 TIE_TOLERANCE = kernels.TIE_TOLERANCE
 select_winner = kernels.select_winner

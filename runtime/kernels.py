@@ -25,8 +25,8 @@ from typing import Callable
 
 import numpy as np
 
-from runtime import spreading
-from runtime.spreading import TickLinks, Topology
+from bndsl.runtime import spreading
+from bndsl.runtime.spreading import TickLinks, Topology
 
 TIE_TOLERANCE = spreading.TIE_TOLERANCE
 """Two candidates whose activations differ by at most this fraction of the largest are

@@ -33,9 +33,9 @@ from dataclasses import dataclass, field
 from typing import Any, Hashable
 
 from bndsl import ir
-from runtime import expressions
-from runtime.forward_model import Controller, ForwardModel, Observation
-from runtime.interpreter import TIE_TOLERANCE, Interpreter, State
+from bndsl.runtime import expressions
+from bndsl.runtime.forward_model import Controller, ForwardModel, Observation
+from bndsl.runtime.interpreter import TIE_TOLERANCE, Interpreter, State
 
 SCORE_LEXICOGRAPHIC = "lexicographic"
 SCORE_PAPER = "paper"

@@ -23,7 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
-from runtime.worlds.khepera_layouts import Box, Disc, Layout  # noqa: E402
+from bndsl.runtime.worlds.khepera_layouts import Box, Disc, Layout  # noqa: E402
 
 CONDITION_COLOURS = {"network": "tab:red", "planning": "tab:blue"}
 
@@ -121,7 +121,7 @@ def plot_experiment(result: Any, out: str | Path) -> list[Path]:
     """``selections.png`` (both conditions, trial by trial), and for the first trial
     ``trajectories.png`` (Figure 10), ``sequences.png`` (Figures 8 and 9) and
     ``activations.png`` (activations and battery, Figures 6 and 7)."""
-    from runtime.worlds.khepera_layouts import get_layout
+    from bndsl.runtime.worlds.khepera_layouts import get_layout
 
     out = Path(out)
     written: list[Path] = []

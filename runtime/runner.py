@@ -19,10 +19,10 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from bndsl import ir
-from runtime.interpreter import Interpreter, Spread, State, TickResult
-from runtime.planner import Planner, SearchTree, goal_activations
-from runtime.forward_model import ForwardModel
-from runtime.worlds import World
+from bndsl.runtime.interpreter import Interpreter, Spread, State, TickResult
+from bndsl.runtime.planner import Planner, SearchTree, goal_activations
+from bndsl.runtime.forward_model import ForwardModel
+from bndsl.runtime.worlds import World
 
 STOP_GOALS = "goals"
 STOP_UNTIL = "until"

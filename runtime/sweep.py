@@ -14,7 +14,7 @@ arms the same start poses), so differences between settings are the settings' do
 not the draw's.  The seed is written next to each result: ``bnc run --seed`` replays it.
 
 Tasks run on an `runtime.execution.Executor` (local processes, a Dask cluster, or this
-process); `run_sweep` writes each result the moment it arrives through a `ResultStore`:
+process); `sweep_loop.run_sweep` writes each result the moment it arrives through a `ResultStore`:
 
 * ``results.csv`` — one row per finished task, appended and flushed as it finishes, so a
   killed sweep keeps every finished row (a torn last line is dropped on resume);
@@ -42,11 +42,11 @@ import time
 from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
-from typing import Any, Callable, Iterable, Iterator
+from typing import Any, Iterable
 
 from bndsl import ir
 from bndsl.settings import PARAMS, PLAN, SettingSpec
-from runtime.execution import Executor, Outcome, Task, task_seed
+from bndsl.runtime.execution import Task, task_seed
 
 MAX_VALUES = 10_000
 MAX_TASKS = 10_000_000
@@ -301,8 +301,8 @@ def run_episode(network: ir.Network, world_name: str, seed: int, *, plan: bool =
     planner.  This is the unit `bnc sweep` and `bnc experiment` run as tasks; the loop
     itself is `runtime.runner.run`, the one `bnc run` uses.
     """
-    from runtime.runner import run
-    from runtime.worlds import create_world
+    from bndsl.runtime.runner import run
+    from bndsl.runtime.worlds import create_world
 
     world = create_world(world_name, network, world_options or {})
     until_index = None if until is None else network.behavior_index(until)
@@ -517,47 +517,3 @@ def _atomic_write(path: Path, text: str) -> None:
 def _short(value: Any) -> str:
     text = json.dumps(value)
     return text if len(text) <= 60 else text[:57] + "..."
-
-
-# --- running -------------------------------------------------------------------------------
-
-
-def run_sweep(store: ResultStore, executor: Executor,
-              on_row: Callable[[Row], None] | None = None) -> list[Row]:
-    """Run the store's missing tasks on ``executor``, recording each as it finishes.
-
-    ``on_row`` sees every new row (progress bars, failure messages; a test may raise
-    KeyboardInterrupt from it).  However the loop ends, the files are closed in their
-    final order, with the summary (`runtime.sweep_report.summarize`) of what finished.
-    Returns the rows of this run's tasks, in the order they finished.
-    """
-    from runtime.sweep_report import summarize
-
-    tasks = store.missing()
-    new_rows: list[Row] = []
-    store.open()
-    try:
-        outcomes: Iterator[Outcome] = executor.run(run_task, store.definition, tasks)
-        try:
-            for outcome in outcomes:
-                row = _row(outcome)
-                store.add(row)
-                new_rows.append(row)
-                if on_row is not None:
-                    on_row(row)
-        finally:
-            close = getattr(outcomes, "close", None)
-            if close is not None:
-                close()
-    finally:
-        store.close(summary=summarize(store))
-    return new_rows
-
-
-def _row(outcome: Outcome) -> Row:
-    index, trial, seed = outcome.task.args
-    if not outcome.ok:
-        return Row(index, trial, seed, STATUS_FAILED, error=outcome.error or "")
-    value = outcome.value
-    return Row(index, trial, seed, STATUS_OK, bool(value["achieved"]), int(value["ticks"]),
-               int(value["selections"]), str(value["stop"]))

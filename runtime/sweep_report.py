@@ -24,7 +24,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from runtime.sweep import Parameter, ResultStore, Row, format_value
+from bndsl.runtime.sweep import Parameter, ResultStore, Row, format_value
 
 BOOTSTRAP_RESAMPLES = 2000
 CONFIDENCE = 0.95

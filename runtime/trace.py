@@ -19,7 +19,7 @@ import math
 from typing import IO, Any, Iterable, Iterator, Mapping, Protocol
 
 from bndsl import ir
-from runtime.interpreter import Interpreter, TickResult
+from bndsl.runtime.interpreter import Interpreter, TickResult
 
 TRACE_KEYS = ("tick", "theta", "rounds", "activation", "executable", "selected", "outputs")
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 import bndsl
-from runtime import Agent, Interpreter
+from bndsl.runtime import Agent, Interpreter
 
 ROOT = Path(__file__).resolve().parent.parent
 CHAIN = (ROOT / "spec" / "conformance" / "chain" / "network.bn").read_text()

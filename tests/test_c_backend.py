@@ -24,8 +24,8 @@ from hypothesis import strategies as st
 
 import bndsl
 from bndsl import codegen, ir
-from runtime import c_backend
-from runtime.trace import format_record, run_trace
+from bndsl.runtime import c_backend
+from bndsl.runtime.trace import format_record, run_trace
 
 pytestmark = pytest.mark.skipif(not c_backend.available(), reason="no C compiler")
 
@@ -252,7 +252,7 @@ def test_report_sizes_are_the_compiled_sizeof():
 
 
 def test_c_interpreter_ticks_like_the_interpreter():
-    from runtime.interpreter import Interpreter
+    from bndsl.runtime.interpreter import Interpreter
 
     network = bndsl.load(ROOT / "examples" / "khepera.bn")
     py, c = Interpreter(network), c_backend.CInterpreter(network)
@@ -270,9 +270,9 @@ def test_c_interpreter_ticks_like_the_interpreter():
 def test_generated_planner_chooses_the_python_planners_path(name: str, score, rule):
     import dataclasses
 
-    from runtime.interpreter import Interpreter
-    from runtime.planner import Planner
-    from runtime.worlds.symbolic import SymbolicModel
+    from bndsl.runtime.interpreter import Interpreter
+    from bndsl.runtime.planner import Planner
+    from bndsl.runtime.worlds.symbolic import SymbolicModel
 
     network = bndsl.load(ROOT / "examples" / f"{name}.bn")
     network = dataclasses.replace(network, plan=dataclasses.replace(network.plan, score=score, transpositions=False),
@@ -293,7 +293,7 @@ def test_generated_planner_chooses_the_python_planners_path(name: str, score, ru
 
 
 def test_bnc_compile_writes_the_files_and_reports(tmp_path, capsys):
-    from bndsl.cli import main
+    from bndsl.cli.main import main
     from bndsl.codegen.report import sizes
 
     out = tmp_path / "out"
@@ -338,7 +338,7 @@ def test_the_general_loop_under_sanitizers(rule: str):
 
 
 def test_bnc_run_with_the_c_backend_gives_the_python_summary(capsys):
-    from bndsl.cli import main
+    from bndsl.cli.main import main
 
     summaries = []
     for backend in ("py", "c"):
@@ -370,9 +370,9 @@ def test_host_world_model_callbacks_rank_leaves_like_the_python_planner():
     import ctypes
     import dataclasses
 
-    from runtime.forward_model import ForwardModel, Observation
-    from runtime.interpreter import Interpreter
-    from runtime.planner import Planner
+    from bndsl.runtime.forward_model import ForwardModel, Observation
+    from bndsl.runtime.interpreter import Interpreter
+    from bndsl.runtime.planner import Planner
 
     network = bndsl.load(ROOT / "examples" / "khepera.bn")
     network = dataclasses.replace(network, plan=dataclasses.replace(network.plan, depth=5, transpositions=False))
@@ -560,7 +560,7 @@ def test_c_interpreter_calls_in_any_order_match_the_interpreter(data):
     """`CInterpreter` reuses the compiled state's perception for the outputs of the tick it
     just spread; evaluations, controller outputs and forced commits in between must not
     leak into what it reports."""
-    from runtime.interpreter import Interpreter
+    from bndsl.runtime.interpreter import Interpreter
     from strategies import input_records, networks
 
     def same(a, b) -> bool:

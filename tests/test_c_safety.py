@@ -16,7 +16,7 @@ import pytest
 
 import bndsl
 from bndsl import codegen
-from runtime import c_backend
+from bndsl.runtime import c_backend
 
 pycparser = pytest.importorskip("pycparser")
 from pycparser import c_ast  # noqa: E402

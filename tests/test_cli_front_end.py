@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from bndsl.cli import main
+from bndsl.cli.main import main
 from bndsl.linkgraph import LINK_TYPES
 
 ROOT = Path(__file__).resolve().parent.parent

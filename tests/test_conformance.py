@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 import bndsl
-from runtime.backends import BACKENDS, backend, unavailable_reason
-from runtime.trace import TRACE_KEYS
+from bndsl.runtime.backends import BACKENDS, backend, unavailable_reason
+from bndsl.runtime.trace import TRACE_KEYS
 from oracle import Oracle
 
 CORPUS = Path(__file__).resolve().parent.parent / "spec" / "conformance"

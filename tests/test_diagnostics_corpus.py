@@ -25,7 +25,7 @@ from pathlib import Path
 import pytest
 
 from bndsl import check_file
-from bndsl.cli import main
+from bndsl.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent
 CORPUS = Path(__file__).resolve().parent / "diagnostics"

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import bndsl
-from bndsl import cli
-from runtime.execution import InlineExecutor, ProcessExecutor
-from runtime.experiment import (
+from bndsl.cli import main as cli
+from bndsl.runtime.execution import InlineExecutor, ProcessExecutor
+from bndsl.runtime.experiment import (
     average_ranks,
     bootstrap_rng,
     demo,

@@ -18,8 +18,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from bndsl import ir
-from runtime.interpreter import TIE_TOLERANCE, Interpreter
-from runtime.trace import format_record, trace_record
+from bndsl.runtime.interpreter import TIE_TOLERANCE, Interpreter
+from bndsl.runtime.trace import format_record, trace_record
 from oracle import Oracle
 from strategies import input_records, networks
 

@@ -11,13 +11,13 @@ from pathlib import Path
 import pytest
 
 import bndsl
-from bndsl import cli
-from runtime.interpreter import Interpreter
-from runtime.runner import run
-from runtime.worlds import create_world
-from runtime.worlds.khepera import KheperaWorld, Pose, start_poses
-from runtime.worlds.khepera_host import KheperaHost, check_interface, parse_options
-from runtime.worlds.khepera_noise import NO_NOISE
+from bndsl.cli import main as cli
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.runner import run
+from bndsl.runtime.worlds import create_world
+from bndsl.runtime.worlds.khepera import KheperaWorld, Pose, start_poses
+from bndsl.runtime.worlds.khepera_host import KheperaHost, check_interface, parse_options
+from bndsl.runtime.worlds.khepera_noise import NO_NOISE
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "khepera.bn"
 NEAR_POSE = Pose(600.0, 820.0, 0.0)          # 275 mm from the lamp, facing it
@@ -191,7 +191,7 @@ def test_a_program_reading_only_some_inputs_gets_only_those(capsys):
 
 def test_first_trials_of_the_experiment_recharge_both_ways_and_planning_is_faster(network):
     # Trials 0, 2 and 4 of the README's experiment (seed 2026): same start, same noise.
-    from runtime.execution import task_seed
+    from bndsl.runtime.execution import task_seed
 
     interpreter = Interpreter(network)
     until = network.behavior_index("recharge_battery")

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from runtime.worlds.khepera import (
+from bndsl.runtime.worlds.khepera import (
     MOTOR_LIMIT,
     ROBOT_RADIUS,
     BatteryModel,
@@ -17,9 +17,9 @@ from runtime.worlds.khepera import (
     noise_free,
     start_poses,
 )
-from runtime.worlds.khepera_layouts import LAYOUTS, get_layout
-from runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig, NoiseTable
-from runtime.worlds.khepera_sensors import (
+from bndsl.runtime.worlds.khepera_layouts import LAYOUTS, get_layout
+from bndsl.runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig, NoiseTable
+from bndsl.runtime.worlds.khepera_sensors import (
     IR_MAX,
     IR_RANGE,
     SENSOR_FACING_DEG,
@@ -193,8 +193,8 @@ def test_start_poses_are_free_reproducible_and_outside_the_area():
 @pytest.mark.parametrize("layout", ["paper", "cluttered"])
 def test_skipping_rays_that_cannot_hit_changes_no_reading(layout):
     # Reference: cast all eight rays as documented, for random poses, many near obstacles.
-    from runtime.worlds.khepera import IR_INSET, SENSE_FILTER
-    from runtime.worlds.khepera_sensors import sensor_frames
+    from bndsl.runtime.worlds.khepera import IR_INSET, SENSE_FILTER
+    from bndsl.runtime.worlds.khepera_sensors import sensor_frames
 
     rng = np.random.default_rng(1)
     world = KheperaWorld(layout, noise=NO_NOISE)
@@ -223,7 +223,7 @@ def test_skipping_rays_that_cannot_hit_changes_no_reading(layout):
 def test_grid_point_query_finds_what_pymunk_point_query_finds(layout):
     # `StaticShapes.planes` replaces `space.point_query` (khepera_chipmunk): same hits, same
     # numbers, including outside the grid and when the robot is deep inside an obstacle.
-    from runtime.worlds.khepera import IR_INSET, IR_REACH, SENSE_FILTER
+    from bndsl.runtime.worlds.khepera import IR_INSET, IR_REACH, SENSE_FILTER
 
     rng = np.random.default_rng(2)
     world = KheperaWorld(layout, noise=NO_NOISE)

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import bndsl
-from bndsl.cli import main
+from bndsl.cli.main import main
 from bndsl.linkgraph import build_links
 
 ROOT = Path(__file__).resolve().parent.parent

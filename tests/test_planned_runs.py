@@ -11,10 +11,10 @@ from hypothesis import strategies as st
 
 from bndsl import ir
 from planner_networks import SYMBOLIC_EXAMPLES, example, plan_settings, symbolic_network, symbolic_networks
-from runtime.interpreter import Interpreter
-from runtime.runner import run
-from runtime.worlds import WORLDS, create_world
-from runtime.worlds.symbolic import SymbolicModel, SymbolicWorld, shortest_plan
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.runner import run
+from bndsl.runtime.worlds import WORLDS, create_world
+from bndsl.runtime.worlds.symbolic import SymbolicModel, SymbolicWorld, shortest_plan
 
 
 def run_example(name: str, planning: bool, **plan_changes) -> tuple[ir.Network, object]:

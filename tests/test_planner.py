@@ -11,10 +11,10 @@ from hypothesis import strategies as st
 
 from bndsl import ir
 from planner_networks import SYMBOLIC_EXAMPLES, example, plan_settings, symbolic_network, symbolic_networks
-from runtime.forward_model import ForwardModel, Observation
-from runtime.interpreter import Interpreter
-from runtime.planner import Planner, SearchNode, SearchTree, rank_executable, score_mode
-from runtime.worlds.symbolic import SymbolicModel
+from bndsl.runtime.forward_model import ForwardModel, Observation
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.planner import Planner, SearchNode, SearchTree, rank_executable, score_mode
+from bndsl.runtime.worlds.symbolic import SymbolicModel
 
 FAST = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

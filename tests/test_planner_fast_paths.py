@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 
 import bndsl
-from runtime.interpreter import Interpreter, select_winner
-from runtime.planner import rank_executable
-from runtime.worlds.khepera_host import KheperaHost
+from bndsl.runtime.interpreter import Interpreter, select_winner
+from bndsl.runtime.planner import rank_executable
+from bndsl.runtime.worlds.khepera_host import KheperaHost
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "khepera.bn"
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import bndsl
-from runtime.interpreter import Interpreter
-from runtime.plots import plot_run
-from runtime.runner import run
-from runtime.worlds import create_world
-from runtime.worlds.khepera import Pose
-from runtime.worlds.khepera_host import KheperaHost
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.plots import plot_run
+from bndsl.runtime.runner import run
+from bndsl.runtime.worlds import create_world
+from bndsl.runtime.worlds.khepera import Pose
+from bndsl.runtime.worlds.khepera_host import KheperaHost
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 

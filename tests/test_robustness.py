@@ -23,7 +23,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bndsl import check_source
-from bndsl.cli import main
+from bndsl.cli.main import main
 from bndsl.parser import parse
 
 ROOT = Path(__file__).resolve().parent.parent

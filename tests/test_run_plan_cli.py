@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from bndsl.cli import main
+from bndsl.cli.main import main
 from planner_networks import EXAMPLES
 
 CHAIN = str(EXAMPLES / "chain.bn")
@@ -140,7 +140,7 @@ def test_examples_check_without_diagnostics(name):
 
 
 def test_c_backend_runs_and_plans_like_python(capsys):
-    from runtime import c_backend
+    from bndsl.runtime import c_backend
 
     if not c_backend.available():
         pytest.skip(c_backend.unavailable_reason())

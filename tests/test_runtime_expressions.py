@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from bndsl import ir
 from oracle import clip, evaluate
-from runtime.expressions import clip_goal, compile_expression, ieee_divide, nan_max, nan_min, sequential_sum
+from bndsl.runtime.expressions import clip_goal, compile_expression, ieee_divide, nan_max, nan_min, sequential_sum
 from strategies import ARRAY, bool_exprs, real_exprs, real_values
 
 inputs = st.tuples(real_values, real_values, st.lists(real_values, min_size=ARRAY, max_size=ARRAY), st.booleans())

@@ -8,8 +8,8 @@ from hypothesis import HealthCheck, assume, given, settings
 
 import bndsl
 from bn_source import NotPrintable, source
-from runtime.interpreter import Interpreter
-from runtime.trace import format_record, trace_record
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.trace import format_record, trace_record
 from strategies import input_records, networks
 from test_interpreter_properties import EXAMPLES, runs
 

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from bndsl.cli import main
-from runtime import Agent
-from runtime.trace import TRACE_KEYS
+from bndsl.cli.main import main
+from bndsl.runtime import Agent
+from bndsl.runtime.trace import TRACE_KEYS
 
 ROOT = Path(__file__).resolve().parent.parent
 KHEPERA = ROOT / "spec" / "conformance" / "khepera" / "network.bn"

@@ -23,12 +23,13 @@ import numpy as np
 import pytest
 
 import bndsl
-from bndsl.cli import main
-from runtime import sweep as sweep_module
-from runtime.execution import (MAX_TASK_DEATHS, DaskExecutor, ExecutionError, InlineExecutor, ProcessExecutor, Task,
+from bndsl.cli.main import main
+from bndsl.runtime import sweep as sweep_module
+from bndsl.runtime.execution import (MAX_TASK_DEATHS, DaskExecutor, ExecutionError, InlineExecutor, ProcessExecutor, Task,
                                open_executor, task_seed)
-from runtime.sweep import (ResultStore, SweepDefinition, SweepError, apply_setting, parse_parameter, run_sweep)
-from runtime.sweep_report import bootstrap_interval, summarize
+from bndsl.runtime.sweep import ResultStore, SweepDefinition, SweepError, apply_setting, parse_parameter
+from bndsl.runtime.sweep_loop import run_sweep
+from bndsl.runtime.sweep_report import bootstrap_interval, summarize
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOT = str(ROOT / "examples" / "two_handed_robot.bn")
@@ -239,7 +240,7 @@ def test_losing_the_scheduler_ends_the_sweep_and_keeps_what_finished(tmp_path):
 def test_workers_that_cannot_import_the_tasks_are_refused_up_front(cluster):
     with pytest.raises(ExecutionError, match=r"cannot run bndsl tasks \(ModuleNotFoundError: No module named "
                                              r"'runtime_missing'\); install this bndsl on every worker"):
-        DaskExecutor(cluster.scheduler_address, connect_timeout=60, requires=("runtime.sweep", "runtime_missing"))
+        DaskExecutor(cluster.scheduler_address, connect_timeout=60, requires=("bndsl.runtime.sweep", "runtime_missing"))
 
 
 def _closed_port() -> int:

@@ -3,7 +3,7 @@
 A `World` is the real thing (as real as this project gets): each tick the run loop asks
 it for an `Observation`, lets the network select, and hands it the outputs and the
 selected behavior.  With `--plan` the loop also asks it for a `ForwardModel` to build the
-behavior search tree with.  The run loop (`bndsl.commands.run`) owns the network and its
+behavior search tree with.  The run loop (`bndsl.cli.commands.run`) owns the network and its
 goals; a world only reports when it ends a run by itself (`stop_reason`).
 
 `WORLDS` maps a world's name to ``"module:factory"``; the module is imported only when
@@ -21,11 +21,11 @@ from abc import ABC, abstractmethod
 from typing import Any, Callable, Mapping
 
 from bndsl import ir
-from runtime.forward_model import ForwardModel, Observation, Outputs
+from bndsl.runtime.forward_model import ForwardModel, Observation, Outputs
 
 WORLDS: dict[str, str] = {
-    "symbolic": "runtime.worlds.symbolic:SymbolicWorld",
-    "khepera": "runtime.worlds.khepera_host:create",
+    "symbolic": "bndsl.runtime.worlds.symbolic:SymbolicWorld",
+    "khepera": "bndsl.runtime.worlds.khepera_host:create",
 }
 
 

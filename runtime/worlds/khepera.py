@@ -38,10 +38,10 @@ from typing import Mapping
 import numpy as np
 import pymunk
 
-from runtime.worlds.khepera_chipmunk import RayCaster, StaticShapes, lib, new_drive_joints
-from runtime.worlds.khepera_layouts import Box, Disc, Layout, get_layout
-from runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig, NoiseTable
-from runtime.worlds.khepera_sensors import (
+from bndsl.runtime.worlds.khepera_chipmunk import RayCaster, StaticShapes, lib, new_drive_joints
+from bndsl.runtime.worlds.khepera_layouts import Box, Disc, Layout, get_layout
+from bndsl.runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig, NoiseTable
+from bndsl.runtime.worlds.khepera_sensors import (
     IR_MAX,
     IR_RANGE,
     LIGHT_D0,

@@ -23,12 +23,12 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from bndsl import ir
-from runtime.forward_model import Observation, Outputs
-from runtime.worlds import World
-from runtime.worlds.khepera import BatteryModel, KheperaWorld, Pose, noise_free
-from runtime.worlds.khepera_layouts import LAYOUTS, get_layout
-from runtime.worlds.khepera_model import KheperaModel
-from runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig
+from bndsl.runtime.forward_model import Observation, Outputs
+from bndsl.runtime.worlds import World
+from bndsl.runtime.worlds.khepera import BatteryModel, KheperaWorld, Pose, noise_free
+from bndsl.runtime.worlds.khepera_layouts import LAYOUTS, get_layout
+from bndsl.runtime.worlds.khepera_model import KheperaModel
+from bndsl.runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig
 
 INPUT_TYPES = {
     "ir": ir.ValueType(ir.REAL, 8),

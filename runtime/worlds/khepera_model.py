@@ -25,8 +25,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Hashable
 
-from runtime.forward_model import Controller, ForwardModel, Observation
-from runtime.worlds.khepera import KheperaWorld, Snapshot
+from bndsl.runtime.forward_model import Controller, ForwardModel, Observation
+from bndsl.runtime.worlds.khepera import KheperaWorld, Snapshot
 
 
 @dataclass(frozen=True)

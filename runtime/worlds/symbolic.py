@@ -17,9 +17,9 @@ import numpy as np
 from typing import Any, Hashable, Mapping
 
 from bndsl import ir
-from runtime.forward_model import Controller, ForwardModel, Observation, Outputs
-from runtime.interpreter import Interpreter
-from runtime.worlds import World
+from bndsl.runtime.forward_model import Controller, ForwardModel, Observation, Outputs
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.worlds import World
 
 Counts = tuple[int, ...]
 

@@ -15,12 +15,12 @@ import math
 from typing import Any
 
 from bndsl import ir
-from bndsl.cli import InputError, UsageError
-from bndsl.commands._load import ProgramInvalid, load_or_report
-from bndsl.commands.run import add_plan_overrides, parse_world_options, plan_settings
-from runtime.interpreter import InputValueError, Interpreter
-from runtime.planner import Planner, SearchNode, SearchTree
-from runtime.worlds import WORLDS, create_world
+from bndsl.cli.errors import InputError, UsageError
+from bndsl.cli.commands._load import ProgramInvalid, load_or_report
+from bndsl.cli.commands.run import add_plan_overrides, parse_world_options, plan_settings
+from bndsl.runtime.interpreter import InputValueError, Interpreter
+from bndsl.runtime.planner import Planner, SearchNode, SearchTree
+from bndsl.runtime.worlds import WORLDS, create_world
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
         network = load_or_report(args.file)
     except ProgramInvalid:
         return 1
-    from runtime.worlds.symbolic import SymbolicModel
+    from bndsl.runtime.worlds.symbolic import SymbolicModel
 
     interpreter = Interpreter(network)
     if args.world is not None:

@@ -14,8 +14,8 @@ import json
 import sys
 from typing import Any, Iterator
 
-from bndsl import check_file
-from bndsl.cli import InputError, UsageError
+from bndsl.frontend import check_file
+from bndsl.cli.errors import InputError, UsageError
 from bndsl.diagnostics import render_all
 
 
@@ -31,9 +31,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from runtime.backends import BackendUnavailable, backend
-    from runtime.interpreter import Interpreter
-    from runtime.trace import JsonLinesSink, PrettySink
+    from bndsl.runtime.backends import BackendUnavailable, backend
+    from bndsl.runtime.interpreter import Interpreter
+    from bndsl.runtime.trace import JsonLinesSink, PrettySink
 
     network, diagnostics, source = check_file(args.file)
     if diagnostics:
@@ -59,7 +59,7 @@ def read_inputs(path: str, interpreter) -> Iterator[dict[str, Any]]:
     Blank lines are skipped (they are not ticks).  Raises `InputError` naming the file
     and line for unreadable files, malformed JSON, non-objects and bad values.
     """
-    from runtime.interpreter import InputValueError
+    from bndsl.runtime.interpreter import InputValueError
 
     name = "<stdin>" if path == "-" else path
     try:

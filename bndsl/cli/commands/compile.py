@@ -11,9 +11,9 @@ import argparse
 import sys
 
 from bndsl import codegen
-from bndsl.cli import InputError
+from bndsl.cli.errors import InputError
 from bndsl.codegen.report import render
-from bndsl.commands._load import ProgramInvalid, load_or_report
+from bndsl.cli.commands._load import ProgramInvalid, load_or_report
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bndsl import read_source
-from bndsl.commands._load import ProgramInvalid
+from bndsl.frontend import read_source
+from bndsl.cli.commands._load import ProgramInvalid
 from bndsl.diagnostics import render_all
 from bndsl.formatter import format_program
 from bndsl.parser import parse

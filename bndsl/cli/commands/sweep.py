@@ -24,11 +24,11 @@ import sys
 import time
 from pathlib import Path
 
-from bndsl.cli import InputError, UsageError
-from bndsl.commands._load import ProgramInvalid, load_or_report
-from bndsl.commands._arguments import non_negative, positive
-from bndsl.commands.run import parse_world_options
-from runtime.worlds import WORLDS
+from bndsl.cli.errors import InputError, UsageError
+from bndsl.cli.commands._load import ProgramInvalid, load_or_report
+from bndsl.cli.commands._arguments import non_negative, positive
+from bndsl.cli.commands.run import parse_world_options
+from bndsl.runtime.worlds import WORLDS
 
 PLOT_NAME = "sweep.png"
 
@@ -71,11 +71,11 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
                         help="how long to wait for the scheduler and its first worker (default 10)")
 
 
-def open_executor_from_args(args: argparse.Namespace, requires: tuple[str, ...] = ("runtime.sweep",)):
+def open_executor_from_args(args: argparse.Namespace, requires: tuple[str, ...] = ("bndsl.runtime.sweep",)):
     """The executor for the parsed ``--workers`` / ``--scheduler``; UsageError (exit 2) when
     the scheduler address is malformed or unreachable (``requires``: see
     `runtime.execution.open_executor`; name the module of your task function)."""
-    from runtime.execution import ExecutionError, open_executor
+    from bndsl.runtime.execution import ExecutionError, open_executor
 
     try:
         return open_executor(workers=args.workers, scheduler=args.scheduler, connect_timeout=args.connect_timeout,
@@ -85,7 +85,7 @@ def open_executor_from_args(args: argparse.Namespace, requires: tuple[str, ...] 
 
 
 def run(args: argparse.Namespace) -> int:
-    from runtime.sweep import ResultStore, SweepDefinition, SweepError, parse_parameter
+    from bndsl.runtime.sweep import ResultStore, SweepDefinition, SweepError, parse_parameter
 
     try:
         network = load_or_report(args.file)
@@ -104,13 +104,13 @@ def run(args: argparse.Namespace) -> int:
     except SweepError as exc:
         raise UsageError(str(exc)) from None
     world_module = WORLDS[args.world].partition(":")[0]
-    with open_executor_from_args(args, requires=("runtime.sweep", world_module)) as executor:
+    with open_executor_from_args(args, requires=("bndsl.runtime.sweep", world_module)) as executor:
         return _sweep(args, store, executor)
 
 
 def _sweep(args: argparse.Namespace, store, executor) -> int:
     """Run, then report; Ctrl-C in either stops with a line saying what is on disk (130)."""
-    from runtime.execution import ExecutionError
+    from bndsl.runtime.execution import ExecutionError
 
     total = store.definition.task_count
     try:
@@ -137,7 +137,7 @@ def _execute(args: argparse.Namespace, store, executor) -> tuple[list, int, floa
     (new rows, failures, seconds)."""
     from tqdm import tqdm
 
-    from runtime.sweep import run_sweep
+    from bndsl.runtime.sweep_loop import run_sweep
 
     definition = store.definition
     done = len(store.rows)
@@ -172,7 +172,7 @@ def _execute(args: argparse.Namespace, store, executor) -> tuple[list, int, floa
 
 def _report(args: argparse.Namespace, store, new_rows: list, failures: int, seconds: float) -> int:
     """The summary line and table on stdout, the plot in DIR; the exit status."""
-    from runtime.sweep_report import format_table, plot_summary, summarize
+    from bndsl.runtime.sweep_report import format_table, plot_summary, summarize
 
     definition = store.definition
     total = definition.task_count
@@ -198,7 +198,7 @@ def _report(args: argparse.Namespace, store, new_rows: list, failures: int, seco
 def _check_world(args: argparse.Namespace, network, options: dict[str, str]) -> None:
     """Build the world once here so that a network or option that does not fit it is one
     error now (exit 1, as `bnc run`), not one failure per task later."""
-    from runtime.worlds import create_world
+    from bndsl.runtime.worlds import create_world
 
     try:
         create_world(args.world, network, options)
@@ -218,7 +218,7 @@ def _plural(count: int, noun: str) -> str:
 
 
 def _show(value) -> str:
-    from runtime.sweep import format_value
+    from bndsl.runtime.sweep import format_value
 
     return format_value(value)
 

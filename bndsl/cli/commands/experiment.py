@@ -11,13 +11,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bndsl.cli import InputError
-from bndsl.commands._load import ProgramInvalid, load_or_report
-from bndsl.commands._arguments import non_negative, positive
+from bndsl.cli.errors import InputError
+from bndsl.cli.commands._load import ProgramInvalid, load_or_report
+from bndsl.cli.commands._arguments import non_negative, positive
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from bndsl.commands.sweep import add_execution_options
+    from bndsl.cli.commands.sweep import add_execution_options
 
     parser = sub.add_parser("experiment", help="network alone vs with planning, paired trials (the paper's experiment)")
     parser.add_argument("file", help="the .bn program (examples/khepera.bn)")
@@ -36,10 +36,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bndsl.commands.run import parse_world_options
-    from bndsl.commands.sweep import open_executor_from_args
-    from runtime.experiment import DEFAULT_MAX_TICKS, UNTIL, format_table, mean_ms_per_decision, run_experiment, write_results
-    from runtime.worlds.khepera_host import check_interface, parse_options
+    from bndsl.cli.commands.run import parse_world_options
+    from bndsl.cli.commands.sweep import open_executor_from_args
+    from bndsl.runtime.experiment import DEFAULT_MAX_TICKS, UNTIL, format_table, mean_ms_per_decision, run_experiment, write_results
+    from bndsl.runtime.worlds.khepera_host import check_interface, parse_options
 
     try:
         network = load_or_report(args.file)
@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     max_ticks = args.max_ticks or DEFAULT_MAX_TICKS
     progress = _progress(2 * args.trials)
     try:
-        with open_executor_from_args(args, requires=("runtime.experiment",)) as executor:
+        with open_executor_from_args(args, requires=("bndsl.runtime.experiment",)) as executor:
             result = run_experiment(network, trials=args.trials, seed=args.seed, executor=executor,
                                     max_ticks=max_ticks, world_options=options,
                                     progress=(lambda _trial: progress.update(1)) if progress else None)

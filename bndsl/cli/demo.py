@@ -16,9 +16,9 @@ import shutil
 import sys
 from pathlib import Path
 
-from bndsl.cli import main as bnc
+from bndsl.cli.main import main as bnc
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 
 
@@ -50,7 +50,7 @@ def run_demo(out: Path, trials: int = 4) -> int:
         print(f"{name:<20} {counts[0][0]:>8} {counts[1][0]:>9} {counts[0][1]:>8}")
 
     step("bnc experiment (short): the paper's Khepera comparison")
-    from runtime.experiment import demo as khepera_demo
+    from bndsl.runtime.experiment import demo as khepera_demo
 
     khepera_demo(out / "experiment", trials=trials)
     print("for the full experiment (about 6 minutes on 2 cores): bnc experiment examples/khepera.bn "

@@ -16,10 +16,10 @@ import json
 import sys
 
 from bndsl import ir
-from bndsl.cli import InputError, UsageError
-from bndsl.commands._arguments import positive
-from bndsl.commands._load import ProgramInvalid, load_or_report
-from runtime.worlds import WORLDS, create_world
+from bndsl.cli.errors import InputError, UsageError
+from bndsl.cli.commands._arguments import positive
+from bndsl.cli.commands._load import ProgramInvalid, load_or_report
+from bndsl.runtime.worlds import WORLDS, create_world
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -85,12 +85,12 @@ def make_interpreter(network: ir.Network, backend: str):
     """The interpreter of ``backend``: ``py``, or ``c`` (`runtime.c_backend.CInterpreter`, the
     same interface with the tick computed by the compiled network), so runs, planning
     included, drive either."""
-    from runtime.interpreter import Interpreter
+    from bndsl.runtime.interpreter import Interpreter
 
     if backend == "py":
         return Interpreter(network)
     try:
-        from runtime import c_backend
+        from bndsl.runtime import c_backend
     except ImportError as exc:
         raise InputError(f"backend `{backend}` is not available: {exc}") from None
     if not c_backend.available():
@@ -119,8 +119,8 @@ def run(args: argparse.Namespace) -> int:
         world = create_world(args.world, network, options)
     except ValueError as exc:
         raise InputError(f"{args.file}: {exc}") from None
-    from runtime.runner import run as run_network
-    from runtime.trace import format_record, trace_record
+    from bndsl.runtime.runner import run as run_network
+    from bndsl.runtime.trace import format_record, trace_record
 
     interpreter = make_interpreter(network, args.backend)
     trace = _open(args.trace) if args.trace else None
@@ -167,7 +167,7 @@ def summary_json(network, args, world, record, interpreter) -> dict:
         "optimum": None,
     }
     if getattr(world, "static", False):
-        from runtime.worlds.symbolic import shortest_plan
+        from bndsl.runtime.worlds.symbolic import shortest_plan
 
         best = shortest_plan(interpreter, tuple(network.init))
         summary["optimum"] = None if best is None else len(best)
@@ -195,7 +195,7 @@ def describe(network: ir.Network, record, summary: dict) -> str:
 def _plot(path: str, network, world, record, activations) -> None:
     """`runtime.plots.plot_run` draws the run (Figures 6-9 of the paper for Khepera)."""
     try:
-        from runtime.plots import plot_run
+        from bndsl.runtime.plots import plot_run
     except ImportError as exc:
         raise InputError(f"--plot is not available: {exc}") from None
     try:

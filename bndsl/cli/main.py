@@ -1,6 +1,6 @@
 """`bnc`, the command line: it only wires stages together.
 
-Each subcommand lives in its own module under `bndsl.commands` with a
+Each subcommand lives in its own module under `bndsl.cli.commands` with a
 ``register(subparsers)`` function that adds its parser and sets ``func``; ``func(args)``
 returns the exit status.  Exit statuses (DESIGN.md section 4): 0 success, 1 the program
 or its inputs are invalid, 2 usage errors.  No input may produce a Python traceback:
@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+
+from bndsl.cli.errors import InputError, UsageError
 
 COMMANDS = (
     "check",
@@ -25,12 +27,6 @@ COMMANDS = (
 )
 
 
-class UsageError(Exception):
-    """Bad command-line usage: reported in one line, exit status 2."""
-
-
-class InputError(Exception):
-    """Bad input data (not the program): reported in one line, exit status 1."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -44,14 +40,14 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:
-        importlib.import_module(f"bndsl.commands.{name}").register(sub)
+        importlib.import_module(f"bndsl.cli.commands.{name}").register(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    from bndsl.commands._load import ProgramInvalid
+    from bndsl.cli.commands._load import ProgramInvalid
 
     try:
         return int(args.func(args) or 0)

@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from bndsl import check_file
+from bndsl.frontend import check_file
 from bndsl.diagnostics import render_all
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from bndsl import check_file
+from bndsl.frontend import check_file
 from bndsl.diagnostics import render_all
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from bndsl.cli import InputError, UsageError
-from bndsl.commands._load import load_or_report
+from bndsl.cli.errors import InputError, UsageError
+from bndsl.cli.commands._load import load_or_report
 from bndsl.exporters import render_dot, to_dot
 from bndsl.linkgraph import graph_json
 
