@@ -15,6 +15,7 @@ state and observation, so the real tick is reused as the root's tick.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -22,7 +23,7 @@ from bndsl import ir
 from bndsl.runtime.interpreter import Interpreter, Spread, State, TickResult
 from bndsl.runtime.planner import Planner, SearchTree, goal_activations
 from bndsl.runtime.forward_model import ForwardModel
-from bndsl.runtime.worlds import World
+from bndsl.runtime.worlds import BoundWorld, WorldError
 
 STOP_GOALS = "goals"
 STOP_UNTIL = "until"
@@ -92,9 +93,17 @@ class PlanExecutor:
         return self.queue.pop(0)
 
 
+class WorldFailure(Exception):
+    """The world raised while the run loop called it; ``__cause__`` is its exception."""
+
+    def __init__(self, world: str, call: str, tick: int, error: BaseException):
+        super().__init__(f"world `{world}` failed in {call}() at tick {tick}: {type(error).__name__}: {error}")
+
+
 @dataclass
 class RunRecord:
-    """The outcome of one run, as `bnc run --json` reports it (DESIGN.md section 4)."""
+    """The outcome of one run: what `bnc run --json`, a sweep's episode and an experiment's
+    trial report (`as_json`)."""
 
     ticks: int = 0
     selections: int = 0
@@ -103,11 +112,32 @@ class RunRecord:
     achieved: bool = False
     stop: str = ""
     planning: PlanningStats | None = None
+    measures: dict[str, Any] = field(default_factory=dict)
+    """The world's own per-episode figures (`measures()` hook, e.g. ``reward`` and
+    ``env_steps`` of a Gymnasium run), reported beside the run's own."""
+    world_summary: dict[str, Any] = field(default_factory=dict)
+
+    def as_json(self) -> dict[str, Any]:
+        """``ticks``, ``selections``, ``sequence``, ``goals``, ``achieved``, ``stop``, the
+        world's measures, ``planning`` (when planning) and ``world_summary``."""
+        document: dict[str, Any] = {
+            "ticks": self.ticks,
+            "selections": self.selections,
+            "sequence": list(self.sequence),
+            "goals": dict(self.goals),
+            "achieved": self.achieved,
+            "stop": self.stop,
+            **self.measures,
+        }
+        if self.planning is not None:
+            document["planning"] = self.planning.as_json()
+        document["world_summary"] = self.world_summary
+        return document
 
 
 def run(
     network: ir.Network,
-    world: World,
+    world,
     *,
     interpreter: Interpreter | None = None,
     plan: ir.Plan | None = None,
@@ -122,25 +152,50 @@ def run(
 
     ``on_tick`` sees every committed tick (traces, progress bars); ``on_tree`` every
     behavior search tree.  ``plan`` overrides the program's `plan` block (its defaults
-    when it has none).
+    when it has none).  ``world`` is a `BoundWorld` or any object of the world protocol.
+    An exception inside the world is raised again as `WorldFailure`.
     """
     interpreter = interpreter or Interpreter(network)
-    world.reset(seed)
-    state = interpreter.initial_state()
+    if not isinstance(world, BoundWorld):
+        world = BoundWorld(world, network, type(world).__name__)
     record = RunRecord()
+    _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, until, on_tick, on_tree)
+    return record
+
+
+@contextmanager
+def _calling(world: BoundWorld, call: str, record: RunRecord):
+    """Turns an exception escaping the world's ``call`` into a `WorldFailure` (a `WorldError`
+    is already a one-line message and passes as it is)."""
+    try:
+        yield
+    except (WorldError, WorldFailure):
+        raise
+    except Exception as exc:
+        raise WorldFailure(world.name, call, record.ticks, exc) from exc
+
+
+def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, until, on_tick, on_tree) -> None:
+    with _calling(world, "reset", record):
+        world.reset(seed)
+    state = interpreter.initial_state()
     executor = None
     if planning:
-        planner = Planner(interpreter, world.forward_model(), plan or network.plan or ir.Plan())
+        with _calling(world, "save", record):
+            model = world.forward_model()
+        planner = Planner(interpreter, model, plan or network.plan or ir.Plan())
         executor = PlanExecutor(planner, on_tree)
         record.planning = executor.stats
     goals: tuple[float, ...] = ()
     while True:
-        observation = world.observe()
+        with _calling(world, "observe", record):
+            observation = world.observe()
         goals = goal_activations(interpreter, observation, state.counts)
         if until is None and goals and not any(goals):
             record.stop, record.achieved = STOP_GOALS, True
             break
-        reason = world.stop_reason()
+        with _calling(world, "done", record):
+            reason = world.stop_reason()
         if reason is not None:
             record.stop = reason
             break
@@ -154,11 +209,13 @@ def run(
         if executor is None:
             selected = spread.winner
         else:
-            selected = executor.choose(state, spread, world.forward_model)
+            with _calling(world, "predict", record):
+                selected = executor.choose(state, spread, world.forward_model)
         result = interpreter.commit(state, spread, selected)
         if on_tick is not None:
             on_tick(result)
-        world.act(result.outputs, selected)
+        with _calling(world, "act", record):
+            world.act(result.outputs, selected)
         record.ticks += 1
         if selected is not None:
             record.selections += 1
@@ -167,7 +224,10 @@ def run(
                 record.stop, record.achieved = STOP_UNTIL, True
                 break
     if record.stop != STOP_GOALS:
-        goals = goal_activations(interpreter, world.observe(), state.counts)
+        with _calling(world, "observe", record):
+            goals = goal_activations(interpreter, world.observe(), state.counts)
     record.goals = {g.name: float(v) for g, v in zip(network.goals, goals)}
-    return record
+    with _calling(world, "summary", record):
+        record.measures = world.measures()
+        record.world_summary = world.summary()
 

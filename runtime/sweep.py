@@ -295,8 +295,7 @@ def run_episode(network: ir.Network, world_name: str, seed: int, *, plan: bool =
                 until: str | None = None, world_options: dict[str, str] | None = None) -> dict[str, Any]:
     """One closed-loop run of ``network`` in a fresh ``world_name`` world seeded ``seed``.
 
-    Returns what `bnc run --json` reports — ``ticks``, ``selections``, ``sequence``,
-    ``goals``, ``achieved``, ``stop`` — plus ``world_summary`` (the world's own figures).
+    Returns the run record's JSON (`RunRecord.as_json`, what `bnc run --json` reports).
     With ``plan`` the network's plan block (its defaults if it has none) drives the
     planner.  This is the unit `bnc sweep` and `bnc experiment` run as tasks; the loop
     itself is `runtime.runner.run`, the one `bnc run` uses.
@@ -308,15 +307,7 @@ def run_episode(network: ir.Network, world_name: str, seed: int, *, plan: bool =
     until_index = None if until is None else network.behavior_index(until)
     record = run(network, world, plan=network.plan or ir.Plan(), planning=plan, seed=seed,
                  max_ticks=max_ticks, until=until_index)
-    return {
-        "ticks": record.ticks,
-        "selections": record.selections,
-        "sequence": record.sequence,
-        "goals": record.goals,
-        "achieved": record.achieved,
-        "stop": record.stop,
-        "world_summary": world.summary(),
-    }
+    return record.as_json()
 
 
 def run_task(definition: SweepDefinition, setting_index: int, trial: int, seed: int) -> dict[str, Any]:

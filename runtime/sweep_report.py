@@ -24,6 +24,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from bndsl.runtime.statistics import bootstrap, rows_mean
 from bndsl.runtime.sweep import Parameter, ResultStore, Row, format_value
 
 BOOTSTRAP_RESAMPLES = 2000
@@ -38,13 +39,7 @@ def metric_value(row: Row, metric: str) -> float:
 
 def bootstrap_interval(values: Sequence[float], rng: np.random.Generator) -> tuple[float, float]:
     """The percentile bootstrap interval of the mean of ``values`` (a point for one value)."""
-    data = np.asarray(values, dtype=float)
-    if len(data) == 1 or np.all(data == data[0]):
-        return float(data[0]), float(data[0])
-    means = data[rng.integers(0, len(data), size=(BOOTSTRAP_RESAMPLES, len(data)))].mean(axis=1)
-    tail = (1.0 - CONFIDENCE) / 2.0 * 100.0
-    low, high = np.percentile(means, [tail, 100.0 - tail])
-    return float(low), float(high)
+    return bootstrap(rows_mean, values, rng=rng, resamples=BOOTSTRAP_RESAMPLES, confidence=CONFIDENCE)
 
 
 def summarize(store: ResultStore) -> list[dict[str, Any]]:

@@ -13,17 +13,15 @@ import pytest
 import bndsl
 from bndsl.cli import main as cli
 from bndsl.runtime.execution import InlineExecutor, ProcessExecutor
-from bndsl.runtime.experiment import (
+from bndsl.runtime.experiment import run_experiment
+from bndsl.runtime.experiment_report import demo, format_table, write_results
+from bndsl.runtime.statistics import (
     average_ranks,
     bootstrap_rng,
-    demo,
-    format_table,
     ratio_of_medians,
-    run_experiment,
     signed_rank_distribution,
     summarize,
     wilcoxon_signed_rank,
-    write_results,
 )
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "khepera.bn"
@@ -82,10 +80,10 @@ def small_experiment(executor) -> str:
     result = run_experiment(network, trials=2, seed=3, executor=executor, max_ticks=120,
                             world_options={"plan_step": "2"})
     assert [t["condition"] for t in result.trials] == ["network", "planning"] * 2
-    assert result.trials[0]["start"] == result.trials[1]["start"]        # same pose, both arms
-    assert result.trials[0]["start"] != result.trials[2]["start"]
+    starts = [t["world_summary"]["start"] for t in result.trials]
+    assert starts[0] == starts[1] and starts[0] != starts[2]              # same pose, both arms
     assert len(result.trials[0]["activations"]) == result.trials[0]["ticks"] and not result.trials[2]["activations"]
-    return json.dumps({"trials": [{k: v for k, v in t.items() if k != "timing"} for t in result.trials],
+    return json.dumps({"trials": [{k: v for k, v in t.items() if k not in ("timing", "pictures")} for t in result.trials],
                        "statistics": result.statistics})
 
 

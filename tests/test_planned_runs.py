@@ -29,10 +29,10 @@ def run_example(name: str, planning: bool, **plan_changes) -> tuple[ir.Network, 
 def test_symbolic_world_is_registered_and_refuses_inputs():
     assert "symbolic" in WORLDS
     world = create_world("symbolic", example("chain"))
-    assert isinstance(world, SymbolicWorld) and world.static
-    with pytest.raises(ValueError, match="supplies no inputs"):
+    assert isinstance(world.world, SymbolicWorld) and world.static
+    with pytest.raises(ValueError, match=r"khepera.bn:\d+:\d+: input `ir` is not supplied by world `symbolic` \(its inputs: none\)"):
         create_world("symbolic", example("khepera"))
-    with pytest.raises(ValueError, match="no options"):
+    with pytest.raises(ValueError, match="has no option `layout` \\(options: none\\)"):
         create_world("symbolic", example("chain"), {"layout": "maze"})
 
 

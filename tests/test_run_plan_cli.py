@@ -69,7 +69,7 @@ def test_run_until_and_trace_are_byte_identical(capsys, tmp_path):
 
 @pytest.mark.parametrize("argv, status, message", [
     (["run", ROBOT, "--world", "symbolic", "--until", "fly"], 2, "no behavior `fly`"),
-    (["run", KHEPERA, "--world", "symbolic"], 1, "supplies no inputs"),
+    (["run", KHEPERA, "--world", "symbolic"], 1, "khepera.bn:13:1: input `ir` is not supplied by world `symbolic`"),
     (["run", ROBOT, "--world", "symbolic", "-W", "layout"], 2, "KEY=VALUE"),
     (["plan", ROBOT, "--state", "wings*2"], 2, "no sensor `wings`"),
     (["plan", ROBOT, "--state", "{oops"], 2, "not valid JSON"),

@@ -50,7 +50,7 @@ def run_demo(out: Path, trials: int = 4) -> int:
         print(f"{name:<20} {counts[0][0]:>8} {counts[1][0]:>9} {counts[0][1]:>8}")
 
     step("bnc experiment (short): the paper's Khepera comparison")
-    from bndsl.runtime.experiment import demo as khepera_demo
+    from bndsl.runtime.experiment_report import demo as khepera_demo
 
     khepera_demo(out / "experiment", trials=trials)
     print("for the full experiment (about 6 minutes on 2 cores): bnc experiment examples/khepera.bn "

@@ -1,77 +1,410 @@
-"""Worlds: the hosts `bnc run` drives a network against, and the registry that names them.
+"""Worlds: what a network runs against, how a world is named, and the checks made at start.
 
-A `World` is the real thing (as real as this project gets): each tick the run loop asks
-it for an `Observation`, lets the network select, and hands it the outputs and the
-selected behavior.  With `--plan` the loop also asks it for a `ForwardModel` to build the
-behavior search tree with.  The run loop (`bndsl.cli.commands.run`) owns the network and its
-goals; a world only reports when it ends a run by itself (`stop_reason`).
+`spec/worlds.md` is the protocol.  In short, a world is any object with
 
-`WORLDS` maps a world's name to ``"module:factory"``; the module is imported only when
-that world is used, so `bnc check` never pays for pymunk.  Registering a world is a
-one-line edit here (TEAM.md).  A factory is called as ``factory(network, options)`` with
-the checked `ir.Network` and the ``--world-option KEY=VALUE`` pairs of the command line,
-and raises `ValueError` with a one-line message when the network or an option does not
-fit the world.
+* ``inputs`` -- the input names it supplies and their types (``"real"``, ``"bool"``,
+  ``"real[8]"`` or `ir.ValueType`), checked against the network's declarations before the
+  first tick;
+* ``reset(seed)``, ``observe()`` (a mapping of input values, or an `Observation` when the
+  world also holds proposition counts) and ``act(outputs[, selected])``;
+* optionally ``done()`` (why the world ends the run, or None), ``save()``/``restore()``
+  (planning; the default deep-copies the world's attributes), ``forward_model()`` (a faster
+  model of its own), ``summary()``, ``scene()``/``state()`` (a static description and the
+  per-tick state, for viewers), ``draw(ax)`` and ``render()`` (pictures for plots).
+
+A world is named on the command line as a built-in name (`BUILTIN`), a name registered by
+an installed package in the ``bndsl.worlds`` entry-point group, ``package.module:Class``,
+or ``gym:ENV_ID`` (`runtime.worlds.gym`).  The ``-W KEY=VALUE`` options are passed to the
+constructor as keyword arguments (strings); a constructor with a ``network`` parameter also
+receives the checked `ir.Network`.
+
+Everything the run loop, the planner, sweeps and experiments touch goes through `BoundWorld`,
+the one adapter that fills in the optional parts, so no command knows any world by name.
 """
 
 from __future__ import annotations
 
+import copy
 import importlib
-from abc import ABC, abstractmethod
-from typing import Any, Callable, Mapping
+import inspect
+import os
+import sys
+from typing import Any, Callable, Hashable, Mapping
 
 from bndsl import ir
-from bndsl.runtime.forward_model import ForwardModel, Observation, Outputs
+from bndsl.runtime.forward_model import Controller, ForwardModel, Observation, Outputs
 
-WORLDS: dict[str, str] = {
+BUILTIN: dict[str, str] = {
     "symbolic": "bndsl.runtime.worlds.symbolic:SymbolicWorld",
     "khepera": "bndsl.runtime.worlds.khepera_host:create",
 }
+ENTRY_POINT_GROUP = "bndsl.worlds"
+GYM_PREFIX = "gym:"
+WORLD_HELP = ("symbolic, khepera, gym:ENV_ID, package.module:Class, or a name a package registers "
+              "in the bndsl.worlds entry points")
+WORLDS = BUILTIN
+"""The built-in names (kept for callers that list them)."""
 
 
-class World(ABC):
-    """One environment a network runs in, one tick at a time."""
+class WorldError(ValueError):
+    """A world cannot be found, built, or does not fit the network: one line for the user."""
 
+
+class World:
+    """Optional base class of a world: the protocol's defaults, written down once.
+
+    Subclassing is not required (`BoundWorld` supplies the same defaults to any object);
+    it documents the hooks and lets a world override only what it has."""
+
+    inputs: Mapping[str, Any] = {}
     static: bool = False
     """True when nothing but the selected behavior changes the world (a symbolic world):
-    then a tick with nothing executable repeats forever and the run loop stops there."""
+    a tick with nothing executable then repeats forever and the run loop stops there."""
+    ticks_per_step: int = 1
+    """Real ticks one plan step lasts in the default forward model."""
+    default_until: str | None = None
+    """The behavior whose first selection ends an episode of this world's task when the
+    command line gives no ``--until`` (None: episodes end when every goal is achieved)."""
 
-    @abstractmethod
     def reset(self, seed: int) -> None:
-        """Start a new run; the same seed gives the same run."""
+        raise NotImplementedError
 
-    @abstractmethod
-    def observe(self) -> Observation:
-        """What the network reads this tick."""
+    def observe(self) -> Mapping[str, Any] | Observation:
+        raise NotImplementedError
 
-    @abstractmethod
-    def act(self, outputs: Outputs, selected: int | None) -> None:
-        """Advance one tick with the network's ``outputs`` (defaults plus the selected
-        behavior's `do` block) and ``selected`` (behavior index, or None when the tick
-        selected nothing)."""
+    def act(self, outputs: Outputs, selected: int | None = None) -> None:
+        raise NotImplementedError
 
-    def stop_reason(self) -> str | None:
-        """Why the world ends the run by itself (e.g. ``"battery_empty"``), else None."""
+    def done(self) -> str | None:
         return None
 
-    @abstractmethod
-    def forward_model(self) -> ForwardModel:
-        """A forward model whose `initial` state is this world's current state."""
-
     def summary(self) -> dict[str, Any]:
-        """Extra keys for `bnc run --json` (e.g. distance travelled); JSON-ready values."""
+        return {}
+
+    def measures(self) -> dict[str, Any]:
         return {}
 
 
-WorldFactory = Callable[[ir.Network, Mapping[str, str]], World]
+def parse_type(text: Any) -> ir.ValueType:
+    """``"real"``, ``"bool"``, ``"real[8]"`` (or a `ValueType`) as a `ValueType`."""
+    if isinstance(text, ir.ValueType):
+        return text
+    spelled = str(text).replace(" ", "")
+    base, bracket, rest = spelled.partition("[")
+    if base not in (ir.REAL, ir.BOOL) or (bracket and not rest.endswith("]")):
+        raise WorldError(f"`{text}` is not an input type (real, bool, real[N], bool[N])")
+    if not bracket:
+        return ir.ValueType(base)
+    try:
+        size = int(rest[:-1])
+    except ValueError:
+        raise WorldError(f"`{text}` is not an input type (real, bool, real[N], bool[N])") from None
+    return ir.ValueType(base, size)
 
 
-def world_factory(name: str) -> WorldFactory:
-    """The factory registered as ``name``; `KeyError` for an unknown world."""
-    module_name, _, attribute = WORLDS[name].partition(":")
-    return getattr(importlib.import_module(module_name), attribute)
+def input_location(network: ir.Network, name: str) -> str:
+    """``FILE:LINE:COL`` of the declaration of input ``name`` (``FILE`` when unknown)."""
+    try:
+        from bndsl.parser import parse
+        from bndsl import ast
+
+        with open(network.source, encoding="utf-8") as handle:
+            program, _ = parse(handle.read(), network.source)
+        for item in program.items if program is not None else ():
+            if isinstance(item, ast.InputDecl) and item.name.id == name:
+                return f"{network.source}:{item.span.line}:{item.span.col}"
+    except (OSError, UnicodeDecodeError, AttributeError):
+        pass
+    return network.source
 
 
-def create_world(name: str, network: ir.Network, options: Mapping[str, str] | None = None) -> World:
-    """A new world ``name`` for ``network``; see the module docstring for errors."""
-    return world_factory(name)(network, dict(options or {}))
+def check_inputs(network: ir.Network, supplied: Mapping[str, Any], world: str) -> None:
+    """`WorldError` (located at the network's declaration, listing what the world supplies)
+    unless every input the network declares is supplied with the declared type."""
+    types = {name: parse_type(kind) for name, kind in supplied.items()}
+    listing = ", ".join(f"{name}: {kind}" for name, kind in types.items()) or "none"
+    for declared in network.inputs:
+        kind = types.get(declared.name)
+        if kind is None:
+            problem = f"input `{declared.name}` is not supplied by world `{world}`"
+        elif kind != declared.type:
+            problem = f"input `{declared.name}` is `{declared.type}` but world `{world}` supplies `{kind}`"
+        else:
+            continue
+        raise WorldError(f"{input_location(network, declared.name)}: {problem} (its inputs: {listing})")
+
+
+# --- naming and construction -------------------------------------------------------------
+
+
+def _entry_point(name: str) -> str | None:
+    from importlib.metadata import entry_points
+
+    for entry in entry_points(group=ENTRY_POINT_GROUP):
+        if entry.name == name:
+            return entry.value
+    return None
+
+
+def _import(module_name: str):
+    """Import ``module_name`` from the Python path, or else from the current directory (as
+    ``python -m`` would: the `bnc` script's own directory is what its path starts with)."""
+    try:
+        return importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        here = os.getcwd()
+        if exc.name != module_name.partition(".")[0] or here in sys.path:
+            raise
+        sys.path.append(here)
+        return importlib.import_module(module_name)
+
+
+def resolve(name: str) -> tuple[Callable[..., Any], dict[str, str]]:
+    """The factory (class or function) a world name stands for, and the options the name
+    itself carries (``gym:ENV_ID`` carries ``env_id``)."""
+    if name.startswith(GYM_PREFIX):
+        from bndsl.runtime.worlds.gym import GymWorld
+
+        return GymWorld, {"env_id": name[len(GYM_PREFIX):]}
+    target = BUILTIN.get(name) or _entry_point(name)
+    if target is None:
+        if ":" not in name:
+            raise WorldError(f"unknown world `{name}` (use {WORLD_HELP})")
+        target = name
+    module_name, _, attribute = target.partition(":")
+    try:
+        module = _import(module_name)
+    except ImportError as exc:
+        raise WorldError(f"world `{name}`: cannot import `{module_name}` ({exc})") from None
+    factory = getattr(module, attribute, None)
+    if not callable(factory):
+        raise WorldError(f"world `{name}`: `{module_name}` has no class or function `{attribute}`")
+    return factory, {}
+
+
+def world_module(name: str) -> str:
+    """The module that defines world ``name`` (what a remote worker must be able to import)."""
+    if name.startswith(GYM_PREFIX):
+        return "bndsl.runtime.worlds.gym"
+    target = BUILTIN.get(name) or _entry_point(name) or name
+    return target.partition(":")[0]
+
+
+def _construct(factory: Callable[..., Any], name: str, network: ir.Network, options: dict[str, str]) -> Any:
+    try:
+        parameters = inspect.signature(factory).parameters
+    except (TypeError, ValueError):
+        parameters = {}
+    open_keywords = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
+    known = [p for p in parameters if p != "network" and parameters[p].kind in
+             (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)]
+    if not open_keywords:
+        unknown = sorted(set(options) - set(known))
+        if unknown:
+            raise WorldError(f"world `{name}` has no option `{unknown[0]}` (options: {', '.join(known) or 'none'})")
+    keywords = dict(options)
+    if "network" in parameters:
+        keywords["network"] = network
+    try:
+        return factory(**keywords)
+    except (ValueError, TypeError) as exc:
+        raise WorldError(f"world `{name}`: {exc}") from None
+
+
+def create_world(name: str, network: ir.Network, options: Mapping[str, str] | None = None) -> "BoundWorld":
+    """World ``name`` built with ``options`` and checked against ``network``; `WorldError`
+    (a `ValueError`) with one line when it cannot be."""
+    factory, implied = resolve(name)
+    world = _construct(factory, name, network, {**implied, **dict(options or {})})
+    return BoundWorld(world, network, name)
+
+
+# --- the adapter ---------------------------------------------------------------------------
+
+
+def _accepts_selected(method: Callable[..., Any]) -> bool:
+    try:
+        parameters = list(inspect.signature(method).parameters.values())
+    except (TypeError, ValueError):
+        return True
+    if any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in parameters):
+        return True
+    return len([p for p in parameters if p.kind in (inspect.Parameter.POSITIONAL_ONLY,
+                                                    inspect.Parameter.POSITIONAL_OR_KEYWORD)]) >= 2
+
+
+class BoundWorld:
+    """One world bound to one network: its interface checked, its observations made
+    `Observation`s of exactly the declared inputs, its optional hooks given defaults.
+
+    Attributes the protocol does not name are read through to the world itself (a
+    Khepera run's ``history``, a Gymnasium run's ``env``)."""
+
+    def __init__(self, world: Any, network: ir.Network, name: str):
+        self.world = world
+        self.network = network
+        self.name = name
+        check_inputs(network, getattr(world, "inputs", {}) or {}, name)
+        self._declared = tuple(i.name for i in network.inputs)
+        self._counts = tuple(network.init)
+        self._act_selected = _accepts_selected(world.act)
+        self.static = bool(getattr(world, "static", False))
+        self.ticks_per_step = max(1, int(getattr(world, "ticks_per_step", 1)))
+        self.default_until = getattr(world, "default_until", None)
+
+    def __getattr__(self, attribute: str) -> Any:
+        if attribute == "world":           # not yet set: during unpickling
+            raise AttributeError(attribute)
+        return getattr(self.world, attribute)
+
+    def reset(self, seed: int) -> None:
+        self.world.reset(seed)
+
+    def observe(self) -> Observation:
+        raw = self.world.observe()
+        if isinstance(raw, Observation):
+            inputs, counts = raw.inputs, raw.counts or self._counts
+        else:
+            inputs, counts = raw, self._counts
+        if inputs.keys() != set(self._declared) or len(inputs) != len(self._declared):
+            missing = [name for name in self._declared if name not in inputs]
+            if missing:
+                raise WorldError(f"world `{self.name}`: observe() gave no value for `{missing[0]}`")
+            inputs = {name: inputs[name] for name in self._declared}
+        return Observation(inputs, tuple(counts))
+
+    def act(self, outputs: Outputs, selected: int | None) -> None:
+        if self._act_selected:
+            self.world.act(outputs, selected)
+        else:
+            self.world.act(outputs)
+
+    def stop_reason(self) -> str | None:
+        done = getattr(self.world, "done", None)
+        reason = done() if done is not None else None
+        if reason is None or reason is False:
+            return None
+        return reason if isinstance(reason, str) else "done"
+
+    def summary(self) -> dict[str, Any]:
+        summary = getattr(self.world, "summary", None)
+        return dict(summary()) if summary is not None else {}
+
+    def measures(self) -> dict[str, Any]:
+        """The world's per-episode figures that stand beside ticks and selections in every
+        report (numbers or None; e.g. ``reward``, ``env_steps``)."""
+        measures = getattr(self.world, "measures", None)
+        return dict(measures()) if measures is not None else {}
+
+    def scene(self) -> dict[str, Any] | None:
+        """A static, JSON-ready description of the world (a viewer draws it once)."""
+        scene = getattr(self.world, "scene", None)
+        return scene() if scene is not None else None
+
+    def state(self) -> dict[str, Any] | None:
+        """The world's JSON-ready state now (a viewer draws it every tick)."""
+        state = getattr(self.world, "state", None)
+        return state() if state is not None else None
+
+    def optimum(self) -> dict[str, Any] | None:
+        """``{"optimum": N, ...}``: the shortest solution from the start, in the unit the
+        world measures (selections for a symbolic world, environment steps for a grid);
+        None when the world cannot compute one."""
+        optimum = getattr(self.world, "optimum", None)
+        return optimum() if optimum is not None else None
+
+    def can_draw(self) -> bool:
+        return callable(getattr(self.world, "draw", None))
+
+    def render(self) -> Any:
+        """An RGB picture (height x width x 3 array) of the world now, or None."""
+        render = getattr(self.world, "render", None)
+        return render() if render is not None else None
+
+    # planning
+
+    def save(self) -> Any:
+        """A snapshot of the live world: the world's own `save`, else a deep copy of its
+        attributes; `WorldError` when neither works."""
+        save = getattr(self.world, "save", None)
+        if save is not None:
+            return save()
+        try:
+            return copy.deepcopy(vars(self.world))
+        except Exception as exc:           # deepcopy raises whatever the object does
+            raise WorldError(f"world `{self.name}` cannot be copied for planning ({type(exc).__name__}: {exc}); "
+                             f"give it save() and restore()") from None
+
+    def restore(self, snapshot: Any) -> None:
+        restore = getattr(self.world, "restore", None)
+        if restore is not None:
+            restore(snapshot)
+            return
+        vars(self.world).clear()
+        vars(self.world).update(copy.deepcopy(snapshot))
+
+    def forward_model(self) -> ForwardModel:
+        """The world's own forward model, else `SavedWorldModel` over save/restore."""
+        own = getattr(self.world, "forward_model", None)
+        if own is not None:
+            return own()
+        return SavedWorldModel(self)
+
+
+class ModelState:
+    """A node's world in `SavedWorldModel`: a snapshot, what the network reads there, whether
+    the world had ended, and the world's `key` there (None without one)."""
+
+    __slots__ = ("snapshot", "observation", "stopped", "key")
+
+    def __init__(self, snapshot: Any, observation: Observation, stopped: bool, key: Hashable | None):
+        self.snapshot = snapshot
+        self.observation = observation
+        self.stopped = stopped
+        self.key = key
+
+
+class SavedWorldModel(ForwardModel):
+    """A forward model made of the world itself: restore the parent's snapshot, run the
+    behavior's `do` block for ``ticks_per_step`` ticks, save the child, and put the live
+    world back as it was at the decision, so the real run never sees planning.
+
+    A world with a ``key()`` method (a hashable summary of its state now, equal only for
+    states with equal futures) enables the planner's transposition table."""
+
+    predicts_inputs = True
+
+    def __init__(self, world: BoundWorld):
+        self.world = world
+        self.ticks_per_step = world.ticks_per_step
+        self.start = world.save()
+        self.key_of = getattr(world.world, "key", None)
+
+    def _here(self, snapshot: Any, observation: Observation, stopped: bool) -> ModelState:
+        return ModelState(snapshot, observation, stopped, None if self.key_of is None else self.key_of())
+
+    def initial(self) -> ModelState:
+        return self._here(self.start, self.world.observe(), self.world.stop_reason() is not None)
+
+    def predict(self, state: ModelState, behavior: int, controller: Controller) -> ModelState:
+        if state.stopped:
+            return state
+        world = self.world
+        world.restore(state.snapshot)
+        try:
+            observation, stopped = state.observation, False
+            for _ in range(self.ticks_per_step):
+                world.act(controller(observation.inputs), behavior)
+                observation = world.observe()
+                stopped = world.stop_reason() is not None
+                if stopped:
+                    break
+            return self._here(world.save(), observation, stopped)
+        finally:
+            world.restore(self.start)
+
+    def observe(self, state: ModelState) -> Observation:
+        return state.observation
+
+    def key(self, state: ModelState) -> Hashable | None:
+        return state.key

@@ -122,6 +122,10 @@ def parse_options(options: Mapping[str, str]) -> dict[str, Any]:
 class KheperaHost(World):
     """The Khepera world behind the run loop (see the module docstring)."""
 
+    inputs = INPUT_TYPES
+    default_until = "recharge_battery"
+    """The paper's task: an episode lasts until the robot first recharges."""
+
     def __init__(
         self,
         network: ir.Network,
@@ -169,12 +173,23 @@ class KheperaHost(World):
         history.selected.append(selected)
         history.charged.append(charging)
 
-    def stop_reason(self) -> str | None:
+    def done(self) -> str | None:
         return STOP_BATTERY_EMPTY if self.simulator.battery <= 0.0 else None
 
     def forward_model(self) -> KheperaModel:
         return KheperaModel(self.model_simulator, self.simulator.capture(), self.counts, self.plan_step,
                             self.input_names)
+
+    def draw(self, ax) -> None:
+        """The arena and the robot's path so far (plots, the paper's Figure 10)."""
+        from bndsl.runtime.plots import draw_arena, draw_path
+
+        draw_arena(ax, self.simulator.layout)
+        draw_path(ax, self.history.x, self.history.y)
+
+    def series(self) -> dict[str, list[float]]:
+        """The battery level of every tick, drawn beside the activations."""
+        return {"battery": list(self.history.battery)}
 
     def summary(self) -> dict[str, Any]:
         history, simulator = self.history, self.simulator
@@ -193,6 +208,6 @@ class KheperaHost(World):
         }
 
 
-def create(network: ir.Network, options: Mapping[str, str]) -> KheperaHost:
-    """The `WORLDS` factory: ``khepera`` with the ``-W`` options of the module docstring."""
+def create(network: ir.Network, **options: str) -> KheperaHost:
+    """The ``khepera`` world with the ``-W`` options of the module docstring."""
     return KheperaHost(network, **parse_options(options))

@@ -1,4 +1,4 @@
-"""Symbolic worlds: a network run against its own add and delete lists (DESIGN.md section 3).
+"""Symbolic worlds: a network run against its own add and delete lists.
 
 The world is nothing but the count of every state proposition (`sensor NAME` without
 an expression), starting from the program's `init` block.  Selecting a behavior applies
@@ -60,13 +60,10 @@ class SymbolicWorld(World):
     """
 
     static = True
+    inputs: Mapping[str, str] = {}
+    """None: every proposition of a symbolic network is a state proposition."""
 
-    def __init__(self, network: ir.Network, options: Mapping[str, str] | None = None):
-        if network.inputs:
-            names = ", ".join(i.name for i in network.inputs)
-            raise ValueError(f"the symbolic world supplies no inputs, but `{network.name}` declares: {names}")
-        if options:
-            raise ValueError(f"the symbolic world takes no options (got: {', '.join(sorted(options))})")
+    def __init__(self, network: ir.Network):
         self.network = network
         self.interpreter = Interpreter(network)
         self.counts: Counts = tuple(network.init)
@@ -87,6 +84,13 @@ class SymbolicWorld(World):
     def summary(self) -> dict:
         true = [s.name for s, c in zip(self.network.sensors, self.counts) if s.is_state and c > 0]
         return {"true": true}
+
+    def optimum(self) -> dict[str, Any]:
+        """The shortest behavior sequence from `init` that achieves every goal (by
+        breadth-first search; None for both keys when there is none)."""
+        best = shortest_plan(self.interpreter, tuple(self.network.init))
+        return {"optimum": None if best is None else len(best),
+                "optimal_sequence": None if best is None else [self.network.behaviors[b].name for b in best]}
 
 
 def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 50_000) -> tuple[int, ...] | None:

@@ -17,10 +17,10 @@ from typing import Any
 from bndsl import ir
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
-from bndsl.cli.commands.run import add_plan_overrides, parse_world_options, plan_settings
+from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options, world_failed
+from bndsl.cli.commands.run import add_plan_overrides, plan_settings
 from bndsl.runtime.interpreter import InputValueError, Interpreter
 from bndsl.runtime.planner import Planner, SearchNode, SearchTree
-from bndsl.runtime.worlds import WORLDS, create_world
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,9 +31,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="true state propositions, e.g. 'hand_is_empty*2, operational' or a JSON object name->count")
     source.add_argument("--inputs", metavar="JSON",
                         help="input values as a JSON object, or @FILE holding one (first line of a .jsonl)")
-    source.add_argument("--world", choices=sorted(WORLDS), help="plan from this world's start state")
+    add_world_arguments(parser, required=False, group=source)
     parser.add_argument("--seed", type=int, default=0, help="world seed with --world (default 0)")
-    parser.add_argument("--world-option", "-W", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--format", choices=("text", "dot", "json"), default="text")
     add_plan_overrides(parser)
     parser.set_defaults(func=run, execute=None)
@@ -48,12 +47,17 @@ def run(args: argparse.Namespace) -> int:
 
     interpreter = Interpreter(network)
     if args.world is not None:
+        world = open_world(args.file, args.world, network, parse_world_options(args.world_option))
         try:
-            world = create_world(args.world, network, parse_world_options(args.world_option))
-        except ValueError as exc:
-            raise InputError(f"{args.file}: {exc}") from None
-        world.reset(args.seed)
-        model = world.forward_model()
+            world.reset(args.seed)
+            model = world.forward_model()
+        except Exception as exc:       # the world's own code: one line unless --debug
+            from bndsl.runtime.worlds import WorldError
+
+            if isinstance(exc, WorldError):
+                raise InputError(f"{args.file}: {exc}") from None
+            raise world_failed(RuntimeError(f"world `{args.world}` failed: {type(exc).__name__}: {exc}"),
+                               args.debug) from exc
     else:
         counts = parse_state(network, args.state) if args.state is not None else tuple(network.init)
         inputs = parse_inputs(network, args.inputs) if args.inputs is not None else {}

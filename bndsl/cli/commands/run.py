@@ -19,13 +19,14 @@ from bndsl import ir
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.cli.commands._arguments import positive
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
-from bndsl.runtime.worlds import WORLDS, create_world
+from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options, world_failed
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("run", help="run a network in a world (symbolic, khepera), with or without planning")
+    parser = sub.add_parser("run", help="run a network in a world (symbolic, khepera, gym:ENV_ID, your own), "
+                                        "with or without planning")
     parser.add_argument("file", help="the .bn program")
-    parser.add_argument("--world", required=True, choices=sorted(WORLDS), help="the world to run in")
+    add_world_arguments(parser)
     parser.add_argument("--plan", action="store_true", help="select by the behavior search tree")
     parser.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
     parser.add_argument("--max-ticks", type=positive, default=1000, help="stop after N ticks (default 1000)")
@@ -35,8 +36,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--json", action="store_true", help="end with a one-line JSON summary")
     parser.add_argument("--backend", choices=("py", "c"), default="py", help="interpreter backend (default py)")
     add_plan_overrides(parser)
-    parser.add_argument("--world-option", "-W", action="append", default=[], metavar="KEY=VALUE",
-                        help="an option for the world (repeatable), e.g. -W noise=off")
     parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT)")
     parser.set_defaults(func=run)
 
@@ -69,16 +68,6 @@ def plan_settings(network: ir.Network, args: argparse.Namespace) -> ir.Plan:
     if args.no_transpositions:
         changes["transpositions"] = False
     return dataclasses.replace(plan, **changes)
-
-
-def parse_world_options(pairs: list[str]) -> dict[str, str]:
-    options: dict[str, str] = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        if not sep or not key:
-            raise UsageError(f"--world-option expects KEY=VALUE, got `{pair}`")
-        options[key] = value
-    return options
 
 
 def make_interpreter(network: ir.Network, backend: str):
@@ -115,23 +104,25 @@ def run(args: argparse.Namespace) -> int:
     options = parse_world_options(args.world_option)
     if args.layout is not None:
         options["layout"] = args.layout
-    try:
-        world = create_world(args.world, network, options)
-    except ValueError as exc:
-        raise InputError(f"{args.file}: {exc}") from None
-    from bndsl.runtime.runner import run as run_network
+    world = open_world(args.file, args.world, network, options)
+    from bndsl.runtime.runner import WorldFailure, run as run_network
+    from bndsl.runtime.worlds import WorldError
     from bndsl.runtime.trace import format_record, trace_record
 
     interpreter = make_interpreter(network, args.backend)
     trace = _open(args.trace) if args.trace else None
     progress = _progress(args.max_ticks)
-    activations: list | None = [] if args.plot else None
+    pictures = None
+    if args.plot:
+        from bndsl.runtime.plots import RunPictures
+
+        pictures = RunPictures(network, world)
 
     def on_tick(result) -> None:
         if trace is not None:
             trace.write(format_record(trace_record(interpreter, result)) + "\n")
-        if activations is not None:
-            activations.append(result.activation.copy())
+        if pictures is not None:
+            pictures.tick(result)
         if progress is not None:
             progress.update(1)
 
@@ -139,6 +130,8 @@ def run(args: argparse.Namespace) -> int:
         record = run_network(network, world, interpreter=interpreter, plan=plan_settings(network, args),
                              planning=args.plan, seed=args.seed, max_ticks=args.max_ticks, until=until,
                              on_tick=on_tick)
+    except (WorldFailure, WorldError) as exc:
+        raise world_failed(exc, args.debug) from None
     finally:
         if trace is not None:
             trace.close()
@@ -146,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
             progress.close()
     summary = summary_json(network, args, world, record, interpreter)
     if args.plot:
-        _plot(args.plot, network, world, record, activations)
+        _plot(args.plot, network, world, record, pictures)
     if not args.json:
         print(describe(network, record, summary))
     else:
@@ -155,26 +148,16 @@ def run(args: argparse.Namespace) -> int:
 
 
 def summary_json(network, args, world, record, interpreter) -> dict:
-    summary = {
-        "ticks": record.ticks,
-        "selections": record.selections,
-        "sequence": record.sequence,
-        "goals": record.goals,
-        "achieved": record.achieved,
-        "stop": record.stop,
-        "world": args.world,
-        "plan": bool(args.plan),
-        "optimum": None,
-    }
-    if getattr(world, "static", False):
-        from bndsl.runtime.worlds.symbolic import shortest_plan
-
-        best = shortest_plan(interpreter, tuple(network.init))
-        summary["optimum"] = None if best is None else len(best)
-        summary["optimal_sequence"] = None if best is None else [network.behaviors[b].name for b in best]
-    if record.planning is not None:
-        summary["planning"] = record.planning.as_json()
-    summary["world_summary"] = world.summary()
+    """The run record's JSON with the command's own keys: ``world``, ``plan`` and the
+    world's ``optimum`` (null when the world cannot compute one)."""
+    summary = record.as_json()
+    world_summary = summary.pop("world_summary")
+    planning = summary.pop("planning", None)
+    summary.update({"world": args.world, "plan": bool(args.plan)})
+    summary.update(world.optimum() or {"optimum": None})
+    if planning is not None:
+        summary["planning"] = planning
+    summary["world_summary"] = world_summary
     return summary
 
 
@@ -192,14 +175,12 @@ def describe(network: ir.Network, record, summary: dict) -> str:
     return "\n".join(lines)
 
 
-def _plot(path: str, network, world, record, activations) -> None:
+def _plot(path: str, network, world, record, pictures) -> None:
     """`runtime.plots.plot_run` draws the run (Figures 6-9 of the paper for Khepera)."""
+    from bndsl.runtime.plots import plot_run
+
     try:
-        from bndsl.runtime.plots import plot_run
-    except ImportError as exc:
-        raise InputError(f"--plot is not available: {exc}") from None
-    try:
-        plot_run(path, network, world, record, activations=activations)
+        plot_run(path, network, world, record, pictures=pictures)
     except (OSError, ValueError) as exc:
         raise InputError(f"cannot plot to `{path}`: {exc}") from None
 

@@ -27,8 +27,8 @@ from pathlib import Path
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
 from bndsl.cli.commands._arguments import non_negative, positive
-from bndsl.cli.commands.run import parse_world_options
-from bndsl.runtime.worlds import WORLDS
+from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options
+from bndsl.runtime.worlds import world_module
 
 PLOT_NAME = "sweep.png"
 
@@ -36,7 +36,7 @@ PLOT_NAME = "sweep.png"
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("sweep", help="run a network over a grid of params/plan settings, many trials each")
     parser.add_argument("file", help="the .bn program")
-    parser.add_argument("--world", required=True, choices=sorted(WORLDS), help="the world to run in")
+    add_world_arguments(parser)
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUES",
                         help="a setting to sweep (repeatable): a list 2,4,8 or an inclusive range START:STOP[:STEP]; "
                              "NAME is any params or plan setting (phi, gamma, ..., breadth, depth, ...)")
@@ -53,8 +53,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--until", metavar="BEHAVIOR", help="stop each episode once BEHAVIOR has been selected")
     parser.add_argument("--metric", choices=("selections", "ticks", "achieved"), default="selections",
                         help="what ranks the settings after the achieved rate (default selections)")
-    parser.add_argument("--world-option", "-W", action="append", default=[], metavar="KEY=VALUE",
-                        help="an option for the world (repeatable), e.g. -W layout=maze")
     parser.add_argument("--top", type=positive, default=5, help="settings shown in the table (default 5)")
     add_execution_options(parser)
     parser.set_defaults(func=run)
@@ -103,8 +101,7 @@ def run(args: argparse.Namespace) -> int:
         store = ResultStore.prepare(args.out, definition, args.resume)
     except SweepError as exc:
         raise UsageError(str(exc)) from None
-    world_module = WORLDS[args.world].partition(":")[0]
-    with open_executor_from_args(args, requires=("bndsl.runtime.sweep", world_module)) as executor:
+    with open_executor_from_args(args, requires=("bndsl.runtime.sweep", world_module(args.world))) as executor:
         return _sweep(args, store, executor)
 
 
@@ -198,12 +195,7 @@ def _report(args: argparse.Namespace, store, new_rows: list, failures: int, seco
 def _check_world(args: argparse.Namespace, network, options: dict[str, str]) -> None:
     """Build the world once here so that a network or option that does not fit it is one
     error now (exit 1, as `bnc run`), not one failure per task later."""
-    from bndsl.runtime.worlds import create_world
-
-    try:
-        create_world(args.world, network, options)
-    except ValueError as exc:
-        raise InputError(f"{args.file}: {exc}") from None
+    open_world(args.file, args.world, network, options)
 
 
 def _sha256(path: str) -> str:
