@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from example_files import VALID_EXAMPLES
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
@@ -30,7 +31,7 @@ from bndsl.runtime.trace import format_record, run_trace
 pytestmark = pytest.mark.skipif(not c_backend.available(), reason="no C compiler")
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = sorted((ROOT / "examples").glob("*.bn"))
+EXAMPLES = VALID_EXAMPLES
 R, B = ir.REAL_T, ir.BOOL_T
 
 

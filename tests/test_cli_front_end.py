@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from example_files import VALID_EXAMPLES
 
 from bndsl.cli.main import main
 from bndsl.linkgraph import LINK_TYPES
@@ -85,7 +86,7 @@ def test_check_valid_exits_0_with_summary_on_stdout(capsys, valid_file):
 
 
 def test_check_every_example_exits_0(capsys):
-    for path in sorted((ROOT / "examples").glob("*.bn")):
+    for path in VALID_EXAMPLES:
         status, _out, err = run(capsys, "check", str(path))
         assert status == 0, err
 

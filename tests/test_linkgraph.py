@@ -11,6 +11,7 @@ import json
 from pathlib import Path
 
 import pytest
+from example_files import VALID_EXAMPLES
 
 import bndsl
 from bndsl.cli.main import main
@@ -77,7 +78,7 @@ def test_graph_json_has_the_contract_keys(capsys):
         assert link["type"] in {"predecessor", "successor", "conflictor", "sensor", "goal", "protected_goal"}
 
 
-@pytest.mark.parametrize("path", sorted((ROOT / "examples").glob("*.bn")), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", VALID_EXAMPLES, ids=lambda p: p.name)
 def test_every_example_links_match_brute_force(path):
     network = bndsl.load(path)
     sensors = [s.name for s in network.sensors]

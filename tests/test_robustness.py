@@ -23,11 +23,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from bndsl import check_source
+from example_files import VALID_EXAMPLES
 from bndsl.cli.main import main
 from bndsl.parser import parse
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = {path.name: path.read_text(encoding="utf-8") for path in sorted((ROOT / "examples").glob("*.bn"))}
+EXAMPLES = {path.name: path.read_text(encoding="utf-8") for path in VALID_EXAMPLES}
 
 HEADER = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<col>\d+): (?P<sev>error|warning)\[BN\d{4}\]: \S.*$")
 NOTE = re.compile(r"^.+?:\d+:\d+: note: .+$")

@@ -30,6 +30,8 @@ def run_demo(out: Path, trials: int = 4) -> int:
     out.mkdir(parents=True, exist_ok=True)
     step("bnc check: every example")
     for path in sorted(EXAMPLES.glob("*.bn")):
+        if path.name == "broken.bn":    # the README's example of a diagnostic, wrong on purpose
+            continue
         if bnc(["check", str(path)]) != 0:
             return 1
     step("bnc graph: the Khepera link graph (the paper's Figure 5)")
