@@ -9,9 +9,10 @@ selected (``--until``, else the world's `default_until`: the Khepera task ends a
 `recharge_battery`), or after ``max_ticks``, or when the world ends it.  The measure is the
 number of behavior selections; the world's own measures (`measures()`: a Gymnasium world's
 ``env_steps`` and ``reward``) and its optimum (`optimum()`, when it can compute one) are
-reported beside it.  A trial that does not achieve is *censored*: it counts with the
-selections it made (a lower bound), the table says how many there were and the plots mark
-them.
+reported beside it.  A trial that went round in circles ends *stuck* (`runtime.livelock`);
+any other trial that does not achieve is *censored*.  Both count with the selections they
+made (a lower bound); the table says how many of each there were (and where each stuck trial
+stuck), and the plots mark them.
 
 The trials are independent tasks for `runtime.execution` (local processes, or a Dask
 cluster), and each result depends only on the task's arguments, so the results -- and the
@@ -27,6 +28,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
 from bndsl import ir
+from bndsl.runtime.livelock import STOP_STUCK
 from bndsl.runtime.statistics import bootstrap_rng, ratio_of_medians, summarize, wilcoxon_signed_rank
 
 CONDITIONS = ("network", "planning")
@@ -77,6 +79,7 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
         "selections": record.selections,
         "ticks": record.ticks,
         "stop": record.stop,
+        "stuck": None if record.stuck is None else record.stuck.as_json(),
         "measures": record.measures,
         "optimum": optimum,
         "behaviors": {name: record.sequence.count(name) for name in names},
@@ -132,7 +135,9 @@ def compute_statistics(result: ExperimentResult) -> dict[str, Any]:
     conditions = {}
     for index, name in enumerate(CONDITIONS):
         achieved = [p[index] for p in pairs if p[index]["achieved"]]
-        entry = {**asdict(summaries[name]), "achieved": len(achieved), "censored": len(pairs) - len(achieved),
+        stuck = sum(1 for p in pairs if p[index]["stop"] == STOP_STUCK)
+        entry = {**asdict(summaries[name]), "achieved": len(achieved), "stuck": stuck,
+                 "censored": len(pairs) - len(achieved) - stuck,
                  "success_rate": len(achieved) / len(pairs) if pairs else None,
                  "measures": {}}
         for measure in result.measure_names():

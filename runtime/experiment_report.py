@@ -9,6 +9,7 @@ import json
 from pathlib import Path
 
 from bndsl.runtime.experiment import CONDITION_TITLES, CONDITIONS, PLOT_ONLY, ExperimentResult, run_experiment
+from bndsl.runtime.livelock import describe as describe_stuck
 
 
 def _number(value, digits: int = 1) -> str:
@@ -44,6 +45,13 @@ def format_table(result: ExperimentResult) -> str:
                  f"({stats['ties']} ties, {stats['network_wins']} losses)")
     lines.append(f"Wilcoxon signed-rank: W+ = {w['statistic']:g}, n = {w['n']}, two-sided p = {w['p_value']:.3g} "
                  f"({w['method']})")
+    stuck = [(t, name) for name in CONDITIONS for t in result.trials
+             if t["condition"] == name and t.get("stuck") is not None]
+    if stuck:
+        lines.append("stuck (went round in circles; counted with their selections so far): "
+                     + ", ".join(f"{CONDITION_TITLES[k]} {stats['conditions'][k]['stuck']}" for k in CONDITIONS))
+        for t, name in stuck:
+            lines.append(f"  trial {t['trial']} ({CONDITION_TITLES[name]}): {describe_stuck(t['stuck'])}")
     censored = {name: stats["conditions"][name]["censored"] for name in CONDITIONS}
     if any(censored.values()):
         lines.append(f"censored (not achieved within {result.config['max_ticks']} ticks or ended by the world): "
@@ -98,21 +106,47 @@ def write_results(result: ExperimentResult, out: str | Path, *, plots: bool = Tr
     return written
 
 
-def demo(out_dir: str | Path, *, trials: int = 4, seed: int = 1, workers: int = 2, max_ticks: int = 6000,
-         stream=None) -> ExperimentResult:
-    """The short Khepera experiment `make demo` runs (a few trials, well under two minutes on
-    two cores): prints the table and where the files are, returns the result."""
+README_SEED = 2026
+"""The seed of the README's experiment and figures; the demo uses it too."""
+ROOMS_SMOKE = (("cluttered", {}), ("random:1", {"density": "0.15"}))
+"""Layouts the demo adds to the paper's for its smoke version of the many-rooms figure."""
+
+
+def demo(out_dir: str | Path, *, trials: int = 4, seed: int = README_SEED, workers: int = 2, max_ticks: int = 6000,
+         rooms_trials: int = 2, stream=None) -> ExperimentResult:
+    """The short Khepera experiment `make demo` runs (about a minute on two cores): the
+    paper's layout with the README's seed, so the first trial's figures are the README's,
+    then ``rooms_trials`` trials on two more layouts for the many-rooms figure
+    (``layouts.png``).  It prints the tables, says that they are a smoke run, and where the
+    files are; returns the paper layout's result."""
     import sys
 
     from bndsl import frontend
     from bndsl.runtime.execution import open_executor
+    from bndsl.runtime.worlds.khepera_rooms import directory_name, format_rows, summarize_directories, write_summary
 
     stream = stream or sys.stdout
+    out_dir = Path(out_dir)
     network = frontend.load(Path(__file__).resolve().parent.parent / "examples" / "khepera.bn")
     with open_executor(workers=workers) as executor:
         result = run_experiment(network, trials=trials, seed=seed, executor=executor, max_ticks=max_ticks)
-    written = write_results(result, out_dir)
-    print(f"Khepera experiment, {trials} trials (network alone vs with planning, same start poses):", file=stream)
-    print(format_table(result), file=stream)
-    print(f"results and plots in {Path(out_dir)}: " + ", ".join(p.name for p in written), file=stream)
+        written = write_results(result, out_dir)
+        print(f"Khepera experiment, {trials} trials (network alone vs with planning, same start poses), seed {seed}.",
+              file=stream)
+        print(f"This is a smoke run: {trials} trials show that the experiment works, not what it measures "
+              "(the README's figures are from 40 trials).", file=stream)
+        print(format_table(result), file=stream)
+        directories = [out_dir]
+        for layout, options in ROOMS_SMOKE if rooms_trials else ():
+            room = run_experiment(network, trials=rooms_trials, seed=seed, executor=executor, max_ticks=max_ticks,
+                                  world_options={"layout": layout, **options})
+            directories.append(out_dir / directory_name(layout))
+            write_results(room, directories[-1], plots=False)
+    if rooms_trials:
+        rows = summarize_directories(directories)
+        written += write_summary(rows, out_dir)
+        print(f"The comparison on {len(rows)} layouts, {rooms_trials} trials each beyond the paper's "
+              f"(a smoke run too):", file=stream)
+        print(format_rows(rows), file=stream)
+    print(f"results and plots in {out_dir}: " + ", ".join(p.name for p in written), file=stream)
     return result

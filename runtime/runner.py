@@ -21,6 +21,7 @@ from typing import Any, Callable
 
 from bndsl import ir
 from bndsl.runtime.interpreter import Interpreter, Spread, State, TickResult
+from bndsl.runtime.livelock import STOP_STUCK, LivelockDetector, Stuck
 from bndsl.runtime.planner import Planner, SearchTree, goal_activations
 from bndsl.runtime.forward_model import ForwardModel
 from bndsl.runtime.worlds import BoundWorld, WorldError
@@ -28,7 +29,6 @@ from bndsl.runtime.worlds import BoundWorld, WorldError
 STOP_GOALS = "goals"
 STOP_UNTIL = "until"
 STOP_MAX_TICKS = "max_ticks"
-STOP_STUCK = "stuck"
 
 
 @dataclass
@@ -116,10 +116,14 @@ class RunRecord:
     """The world's own per-episode figures (`measures()` hook, e.g. ``reward`` and
     ``env_steps`` of a Gymnasium run), reported beside the run's own."""
     world_summary: dict[str, Any] = field(default_factory=dict)
+    stuck: Stuck | None = None
+    """Where and with which behaviors the run livelocked, when ``stop`` is ``stuck`` for that
+    reason (`runtime.livelock`)."""
 
     def as_json(self) -> dict[str, Any]:
         """``ticks``, ``selections``, ``sequence``, ``goals``, ``achieved``, ``stop``, the
-        world's measures, ``planning`` (when planning) and ``world_summary``."""
+        world's measures, ``stuck`` (when the run livelocked), ``planning`` (when planning)
+        and ``world_summary``."""
         document: dict[str, Any] = {
             "ticks": self.ticks,
             "selections": self.selections,
@@ -129,6 +133,8 @@ class RunRecord:
             "stop": self.stop,
             **self.measures,
         }
+        if self.stuck is not None:
+            document["stuck"] = self.stuck.as_json()
         if self.planning is not None:
             document["planning"] = self.planning.as_json()
         document["world_summary"] = self.world_summary
@@ -147,19 +153,23 @@ def run(
     until: int | None = None,
     on_tick: Callable[[TickResult], None] | None = None,
     on_tree: Callable[[SearchTree], None] | None = None,
+    detect_livelock: bool = True,
 ) -> RunRecord:
     """Run ``network`` in ``world`` and say how it went.
 
     ``on_tick`` sees every committed tick (traces, progress bars); ``on_tree`` every
     behavior search tree.  ``plan`` overrides the program's `plan` block (its defaults
     when it has none).  ``world`` is a `BoundWorld` or any object of the world protocol.
-    An exception inside the world is raised again as `WorldFailure`.
+    An exception inside the world is raised again as `WorldFailure`.  With
+    ``detect_livelock`` a world that reports its ``position()`` ends the run as ``stuck``
+    when it goes round in circles (`runtime.livelock`).
     """
     interpreter = interpreter or Interpreter(network)
     if not isinstance(world, BoundWorld):
         world = BoundWorld(world, network, type(world).__name__)
     record = RunRecord()
-    _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, until, on_tick, on_tree)
+    _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, until, on_tick, on_tree,
+          detect_livelock)
     return record
 
 
@@ -175,7 +185,8 @@ def _calling(world: BoundWorld, call: str, record: RunRecord):
         raise WorldFailure(world.name, call, record.ticks, exc) from exc
 
 
-def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, until, on_tick, on_tree) -> None:
+def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, until, on_tick, on_tree,
+          detect_livelock) -> None:
     with _calling(world, "reset", record):
         world.reset(seed)
     state = interpreter.initial_state()
@@ -186,6 +197,8 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
         planner = Planner(interpreter, model, plan or network.plan or ir.Plan())
         executor = PlanExecutor(planner, on_tree)
         record.planning = executor.stats
+    position = getattr(world, "position", None) if detect_livelock else None
+    livelock = LivelockDetector([b.name for b in network.behaviors]) if callable(position) else None
     goals: tuple[float, ...] = ()
     while True:
         with _calling(world, "observe", record):
@@ -222,6 +235,13 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
             record.sequence.append(network.behaviors[selected].name)
             if selected == until:
                 record.stop, record.achieved = STOP_UNTIL, True
+                break
+        if livelock is not None:
+            with _calling(world, "position", record):
+                where = position()
+            record.stuck = livelock.update(selected, where)
+            if record.stuck is not None:
+                record.stop = STOP_STUCK
                 break
     if record.stop != STOP_GOALS:
         with _calling(world, "observe", record):

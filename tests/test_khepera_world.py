@@ -221,7 +221,7 @@ def test_skipping_rays_that_cannot_hit_changes_no_reading(layout):
 
 @pytest.mark.parametrize("layout", ["paper", "cluttered"])
 def test_grid_point_query_finds_what_pymunk_point_query_finds(layout):
-    # `StaticShapes.planes` replaces `space.point_query` (khepera_chipmunk): same hits, same
+    # The physics door's `planes` replaces `space.point_query` (khepera_chipmunk): same hits, same
     # numbers, including outside the grid and when the robot is deep inside an obstacle.
     from bndsl.runtime.worlds.khepera import IR_INSET, IR_REACH, SENSE_FILTER
 
@@ -237,7 +237,7 @@ def test_grid_point_query_finds_what_pymunk_point_query_finds(layout):
                 expected = None
                 break
             expected.append((hit.point.x, hit.point.y, -hit.gradient.x, -hit.gradient.y))
-        planes = world._static.planes(x, y, inside)
+        planes = world.physics.planes(x, y, inside)
         if expected is None:
             assert planes is None
             deep += 1

@@ -55,7 +55,7 @@ def run_demo(out: Path, trials: int = 4) -> int:
     from bndsl.runtime.experiment_report import demo as khepera_demo
 
     khepera_demo(out / "experiment", trials=trials)
-    print("for the full experiment (about 6 minutes on 2 cores): bnc experiment examples/khepera.bn "
+    print("for the full experiment (about 5 minutes on 2 cores): bnc experiment examples/khepera.bn "
           f"--world khepera --trials 40 --seed 2026 --workers 2 --out {out}/full")
     return 0
 
@@ -76,7 +76,7 @@ def _symbolic_selections(path: Path, plan: bool) -> tuple[int, int]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="out", help="directory for the demo's outputs")
-    parser.add_argument("--trials", type=int, default=4, help="trials of the short Khepera experiment")
+    parser.add_argument("--trials", type=int, default=4, help="trials of the short Khepera experiment (default 4)")
     args = parser.parse_args(argv)
     return run_demo(Path(args.out), args.trials)
 

@@ -84,6 +84,11 @@ class World:
     def measures(self) -> dict[str, Any]:
         return {}
 
+    def position(self) -> tuple[float, float] | None:
+        """Where the agent is (any planar unit), for the run loop's livelock check
+        (`runtime.livelock`); None when the world has no such notion."""
+        return None
+
 
 def parse_type(text: Any) -> ir.ValueType:
     """``"real"``, ``"bool"``, ``"real[8]"`` (or a `ValueType`) as a `ValueType`."""

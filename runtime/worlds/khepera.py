@@ -4,7 +4,7 @@ The world is the host of `examples/khepera.bn`: `observe()` returns exactly the 
 program declares (``ir[8]``, ``light[8]``, ``battery``, ``light_dist``, ``in_area``) and
 `act()` consumes its outputs (``left``, ``right``, ``charge``) and advances one tick.
 
-Why it is built this way (DESIGN.md section 3b):
+Why it is built this way:
 
 * The robot is *driven*, never teleported: a kinematic control body carries the commanded
   velocity and a `PivotJoint` plus a `GearJoint` (bias disabled, force limited, as ARGoS does
@@ -22,9 +22,11 @@ Why it is built this way (DESIGN.md section 3b):
 * An IR ray is cast only when it can reach an obstacle (one point query finds the obstacles
   within reach and their tangent lines; see `_obstacle_planes`): in open floor no ray is
   cast at all, next to a wall only the rays facing it are.
-* The per-tick and per-restore work calls Chipmunk directly (`khepera_chipmunk`): the same
-  C calls with the same arguments in the same order as through pymunk's wrappers, so the
-  same numbers, without their Python overhead (a planning decision is ~2,000 ticks).
+* The robot's physics (placing it, driving it, stepping, the sensors' queries) sits behind
+  one door, `khepera_chipmunk.open_physics`: direct calls into pymunk's compiled Chipmunk
+  (the same C calls with the same arguments in the same order as through pymunk's wrappers,
+  so the same numbers, without their Python overhead; a planning decision is ~2,000 ticks),
+  or pymunk's public API when its private module is missing or differs.
 * Noise is a pure function of (seed, tick) (`khepera_noise`), so the snapshot is a handful
   of floats and the tick counter.
 """
@@ -33,13 +35,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Mapping
 
 import numpy as np
 import pymunk
 
-from bndsl.runtime.worlds.khepera_chipmunk import RayCaster, StaticShapes, lib, new_drive_joints
+from bndsl.runtime.worlds.khepera_chipmunk import ShapeGrid, open_physics
 from bndsl.runtime.worlds.khepera_layouts import Box, Disc, Layout, get_layout
+from bndsl.runtime.worlds.khepera_reach import ReachabilityGrid
 from bndsl.runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig, NoiseTable
 from bndsl.runtime.worlds.khepera_sensors import (
     IR_MAX,
@@ -145,67 +149,29 @@ class KheperaWorld:
         noise: NoiseConfig = DEFAULT_NOISE,
         battery: BatteryModel = BatteryModel(),
         substeps: int = SUBSTEPS,
+        physics: str = "auto",
     ) -> None:
         self.layout = get_layout(layout) if isinstance(layout, str) else layout
+        self.physics_kind = physics
         self.noise = noise
         self.battery_model = battery
         self.substeps = int(substeps)
         self._dt = 1.0 / self.substeps
         self._frames = sensor_frames(ROBOT_RADIUS)
         self.space = build_arena(self.layout)
-        self._static = StaticShapes(self.space, IR_REACH)
-        self._rays = RayCaster(self.space, SENSE_FILTER)
-        self._control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-        self.space.add(self._control)
-        self._joints: tuple | None = None
-        self._cp_space = self.space._space
-        self._cp_control = self._control._body
+        grid = ShapeGrid(self.space, IR_REACH)
+        control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        robot = pymunk.Body(ROBOT_MASS, pymunk.moment_for_circle(ROBOT_MASS, 0.0, ROBOT_RADIUS))
+        shape = pymunk.Circle(robot, ROBOT_RADIUS)
+        shape.friction = FRICTION
+        shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY)
+        self.space.add(control, robot)
+        self._body = robot
+        self.physics = open_physics(physics, self.space, control, robot, shape, grid, SENSE_FILTER,
+                                    DRIVE_FORCE, TURN_TORQUE)
         self.reset(seed=seed, pose=pose)
 
     # --- construction -------------------------------------------------------------------
-
-    def _place_robot(self, x: float, y: float, angle: float, vx: float, vy: float, w: float) -> None:
-        """Put the robot in the given motion state with none of Chipmunk's hidden solver
-        state left over (see the module docstring): the shape is taken out of the space and
-        put back (which drops its cached contacts), the joints are new (no accumulated
-        impulses to warm-start from), and a zero-length position update applies and clears
-        the body's pending position correction without moving it.
-
-        These are the Chipmunk calls that ``space.remove(shape, pivot, gear)``, the body's
-        and control body's property setters, ``Body.update_position(body, 0)``, the joints'
-        constructors and setters and ``space.add(shape, pivot, gear)`` make, in that order,
-        made directly (`khepera_chipmunk`).  pymunk keeps knowing the shape as part of the
-        space (it is out of it only inside this method); it never learns of the joints."""
-        space, control = self._cp_space, self._cp_control
-        first = self._joints is None
-        if first:
-            robot = pymunk.Body(ROBOT_MASS, pymunk.moment_for_circle(ROBOT_MASS, 0.0, ROBOT_RADIUS))
-            shape = pymunk.Circle(robot, ROBOT_RADIUS)
-            shape.friction = FRICTION
-            shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY)
-            self.space.add(robot)
-            self._body, self._shape = robot, shape
-            self._cp_body = robot._body
-        else:
-            pivot, gear = self._joints
-            lib.cpSpaceRemoveShape(space, self._shape._shape)
-            lib.cpSpaceRemoveConstraint(space, pivot)
-            lib.cpSpaceRemoveConstraint(space, gear)
-        body = self._cp_body
-        lib.cpBodySetPosition(body, (x, y))
-        lib.cpBodySetAngle(body, angle)
-        lib.cpBodySetVelocity(body, (vx, vy))
-        lib.cpBodySetAngularVelocity(body, w)
-        lib.cpBodyUpdatePosition(body, 0.0)
-        lib.cpBodySetPosition(control, (x, y))
-        lib.cpBodySetAngle(control, angle)
-        pivot, gear = self._joints = new_drive_joints(self._control, self._body, DRIVE_FORCE, TURN_TORQUE)
-        if first:
-            self.space.add(self._shape)          # pymunk registers the shape once
-        else:
-            lib.cpSpaceAddShape(space, self._shape._shape)
-        lib.cpSpaceAddConstraint(space, pivot)
-        lib.cpSpaceAddConstraint(space, gear)
 
     # --- the host interface ---------------------------------------------------------------
 
@@ -223,19 +189,19 @@ class KheperaWorld:
         self.battery = float(self.battery_model.initial if battery is None else battery)
         self.tick = 0
         self._observation: dict | None = None
-        self._place_robot(pose.x, pose.y, pose.heading, 0.0, 0.0, 0.0)
+        self.physics.place(pose.x, pose.y, pose.heading, 0.0, 0.0, 0.0)
 
     @property
     def pose(self) -> Pose:
-        position, angle = lib.cpBodyGetPosition(self._cp_body), lib.cpBodyGetAngle(self._cp_body)
-        return Pose(position.x, position.y, math.atan2(math.sin(angle), math.cos(angle)))
+        x, y, angle = self.physics.pose()
+        return Pose(x, y, math.atan2(math.sin(angle), math.cos(angle)))
 
     def in_area(self) -> bool:
-        x, y = self._body.position
+        x, y, _ = self.physics.pose()
         return self.layout.in_area(x, y)
 
     def light_distance(self) -> float:
-        x, y = self._body.position
+        x, y, _ = self.physics.pose()
         lx, ly = self.layout.light
         return math.hypot(lx - x, ly - y)
 
@@ -247,19 +213,18 @@ class KheperaWorld:
         None (cast every ray) when the robot overlaps an obstacle so deeply that a ray could
         start beyond a tangent line.  The hits are ``space.point_query((x, y), IR_REACH,
         SENSE_FILTER)``'s, found through a grid of the static shapes near each cell
-        (`khepera_chipmunk.StaticShapes`)."""
-        return self._static.planes(x, y, ROBOT_RADIUS - IR_INSET)
+        (`khepera_chipmunk.ShapeGrid`)."""
+        return self.physics.planes(x, y, ROBOT_RADIUS - IR_INSET)
 
     def observe(self) -> dict:
         """The program's inputs at the current tick (cached until the next `act`)."""
         if self._observation is not None:
             return self._observation
-        position, angle = lib.cpBodyGetPosition(self._cp_body), lib.cpBodyGetAngle(self._cp_body)
-        x, y = position.x, position.y
+        x, y, angle = self.physics.pose()
         c, s = math.cos(angle), math.sin(angle)
         lx, ly = self.layout.light
         planes = self._obstacle_planes(x, y)
-        cast = self._rays.first_alpha
+        cast = self.physics.first_alpha
         ir = [0.0] * len(self._frames)
         light: list[float] = []
         for index, (mx, my, fx, fy) in enumerate(self._frames):
@@ -309,16 +274,12 @@ class KheperaWorld:
             row = self._noise_table.row(self.tick)
             left *= 1.0 + self.noise.motor * row[16]
             right *= 1.0 + self.noise.motor * row[17]
-        body, control, space = self._cp_body, self._cp_control, self._cp_space
-        position = lib.cpBodyGetPosition(body)
-        charging = bool(outputs.get("charge", False)) and self.layout.in_area(position.x, position.y)
+        physics = self.physics
+        x, y, angle = physics.pose()
+        charging = bool(outputs.get("charge", False)) and self.layout.in_area(x, y)
         speed = MM_PER_SPEED_UNIT * 0.5 * (left + right)
-        angle = lib.cpBodyGetAngle(body)
-        lib.cpBodySetVelocity(control, (speed * math.cos(angle), speed * math.sin(angle)))
-        lib.cpBodySetAngularVelocity(control, MM_PER_SPEED_UNIT * (right - left) / WHEEL_BASE)
-        step, dt = lib.cpSpaceStep, self._dt      # what `Space.step` calls (no callbacks here)
-        for _ in range(self.substeps):
-            step(space, dt)
+        physics.drive(speed * math.cos(angle), speed * math.sin(angle), MM_PER_SPEED_UNIT * (right - left) / WHEEL_BASE)
+        physics.step(self._dt, self.substeps)
         self.battery = self.battery_model.next_level(self.battery, left, right, charging)
         self.tick += 1
         self._observation = None
@@ -329,10 +290,8 @@ class KheperaWorld:
         """The current state as a snapshot, without touching the simulation.  Restoring it
         continues like this world *would after a `save()`*; use `save()` when the original
         must continue identically too."""
-        body = self._cp_body
-        position, velocity = lib.cpBodyGetPosition(body), lib.cpBodyGetVelocity(body)
-        return Snapshot(position.x, position.y, lib.cpBodyGetAngle(body), velocity.x, velocity.y,
-                        lib.cpBodyGetAngularVelocity(body), self.battery, self.tick)
+        x, y, angle, vx, vy, w = self.physics.motion()
+        return Snapshot(x, y, angle, vx, vy, w, self.battery, self.tick)
 
     def save(self) -> Snapshot:
         """Snapshot the world and put it in the canonical state the snapshot restores to, so
@@ -343,7 +302,7 @@ class KheperaWorld:
 
     def restore(self, snapshot: Snapshot) -> None:
         """Rewind to ``snapshot`` (taken from this world or another one of the same layout)."""
-        self._place_robot(snapshot.x, snapshot.y, snapshot.angle, snapshot.vx, snapshot.vy, snapshot.angular_velocity)
+        self.physics.place(snapshot.x, snapshot.y, snapshot.angle, snapshot.vx, snapshot.vy, snapshot.angular_velocity)
         self.battery = snapshot.battery
         self.tick = snapshot.tick
         self._observation = None
@@ -379,13 +338,22 @@ def obstacle_clearance(space: pymunk.Space, point: tuple[float, float], radius: 
     return IR_RANGE if hit is None else hit.distance - radius
 
 
-def start_poses(layout: str | Layout, count: int, seed: int, *, margin: float = 40.0) -> list[Pose]:
+@lru_cache(maxsize=16)
+def reachability(layout: Layout) -> ReachabilityGrid:
+    """Where the robot's disc can reach the recharge area from (`khepera_reach`), per layout."""
+    return ReachabilityGrid(layout, ROBOT_RADIUS)
+
+
+def start_poses(layout: str | Layout, count: int, seed: int, *, margin: float = 40.0,
+                lamp_distance: tuple[float, float] | None = None) -> list[Pose]:
     """``count`` random start poses, the same for the same (layout, seed): the centre is at
-    least ``margin`` mm from every wall and obstacle and outside the recharge area, and the
-    heading is uniform.  This is the benchmark set of issue 5 (both experiment conditions
-    start from these poses)."""
+    least ``margin`` mm from every wall and obstacle, outside the recharge area, where the
+    robot's disc can reach the area (`reachability`; a pose that fails is drawn again) and,
+    with ``lamp_distance`` (low, high), at a distance from the lamp in [low, high); the
+    heading is uniform.  Both experiment conditions start from these poses."""
     layout = get_layout(layout) if isinstance(layout, str) else layout
     space = build_arena(layout)
+    grid = reachability(layout)
     rng = np.random.default_rng((int(seed), 0x5EED))
     poses: list[Pose] = []
     while len(poses) < count:
@@ -393,7 +361,11 @@ def start_poses(layout: str | Layout, count: int, seed: int, *, margin: float = 
         x, y = x * layout.size, y * layout.size
         if layout.in_area(x, y):
             continue
+        if lamp_distance is not None and not (lamp_distance[0] <= math.dist((x, y), layout.light) < lamp_distance[1]):
+            continue
         if obstacle_clearance(space, (x, y), ROBOT_RADIUS + margin) < 0.0:
+            continue
+        if not grid.reachable(x, y):
             continue
         poses.append(Pose(x, y, (u * 2.0 - 1.0) * math.pi))
     return poses
@@ -403,4 +375,4 @@ def noise_free(world: KheperaWorld) -> KheperaWorld:
     """A noise-free twin of ``world`` (same layout, battery model and physics), e.g. a
     planner's model of it; its state is set with `restore(world.capture())`."""
     return KheperaWorld(world.layout, seed=world.seed, noise=NO_NOISE, battery=world.battery_model,
-                        substeps=world.substeps, pose=world.pose)
+                        substeps=world.substeps, pose=world.pose, physics=world.physics_kind)

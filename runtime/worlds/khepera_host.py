@@ -7,12 +7,17 @@ and hands the planner a `KheperaModel` started from the real world's current sta
 
 World options (``-W KEY=VALUE``):
 
-* ``layout``  -- arena name (`khepera_layouts.LAYOUTS`), default ``paper``;
+* ``layout``  -- arena name (`khepera_layouts.LAYOUTS`) or ``random:SEED``, default ``paper``;
+* ``density`` -- the share of the floor a ``random:SEED`` layout covers (default 0.10);
 * ``noise``   -- ``on`` (default: `DEFAULT_NOISE`) or ``off``;
 * ``battery`` -- the initial battery level (default `BatteryModel.initial`);
 * ``pose``    -- ``X,Y,HEADING_DEG`` start pose; by default a random free pose from the seed;
 * ``plan_step`` -- ticks a planned behavior runs per plan step in the forward model
-  (default `PLAN_STEP_TICKS`; see `khepera_model`).
+  (default `PLAN_STEP_TICKS`; see `khepera_model`);
+* ``physics`` -- ``auto`` (default), ``chipmunk`` or ``pymunk``: how the robot's physics
+  reaches Chipmunk (`khepera_chipmunk.open_physics`; the same numbers either way);
+* ``starts`` -- where random start poses are drawn: ``anywhere`` (default) or ``local``,
+  250-750 mm from the lamp (`LOCAL_STARTS`, the paper's local comparison; spec/khepera.md).
 """
 
 from __future__ import annotations
@@ -25,8 +30,9 @@ from typing import Any, Mapping
 from bndsl import ir
 from bndsl.runtime.forward_model import Observation, Outputs
 from bndsl.runtime.worlds import World
-from bndsl.runtime.worlds.khepera import BatteryModel, KheperaWorld, Pose, noise_free
-from bndsl.runtime.worlds.khepera_layouts import LAYOUTS, get_layout
+from bndsl.runtime.worlds.khepera import BatteryModel, KheperaWorld, Pose, noise_free, start_poses
+from bndsl.runtime.worlds.khepera_chipmunk import PHYSICS
+from bndsl.runtime.worlds.khepera_layouts import LAYOUTS, get_layout, is_random, parse_density, parse_seed
 from bndsl.runtime.worlds.khepera_model import KheperaModel
 from bndsl.runtime.worlds.khepera_noise import DEFAULT_NOISE, NO_NOISE, NoiseConfig
 
@@ -38,7 +44,12 @@ INPUT_TYPES = {
     "in_area": ir.ValueType(ir.BOOL),
 }
 OUTPUT_TYPES = {"left": ir.REAL, "right": ir.REAL, "charge": ir.BOOL}
-OPTIONS = ("layout", "noise", "battery", "pose", "plan_step")
+OPTIONS = ("layout", "density", "noise", "battery", "pose", "plan_step", "physics", "starts")
+STARTS = {"anywhere": None, "local": (250.0, 750.0)}
+"""Lamp-distance ranges of the random start poses (None: the whole arena)."""
+LOCAL_STARTS = STARTS["local"]
+SCENARIOS = {"task": {}, "local": {"starts": "local"}}
+"""`bnc experiment --scenario NAME`: the world options each named comparison sets."""
 PLAN_STEP_TICKS = 4
 STOP_BATTERY_EMPTY = "battery_empty"
 
@@ -88,9 +99,15 @@ def parse_options(options: Mapping[str, str]) -> dict[str, Any]:
         raise ValueError(f"unknown khepera world option `{unknown[0]}` (known: {', '.join(OPTIONS)})")
     parsed: dict[str, Any] = {}
     if "layout" in options:
-        if options["layout"] not in LAYOUTS:
-            raise ValueError(f"unknown layout `{options['layout']}` (known: {', '.join(sorted(LAYOUTS))})")
+        if is_random(options["layout"]):
+            parse_seed(options["layout"])
+        elif options["layout"] not in LAYOUTS:
+            raise ValueError(f"unknown layout `{options['layout']}` (known: {', '.join(sorted(LAYOUTS))}, random:SEED)")
         parsed["layout"] = options["layout"]
+    if "density" in options:
+        if not is_random(options.get("layout", "")):
+            raise ValueError("density applies to random layouts only (--layout random:SEED)")
+        parsed["density"] = parse_density(options["density"])
     if "noise" in options:
         if options["noise"] not in ("on", "off"):
             raise ValueError(f"noise must be `on` or `off`, not `{options['noise']}`")
@@ -116,6 +133,16 @@ def parse_options(options: Mapping[str, str]) -> dict[str, Any]:
             parsed["plan_step"] = 0
         if parsed["plan_step"] < 1:
             raise ValueError(f"plan_step must be a positive integer, not `{options['plan_step']}`")
+    if "starts" in options:
+        if options["starts"] not in STARTS:
+            raise ValueError(f"starts must be one of {', '.join(STARTS)}, not `{options['starts']}`")
+        if "pose" in options:
+            raise ValueError("give either a start pose or where start poses are drawn (starts), not both")
+        parsed["starts"] = options["starts"]
+    if "physics" in options:
+        if options["physics"] not in PHYSICS:
+            raise ValueError(f"physics must be one of {', '.join(PHYSICS)}, not `{options['physics']}`")
+        parsed["physics"] = options["physics"]
     return parsed
 
 
@@ -123,6 +150,8 @@ class KheperaHost(World):
     """The Khepera world behind the run loop (see the module docstring)."""
 
     inputs = INPUT_TYPES
+    scenarios = SCENARIOS
+    """The named comparisons of `bnc experiment --scenario` (world options each sets)."""
     default_until = "recharge_battery"
     """The paper's task: an episode lasts until the robot first recharges."""
 
@@ -131,16 +160,21 @@ class KheperaHost(World):
         network: ir.Network,
         *,
         layout: str = "paper",
+        density: float | None = None,
         noise: NoiseConfig = DEFAULT_NOISE,
         battery: BatteryModel = BatteryModel(),
         pose: Pose | None = None,
         plan_step: int = PLAN_STEP_TICKS,
+        physics: str = "auto",
+        starts: str = "anywhere",
     ) -> None:
         check_interface(network)
+        self.starts = STARTS[starts]
         self.network = network
         self.plan_step = plan_step
         self.start_pose = pose
-        self.simulator = KheperaWorld(get_layout(layout), noise=noise, battery=battery, pose=pose)
+        self.simulator = KheperaWorld(get_layout(layout, density), noise=noise, battery=battery, pose=pose,
+                                      physics=physics)
         self.model_simulator = noise_free(self.simulator)
         self.counts = tuple(network.init)
         declared = tuple(i.name for i in network.inputs)
@@ -148,8 +182,14 @@ class KheperaHost(World):
         """The inputs to hand over when the program declares only some (None: all)."""
         self.history = History()
 
+    def start(self, seed: int) -> Pose:
+        """The pose a run with ``seed`` starts from (the given one, or drawn from the seed)."""
+        if self.start_pose is not None:
+            return self.start_pose
+        return start_poses(self.simulator.layout, 1, seed, lamp_distance=self.starts)[0]
+
     def reset(self, seed: int) -> None:
-        self.simulator.reset(seed=seed, pose=self.start_pose)
+        self.simulator.reset(seed=seed, pose=self.start(seed))
         self.history = History()
         pose = self.simulator.pose
         self.history.x.append(pose.x)
@@ -172,6 +212,10 @@ class KheperaHost(World):
         history.battery.append(before)
         history.selected.append(selected)
         history.charged.append(charging)
+
+    def position(self) -> tuple[float, float]:
+        """The robot's centre (mm), for the livelock check."""
+        return self.history.x[-1], self.history.y[-1]
 
     def done(self) -> str | None:
         return STOP_BATTERY_EMPTY if self.simulator.battery <= 0.0 else None

@@ -3,7 +3,7 @@
 Both curves are plain functions of a distance (and, for light, an angle) so that the tests
 and `spec/khepera.md` can check the world against the documented formulas exactly.
 
-Sensor placement (Khepera I, DESIGN.md section 3b; x forward, y left, angles in degrees):
+Sensor placement (Khepera I; x forward, y left, angles in degrees):
 
     index      0    1    2    3    4    5     6     7
     faces     90   45    0    0  -45  -90   180   180

@@ -4,6 +4,10 @@ The paper's comparison, for any world (`runtime.experiment` has the design,
 `runtime.statistics` the statistics): N episodes, each run with the network alone and with planning, spread over
 worker processes (or a Dask cluster, ``--scheduler``) with a progress bar; the table goes to
 stdout, ``DIR/results.json``, ``DIR/results.csv``, ``DIR/timing.json`` and the plots to DIR.
+``--scenario NAME`` applies the world options of one of the world's named comparisons (its
+``scenarios``; Khepera's ``local`` starts near the light).  ``--layouts L1,L2,...`` runs the
+experiment once per layout into ``DIR/LAYOUT``, then writes a table over the layouts
+(``DIR/layouts.csv``, also printed) and ``DIR/layouts.png`` (`runtime.worlds.khepera_rooms`).
 """
 
 from __future__ import annotations
@@ -11,7 +15,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bndsl.cli.errors import InputError
+from pathlib import Path
+
+from bndsl.cli.errors import InputError, UsageError
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
 from bndsl.cli.commands._arguments import non_negative, positive
 from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options
@@ -31,29 +37,74 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--until", metavar="BEHAVIOR",
                         help="end each episode once BEHAVIOR is selected (default: the world's task, "
                              "recharge_battery for khepera, else when every goal holds)")
-    parser.add_argument("--layout", help="the arena (shorthand for -W layout=LAYOUT)")
+    parser.add_argument("--layout", help="the arena (shorthand for -W layout=LAYOUT), e.g. cluttered or random:SEED")
+    parser.add_argument("--layouts", metavar="L1,L2,...",
+                        help="run the experiment on each layout (into DIR/LAYOUT) and write a table and "
+                             "DIR/layouts.png of the ratio per layout; -W density applies to the random ones")
+    parser.add_argument("--scenario", metavar="NAME",
+                        help="one of the world's named comparisons, e.g. khepera's local (start 250-750 mm "
+                             "from the lamp: the paper's local comparison)")
     parser.add_argument("--no-plots", action="store_true", help="write the results only")
     add_execution_options(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    try:
+        network = load_or_report(args.file)
+    except ProgramInvalid:
+        return 1
+    if args.layout is not None and args.layouts is not None:
+        raise UsageError("give --layout or --layouts, not both")
+    options = parse_world_options(args.world_option)
+    if args.layout is not None:
+        options["layout"] = args.layout
+    layouts = None if args.layouts is None else [name.strip() for name in args.layouts.split(",")]
+    if layouts is not None and "" in layouts:
+        raise UsageError(f"--layouts expects LAYOUT,LAYOUT,..., got `{args.layouts}`")
+    from bndsl.runtime.worlds.khepera_rooms import options_for
+
+    world = open_world(args.file, args.world, network, options if layouts is None else options_for(options, layouts[0]))
+    if args.scenario is not None:
+        scenarios = getattr(world, "scenarios", None) or {}
+        if args.scenario not in scenarios:
+            known = ", ".join(scenarios) or "none"
+            raise UsageError(f"--scenario: world `{args.world}` has no scenario `{args.scenario}` (known: {known})")
+        options.update(scenarios[args.scenario])
+    until = args.until or world.default_until
+    if until is not None and until not in [b.name for b in network.behaviors]:
+        raise InputError(f"{args.file}: the experiment measures selections until `{until}`, "
+                         f"which `{network.name}` lacks")
+    if layouts is None:
+        open_world(args.file, args.world, network, options)      # the scenario's options fit too
+        return _experiment(args, network, options, until, Path(args.out))
+    from bndsl.runtime.worlds.khepera_rooms import directory_name, format_rows, summarize_directories, write_summary
+
+    for layout in layouts:                    # every layout's options are checked before the first trial
+        open_world(args.file, args.world, network, options_for(options, layout))
+    status, directories = 0, []
+    for layout in layouts:
+        print(f"== layout {layout}")
+        directories.append(Path(args.out) / directory_name(layout))
+        status = max(status, _experiment(args, network, options_for(options, layout), until, directories[-1]))
+    rows = summarize_directories(directories)
+    try:
+        written = write_summary(rows, args.out, plots=not args.no_plots)
+    except OSError as exc:
+        raise InputError(f"cannot write to `{args.out}`: {exc.strerror or exc}") from None
+    print(f"== {len(layouts)} layouts (recharged and medians: network alone / with planning)")
+    print(format_rows(rows))
+    print(f"wrote {', '.join(str(p) for p in written)}")
+    return status
+
+
+def _experiment(args: argparse.Namespace, network, options: dict[str, str], until: str | None, out: Path) -> int:
+    """One paired experiment with the world ``options``, written to ``out`` and printed."""
     from bndsl.cli.commands.sweep import open_executor_from_args
     from bndsl.runtime.experiment import DEFAULT_MAX_TICKS, mean_ms_per_decision, run_experiment
     from bndsl.runtime.experiment_report import format_table, write_results
     from bndsl.runtime.worlds import world_module
 
-    try:
-        network = load_or_report(args.file)
-    except ProgramInvalid:
-        return 1
-    options = parse_world_options(args.world_option)
-    if args.layout is not None:
-        options["layout"] = args.layout
-    until = args.until or open_world(args.file, args.world, network, options).default_until
-    if until is not None and until not in [b.name for b in network.behaviors]:
-        raise InputError(f"{args.file}: the experiment measures selections until `{until}`, "
-                         f"which `{network.name}` lacks")
     max_ticks = args.max_ticks or DEFAULT_MAX_TICKS
     progress = _progress(2 * args.trials)
     try:
@@ -65,9 +116,9 @@ def run(args: argparse.Namespace) -> int:
         if progress is not None:
             progress.close()
     try:
-        written = write_results(result, args.out, plots=not args.no_plots)
+        written = write_results(result, out, plots=not args.no_plots)
     except OSError as exc:
-        raise InputError(f"cannot write to `{args.out}`: {exc.strerror or exc}") from None
+        raise InputError(f"cannot write to `{out}`: {exc.strerror or exc}") from None
     print(format_table(result))
     ms = mean_ms_per_decision(result)
     if ms is not None:

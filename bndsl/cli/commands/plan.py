@@ -33,6 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="input values as a JSON object, or @FILE holding one (first line of a .jsonl)")
     add_world_arguments(parser, required=False, group=source)
     parser.add_argument("--seed", type=int, default=0, help="world seed with --world (default 0)")
+    parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT)")
     parser.add_argument("--format", choices=("text", "dot", "json"), default="text")
     add_plan_overrides(parser)
     parser.set_defaults(func=run, execute=None)
@@ -47,7 +48,10 @@ def run(args: argparse.Namespace) -> int:
 
     interpreter = Interpreter(network)
     if args.world is not None:
-        world = open_world(args.file, args.world, network, parse_world_options(args.world_option))
+        options = parse_world_options(args.world_option)
+        if args.layout is not None:
+            options["layout"] = args.layout
+        world = open_world(args.file, args.world, network, options)
         try:
             world.reset(args.seed)
             model = world.forward_model()

@@ -5,7 +5,9 @@ with ``ticks``, ``selections``, ``sequence``, ``goals``, ``achieved`` and ``stop
 command adds ``world``, ``plan`` (planning on or off), ``optimum`` (the length of the
 shortest behavior sequence reaching every goal, by breadth-first search, for symbolic
 worlds; null elsewhere or when none exists), ``planning`` (trees built, nodes, ms per
-decision; with ``--plan`` only) and ``world_summary`` (whatever the world reports).
+decision; with ``--plan`` only), ``stuck`` (with ``stop: "stuck"`` for a run that went
+round in circles: where and which behaviors, `runtime.livelock`) and ``world_summary``
+(whatever the world reports).
 """
 
 from __future__ import annotations
@@ -172,6 +174,8 @@ def describe(network: ir.Network, record, summary: dict) -> str:
         p = summary["planning"]
         line += f"; {p['decisions']} plans, {p['nodes_per_decision']} nodes and {p['ms_per_decision']} ms per plan"
     lines.append(line)
+    if record.stuck is not None:
+        lines.append(f"{network.name}: {record.stuck.describe()}")
     return "\n".join(lines)
 
 

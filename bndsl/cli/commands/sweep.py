@@ -53,6 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--until", metavar="BEHAVIOR", help="stop each episode once BEHAVIOR has been selected")
     parser.add_argument("--metric", choices=("selections", "ticks", "achieved"), default="selections",
                         help="what ranks the settings after the achieved rate (default selections)")
+    parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT)")
     parser.add_argument("--top", type=positive, default=5, help="settings shown in the table (default 5)")
     add_execution_options(parser)
     parser.set_defaults(func=run)
@@ -90,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
     except ProgramInvalid:
         return 1
     world_options = parse_world_options(args.world_option)
+    if args.layout is not None:
+        world_options["layout"] = args.layout
     _check_world(args, network, world_options)
     try:
         parameters = tuple(parse_parameter(text) for text in args.param)
