@@ -35,6 +35,10 @@ int strcmp(const char *, const char *); double fabs(double); int signbit_(double
 #define NAN (0.0 / 0.0)
 #define HUGE_VAL (1e308 * 10.0)
 #define INT_MAX 2147483647
+#define FLT_EVAL_METHOD 0
+#define FLT_RADIX 2
+#define DBL_MANT_DIG 53
+#define DBL_MAX_EXP 1024
 #define INT_MIN (-2147483647 - 1)
 #define EOF (-1)
 #define signbit(x) signbit_(x)

@@ -1,0 +1,186 @@
+"""Cross toolchains for the tests: the generated C built for other instruction sets and run.
+
+A `Target` is a C compiler with its flags and, for another instruction set, the QEMU
+user-mode emulator that runs its static executables on this machine.  `build_corpus`
+compiles many networks' `--main` drivers into one executable (each driver's ``main``
+renamed, a dispatcher calling them in turn over the input files named on its command
+line), so a target costs one compiler run and one emulator start, not one per case.
+
+Which targets can run here depends on what is installed (.ci/run installs all of them);
+`missing` says what a target lacks, and tests/conftest.py sums the skipped ones up in
+one line.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Sequence
+
+from bndsl import codegen, ir
+from bndsl.runtime import c_backend
+
+STRICT = ("-Wall", "-Wextra", "-Werror", "-pedantic")
+
+
+@dataclass(frozen=True)
+class Target:
+    """A compiler, its flags and the command that runs what it builds (empty: run directly)."""
+
+    name: str
+    description: str
+    cc: str
+    flags: tuple[str, ...]
+    runner: tuple[str, ...] = ()
+
+    def missing(self) -> list[str]:
+        """The tools of this target that are not on the PATH."""
+        return [tool for tool in (self.cc, *self.runner[:1]) if shutil.which(tool) is None]
+
+    def compile(self, sources: Sequence[str], cwd: Path, output: str | None = None,
+                extra: Sequence[str] = ()) -> None:
+        """Compile ``sources`` in ``cwd``: linked into ``output``, or to objects when None."""
+        tail = ["-c"] if output is None else ["-lm", "-o", output]
+        command = [self.cc, *self.command(extra), *sources, *tail]
+        result = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise AssertionError(f"{' '.join(command)} failed:\n{result.stderr[-4000:]}")
+
+    def command(self, extra: Sequence[str] = ()) -> list[str]:
+        return [*self.flags, *STRICT, *extra]
+
+    def run(self, executable: Path, arguments: Sequence[str], timeout: float = 120) -> str:
+        result = subprocess.run([*self.runner, str(executable), *arguments], capture_output=True,
+                                text=True, timeout=timeout)
+        if result.returncode != 0:
+            raise AssertionError(f"{self.name}: {executable.name} exited {result.returncode}: "
+                                 f"{result.stderr[-2000:]}")
+        return result.stdout
+
+
+# GNU C at -O3: the mode in which GCC contracts a * b + c into fused multiply-adds unless
+# the source says otherwise; aarch64 and s390x always have them, 32-bit ARM is the Khepera
+# IV's Cortex-A8 (VFPv3 and NEON, no fused multiply-add).  -static: qemu-user then needs
+# no target libraries.
+OPTIMIZED = ("-std=gnu11", "-O3")
+# GCC 12 at -O3 warns that maes89's conflict_mutual[i] could be written one past its end,
+# for i up to a count it cannot see is bounded by the array's length.
+GCC_OPTIMIZED = (*OPTIMIZED, "-Wno-stringop-overflow")
+LINUX_TARGETS = (
+    Target("armhf", "32-bit ARM, hard float (Cortex-A8)", "arm-linux-gnueabihf-gcc",
+           (*GCC_OPTIMIZED, "-static", "-mcpu=cortex-a8", "-mfpu=neon"), ("qemu-arm",)),
+    Target("aarch64", "64-bit ARM", "aarch64-linux-gnu-gcc", (*GCC_OPTIMIZED, "-static"), ("qemu-aarch64",)),
+    Target("s390x", "IBM Z, big-endian", "s390x-linux-gnu-gcc", (*GCC_OPTIMIZED, "-static"), ("qemu-s390x",)),
+)
+HOST_TARGETS = (
+    Target("gcc-native", "this machine, gcc -march=native", "gcc", (*GCC_OPTIMIZED, "-march=native")),
+    Target("clang-native", "this machine, clang -march=native", "clang", (*OPTIMIZED, "-march=native")),
+)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One network in one dialect over one input file; ``prefix`` is its C name."""
+
+    name: str
+    network: ir.Network
+    rule: str
+    inputs: Path
+
+    @property
+    def prefix(self) -> str:
+        return f"{self.name}_{self.rule}"
+
+
+def _dispatcher(prefixes: Sequence[str]) -> str:
+    """A ``main`` that runs driver k over the k-th file of its command line, a line holding
+    ``#`` after each, so one process prints every case's trace."""
+    lines = ["#include <stdio.h>", ""]
+    lines += [f"int {p}_driver(int argc, char **argv);" for p in prefixes]
+    lines += ["", "static int (*const drivers[])(int, char **) = {"]
+    lines += [f"    {p}_driver," for p in prefixes]
+    lines += [
+        "};", "",
+        "int main(int argc, char **argv)",
+        "{",
+        "    int k, status = 0;",
+        f"    for (k = 0; k + 1 < argc && k < {len(prefixes)}; ++k) {{",
+        "        char *args[3];",
+        "        args[0] = argv[0];",
+        "        args[1] = argv[k + 1];",
+        "        args[2] = 0;",
+        "        status |= drivers[k](2, args);",
+        "        puts(\"#\");",
+        "    }",
+        "    return status;",
+        "}", "",
+    ]
+    return "\n".join(lines)
+
+
+def corpus_sources(cases: Sequence[Case], transform=lambda name, text: text) -> dict[str, str]:
+    """The files of one executable running every case's driver (``transform`` may edit a
+    generated file's text, e.g. to show what a missing guarantee changes)."""
+    files: dict[str, str] = {}
+    for case in cases:
+        network = replace(case.network, name=case.prefix)     # a C prefix of its own
+        generated = codegen.generate(network, main=True, plan=False, rule=case.rule)
+        for name, text in generated.files.items():
+            if name == "main.c":
+                name, text = f"{case.prefix}_main.c", f"#define main {case.prefix}_driver\n" + text
+            files[name] = transform(name, text)
+    files["dispatch.c"] = _dispatcher([c.prefix for c in cases])
+    return files
+
+
+def build_corpus(target: Target, files: dict[str, str]) -> Path:
+    """The executable of ``target`` built from `corpus_sources` ``files``, once per content:
+    cached like `bnc step --backend c`'s builds (``$BNDSL_CACHE``).  The drivers are
+    compiled at -O1 (JSON reading and printing: integer code and library calls, half the
+    build's time), the networks with the target's own flags."""
+    digest = hashlib.sha256(" ".join([target.cc, *target.command()]).encode())
+    for name in sorted(files):
+        digest.update(name.encode() + b"\0" + files[name].encode() + b"\0")
+    directory = c_backend.cache_dir() / f"cross-{target.name}-{digest.hexdigest()[:24]}"
+    executable = directory / "corpus"
+    if executable.exists():
+        return executable
+    work = Path(tempfile.mkdtemp(prefix=f"cross-{target.name}-", dir=directory.parent))
+    for name, text in files.items():
+        (work / name).write_text(text, encoding="ascii")
+    drivers = sorted(n for n in files if n.endswith("_main.c") or n == "dispatch.c")
+    target.compile(drivers, work, extra=("-O1",))
+    networks = sorted(n for n in files if n.endswith(".c") and n not in drivers)
+    target.compile([*networks, *(n[:-2] + ".o" for n in drivers)], work, "corpus")
+    try:
+        work.rename(directory)
+    except OSError:                 # built meanwhile by another process
+        shutil.rmtree(work, ignore_errors=True)
+    return executable
+
+
+def run_corpus(target: Target, executable: Path, cases: Sequence[Case]) -> dict[str, list[str]]:
+    """Each case's trace lines as the target's executable prints them, by prefix."""
+    out = target.run(executable, [str(c.inputs) for c in cases])
+    chunks = out.split("#\n")
+    assert len(chunks) == len(cases) + 1 and chunks[-1] == "", f"{target.name}: output not in {len(cases)} parts"
+    return {case.prefix: chunk.splitlines() for case, chunk in zip(cases, chunks)}
+
+
+def targets() -> tuple[Target, ...]:
+    """Every target the cross tests build for."""
+    return LINUX_TARGETS + HOST_TARGETS
+
+
+def summary() -> str:
+    """One line: the targets that ran, and those skipped with what they lack."""
+    ran = [t.name for t in targets() if not t.missing()]
+    skipped = [f"{t.name} (no {', '.join(t.missing())})" for t in targets() if t.missing()]
+    if not skipped:
+        return f"cross targets: all {len(ran)} ran ({', '.join(ran)})"
+    return (f"cross targets skipped: {'; '.join(skipped)} -- ran: {', '.join(ran) or 'none'}"
+            " (.ci/run installs them with apt-get)")

@@ -1,0 +1,114 @@
+"""The generated C on other instruction sets and compilers: the interpreter's bytes.
+
+Every conformance case (spec/conformance/, the Khepera recording and the 55-behavior
+network that fused multiply-adds used to change among them) in both dialects, built
+once per target as one executable (tests/cross_targets.py) and run under qemu-user for
+32-bit ARM, 64-bit ARM and big-endian s390x, and natively with gcc and clang at
+``-std=gnu11 -O3 -march=native``; every trace line must equal the interpreter's
+`bnc step` line byte for byte.  Without the generated file's arithmetic guarantees the
+55-behavior network's bits change on a target with fused multiply-add, which shows
+what the guarantees hold.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+import bndsl
+from bndsl import codegen
+from bndsl.runtime.trace import format_record, run_trace
+from cross_targets import (HOST_TARGETS, LINUX_TARGETS, STRICT, Case, Target, build_corpus, corpus_sources,
+                           run_corpus)
+from test_conformance import CASES, CORPUS, load_case
+
+RULES = ("mkc", "maes89")
+CROSS_CASES = [Case(name, bndsl.load(CORPUS / name / "network.bn"), rule, CORPUS / name / "inputs.jsonl")
+               for name in CASES for rule in RULES]
+GUARANTEES = re.compile(r"/\* The arithmetic this file needs.*?#endif\n(?=#if INT_MAX)", re.S)
+
+
+def interpreter_lines(case: Case) -> list[str]:
+    _, inputs, _ = load_case(case.name)
+    return [format_record(record) for record in run_trace(case.network, inputs, case.rule)]
+
+
+@pytest.fixture(scope="module")
+def sources() -> dict[str, str]:
+    """The corpus's C files, generated once for every target."""
+    return corpus_sources(CROSS_CASES)
+
+
+@pytest.fixture(scope="module")
+def reference() -> dict[str, list[str]]:
+    return {case.prefix: interpreter_lines(case) for case in CROSS_CASES}
+
+
+def first_difference(got: list[str], want: list[str]) -> str | None:
+    if len(got) != len(want):
+        return f"{len(got)} lines, expected {len(want)}"
+    for tick, (a, b) in enumerate(zip(got, want)):
+        if a != b:
+            return f"tick {tick}:\n  got  {a[:300]}\n  want {b[:300]}"
+    return None
+
+
+def require(target: Target) -> None:
+    missing = target.missing()
+    if missing:
+        pytest.skip(f"{target.name}: {', '.join(missing)} not installed")
+
+
+@pytest.mark.parametrize("target", LINUX_TARGETS + HOST_TARGETS, ids=lambda t: t.name)
+def test_every_case_traces_the_interpreters_bytes(target: Target, sources, reference):
+    require(target)
+    traces = run_corpus(target, build_corpus(target, sources), CROSS_CASES)
+    wrong = {prefix: diff for prefix, lines in traces.items()
+             if (diff := first_difference(lines, reference[prefix])) is not None}
+    assert not wrong, f"{target.name} ({target.description}): " + "; ".join(f"{p}: {d}" for p, d in wrong.items())
+
+
+def test_without_the_guarantees_fused_multiply_adds_change_the_bits(reference):
+    """GCC's GNU modes contract `into[b] += k * a[j]` where the CPU fuses: 64-bit ARM
+    always can, so with the guarantee lines cut out the 55-behavior trace differs."""
+    target = LINUX_TARGETS[1]
+    require(target)
+    cases = [c for c in CROSS_CASES if c.name == "contraction" and c.rule == "mkc"]
+
+    def strip(name: str, text: str) -> str:
+        if not name.endswith("_main.c") and name.endswith(".c") and name != "dispatch.c":
+            text, count = GUARANTEES.subn("", text)
+            assert count == 1, name
+        return text
+
+    traces = run_corpus(target, build_corpus(target, corpus_sources(cases, strip)), cases)
+    assert first_difference(traces[cases[0].prefix], reference[cases[0].prefix]) is not None
+
+
+@pytest.mark.parametrize("flags, message", [
+    (("-mfpmath=387",), "double arithmetic in double precision"),
+    (("-ffast-math",), "-ffast-math"),
+    (("-ffinite-math-only",), "-ffast-math"),
+])
+def test_builds_that_would_change_the_arithmetic_stop_with_a_message(flags, message, tmp_path: Path):
+    target = HOST_TARGETS[0]
+    require(target)
+    case = next(c for c in CROSS_CASES if c.name == "khepera")
+    files = codegen.generate(case.network).write(tmp_path)
+    source = next(str(p) for p in files if p.suffix == ".c")
+    result = subprocess.run([target.cc, "-std=c99", *STRICT, *flags, "-c", source, "-o", str(tmp_path / "x.o")],
+                            capture_output=True, text=True)
+    assert result.returncode != 0 and message in result.stderr
+
+
+def test_the_summary_line_names_each_skipped_target_and_what_it_lacks(monkeypatch):
+    import cross_targets
+    which = cross_targets.shutil.which
+    monkeypatch.setattr(cross_targets.shutil, "which",
+                        lambda tool: None if tool in {"qemu-s390x", "clang"} else which(tool))
+    line = cross_targets.summary()
+    assert "\n" not in line and line.startswith("cross targets skipped: ")
+    assert "s390x (no qemu-s390x)" in line and "clang-native (no clang)" in line
