@@ -6,7 +6,7 @@ import pytest
 
 import cross_targets
 
-CROSS_MODULES = {"test_cross_targets.py"}
+CROSS_MODULES = {"test_cross_targets.py", "test_examples_c.py"}
 _collected = pytest.StashKey[bool]()
 
 

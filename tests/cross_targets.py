@@ -27,19 +27,32 @@ from bndsl.runtime import c_backend
 STRICT = ("-Wall", "-Wextra", "-Werror", "-pedantic")
 
 
+# GNU C at -O3: the mode in which GCC contracts a * b + c into fused multiply-adds unless
+# the source says otherwise.  GCC 12 at -O3 also warns that maes89's conflict_mutual[i]
+# could be written one past its end, for i up to a count it cannot see is bounded by the
+# array's length: that warning is off.
+OPTIMIZED = ("-std=gnu11", "-O3")
+GCC_OPTIMIZED = (*OPTIMIZED, "-Wno-stringop-overflow")
+
+
 @dataclass(frozen=True)
 class Target:
-    """A compiler, its flags and the command that runs what it builds (empty: run directly)."""
+    """A compiler, its language mode and optimization (``mode``), the flags that choose the
+    machine, and the command that runs what it builds (empty: run directly)."""
 
     name: str
     description: str
     cc: str
-    flags: tuple[str, ...]
+    machine: tuple[str, ...] = ()
     runner: tuple[str, ...] = ()
+    mode: tuple[str, ...] = GCC_OPTIMIZED
 
     def missing(self) -> list[str]:
         """The tools of this target that are not on the PATH."""
         return [tool for tool in (self.cc, *self.runner[:1]) if shutil.which(tool) is None]
+
+    def command(self, extra: Sequence[str] = ()) -> list[str]:
+        return [*self.mode, *self.machine, *STRICT, *extra]
 
     def compile(self, sources: Sequence[str], cwd: Path, output: str | None = None,
                 extra: Sequence[str] = ()) -> None:
@@ -50,9 +63,6 @@ class Target:
         if result.returncode != 0:
             raise AssertionError(f"{' '.join(command)} failed:\n{result.stderr[-4000:]}")
 
-    def command(self, extra: Sequence[str] = ()) -> list[str]:
-        return [*self.flags, *STRICT, *extra]
-
     def run(self, executable: Path, arguments: Sequence[str], timeout: float = 120) -> str:
         result = subprocess.run([*self.runner, str(executable), *arguments], capture_output=True,
                                 text=True, timeout=timeout)
@@ -62,23 +72,26 @@ class Target:
         return result.stdout
 
 
-# GNU C at -O3: the mode in which GCC contracts a * b + c into fused multiply-adds unless
-# the source says otherwise; aarch64 and s390x always have them, 32-bit ARM is the Khepera
-# IV's Cortex-A8 (VFPv3 and NEON, no fused multiply-add).  -static: qemu-user then needs
-# no target libraries.
-OPTIMIZED = ("-std=gnu11", "-O3")
-# GCC 12 at -O3 warns that maes89's conflict_mutual[i] could be written one past its end,
-# for i up to a count it cannot see is bounded by the array's length.
-GCC_OPTIMIZED = (*OPTIMIZED, "-Wno-stringop-overflow")
+# aarch64 and s390x always have fused multiply-add; 32-bit ARM is the Khepera IV's
+# Cortex-A8 (VFPv3 and NEON, no fused multiply-add).  -static: qemu-user then needs no
+# target libraries.
 LINUX_TARGETS = (
     Target("armhf", "32-bit ARM, hard float (Cortex-A8)", "arm-linux-gnueabihf-gcc",
-           (*GCC_OPTIMIZED, "-static", "-mcpu=cortex-a8", "-mfpu=neon"), ("qemu-arm",)),
-    Target("aarch64", "64-bit ARM", "aarch64-linux-gnu-gcc", (*GCC_OPTIMIZED, "-static"), ("qemu-aarch64",)),
-    Target("s390x", "IBM Z, big-endian", "s390x-linux-gnu-gcc", (*GCC_OPTIMIZED, "-static"), ("qemu-s390x",)),
+           ("-static", "-mcpu=cortex-a8", "-mfpu=neon"), ("qemu-arm",)),
+    Target("aarch64", "64-bit ARM", "aarch64-linux-gnu-gcc", ("-static",), ("qemu-aarch64",)),
+    Target("s390x", "IBM Z, big-endian", "s390x-linux-gnu-gcc", ("-static",), ("qemu-s390x",)),
 )
 HOST_TARGETS = (
-    Target("gcc-native", "this machine, gcc -march=native", "gcc", (*GCC_OPTIMIZED, "-march=native")),
-    Target("clang-native", "this machine, clang -march=native", "clang", (*OPTIMIZED, "-march=native")),
+    Target("gcc-native", "this machine, gcc -march=native", "gcc", ("-march=native",)),
+    Target("clang-native", "this machine, clang -march=native", "clang", ("-march=native",), mode=OPTIMIZED),
+)
+# Bare metal: Cortex-M4 with its single-precision FPU (doubles in software either way) and
+# Cortex-M3 without one, as QEMU's MPS2 boards AN386 and AN385 emulate them.
+BARE_METAL_TARGETS = (
+    Target("cortex-m4", "Cortex-M4F, bare metal (mps2-an386)", "arm-none-eabi-gcc",
+           ("-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16"), ("qemu-system-arm",)),
+    Target("cortex-m3", "Cortex-M3, bare metal (mps2-an385)", "arm-none-eabi-gcc",
+           ("-mcpu=cortex-m3", "-mthumb"), ("qemu-system-arm",)),
 )
 
 
@@ -173,7 +186,7 @@ def run_corpus(target: Target, executable: Path, cases: Sequence[Case]) -> dict[
 
 def targets() -> tuple[Target, ...]:
     """Every target the cross tests build for."""
-    return LINUX_TARGETS + HOST_TARGETS
+    return LINUX_TARGETS + HOST_TARGETS + BARE_METAL_TARGETS
 
 
 def summary() -> str:
