@@ -14,6 +14,7 @@ one line.
 from __future__ import annotations
 
 import hashlib
+import json
 import shutil
 import subprocess
 import tempfile
@@ -22,7 +23,10 @@ from pathlib import Path
 from typing import Sequence
 
 from bndsl import codegen, ir
+from bndsl.codegen import cortex_m
 from bndsl.runtime import c_backend
+from bndsl.runtime.bare_metal import input_rows, trace_records
+from bndsl.runtime.trace import format_record
 
 STRICT = ("-Wall", "-Wextra", "-Werror", "-pedantic")
 
@@ -46,6 +50,7 @@ class Target:
     machine: tuple[str, ...] = ()
     runner: tuple[str, ...] = ()
     mode: tuple[str, ...] = GCC_OPTIMIZED
+    bare_metal = False
 
     def missing(self) -> list[str]:
         """The tools of this target that are not on the PATH."""
@@ -72,6 +77,33 @@ class Target:
         return result.stdout
 
 
+@dataclass(frozen=True)
+class BoardTarget(Target):
+    """A bare-metal target run on a board QEMU emulates; the program's semihosting output
+    goes to a file, so that QEMU's own messages cannot mix with it."""
+
+    board: str = ""
+    bare_metal = True
+    LINK = ("-nostartfiles", "-T", "cortex_m.ld")
+
+    def compile(self, sources: Sequence[str], cwd: Path, output: str | None = None,
+                extra: Sequence[str] = ()) -> None:
+        super().compile(sources, cwd, output, extra if output is None else (*extra, *self.LINK))
+
+    def run(self, executable: Path, arguments: Sequence[str] = (), timeout: float = 120) -> str:
+        with tempfile.TemporaryDirectory(prefix="cross-semihosting-") as scratch:
+            out = Path(scratch) / "out.txt"
+            command = [*self.runner, "-M", self.board, "-display", "none", "-monitor", "none", "-serial", "null",
+                       "-chardev", f"file,id=out,path={out}", "-semihosting-config",
+                       "enable=on,target=native,chardev=out", "-kernel", str(executable)]
+            result = subprocess.run(command, capture_output=True, text=True, timeout=timeout)
+            text = out.read_text() if out.exists() else ""
+        if result.returncode != 0:
+            raise AssertionError(f"{self.name}: {executable.name} exited {result.returncode}: "
+                                 f"{result.stderr[-2000:]} {text[-2000:]}")
+        return text
+
+
 # aarch64 and s390x always have fused multiply-add; 32-bit ARM is the Khepera IV's
 # Cortex-A8 (VFPv3 and NEON, no fused multiply-add).  -static: qemu-user then needs no
 # target libraries.
@@ -88,10 +120,11 @@ HOST_TARGETS = (
 # Bare metal: Cortex-M4 with its single-precision FPU (doubles in software either way) and
 # Cortex-M3 without one, as QEMU's MPS2 boards AN386 and AN385 emulate them.
 BARE_METAL_TARGETS = (
-    Target("cortex-m4", "Cortex-M4F, bare metal (mps2-an386)", "arm-none-eabi-gcc",
-           ("-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16"), ("qemu-system-arm",)),
-    Target("cortex-m3", "Cortex-M3, bare metal (mps2-an385)", "arm-none-eabi-gcc",
-           ("-mcpu=cortex-m3", "-mthumb"), ("qemu-system-arm",)),
+    BoardTarget("cortex-m4", "Cortex-M4F, bare metal (mps2-an386)", "arm-none-eabi-gcc",
+                ("-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16"), ("qemu-system-arm",),
+                board="mps2-an386"),
+    BoardTarget("cortex-m3", "Cortex-M3, bare metal (mps2-an385)", "arm-none-eabi-gcc",
+                ("-mcpu=cortex-m3", "-mthumb"), ("qemu-system-arm",), board="mps2-an385"),
 )
 
 
@@ -135,26 +168,50 @@ def _dispatcher(prefixes: Sequence[str]) -> str:
     return "\n".join(lines)
 
 
-def corpus_sources(cases: Sequence[Case], transform=lambda name, text: text) -> dict[str, str]:
-    """The files of one executable running every case's driver (``transform`` may edit a
-    generated file's text, e.g. to show what a missing guarantee changes)."""
+def _board_dispatcher(prefixes: Sequence[str]) -> str:
+    """The bare-metal ``main``: every case's harness in turn (their input tables are
+    compiled in), a line holding ``#`` after each."""
+    lines = ["void cortex_m_write(const char *text);", ""]
+    lines += [f"int {p}_harness(void);" for p in prefixes]
+    lines += ["", "int main(void)", "{", "    int status = 0;"]
+    for p in prefixes:
+        lines += [f"    status |= {p}_harness();", '    cortex_m_write("#\\n");']
+    lines += ["    return status;", "}", ""]
+    return "\n".join(lines)
+
+
+def _records(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def corpus_sources(cases: Sequence[Case], transform=lambda name, text: text, bare_metal: bool = False) -> dict[str, str]:
+    """The files of one executable running every case's driver, or with ``bare_metal``
+    its Cortex-M harness (``transform`` may edit a generated file's text, e.g. to show
+    what a missing guarantee changes)."""
     files: dict[str, str] = {}
     for case in cases:
         network = replace(case.network, name=case.prefix)     # a C prefix of its own
-        generated = codegen.generate(network, main=True, plan=False, rule=case.rule)
+        harness = None
+        if bare_metal:
+            harness = cortex_m.input_table(network, input_rows(network, _records(case.inputs)))
+        generated = codegen.generate(network, main=not bare_metal, plan=False, rule=case.rule, harness=harness)
         for name, text in generated.files.items():
-            if name == "main.c":
-                name, text = f"{case.prefix}_main.c", f"#define main {case.prefix}_driver\n" + text
-            files[name] = transform(name, text)
-    files["dispatch.c"] = _dispatcher([c.prefix for c in cases])
+            if name in ("main.c", "harness.c"):
+                role = "driver" if name == "main.c" else "harness"
+                name, text = f"{case.prefix}_{name}", f"#define main {case.prefix}_{role}\n" + text
+            files.setdefault(name, transform(name, text))
+    files["dispatch.c"] = (_board_dispatcher if bare_metal else _dispatcher)([c.prefix for c in cases])
     return files
+
+
+SUPPORT = ("_main.c", "_harness.c", "dispatch.c", "cortex_m_startup.c")
 
 
 def build_corpus(target: Target, files: dict[str, str]) -> Path:
     """The executable of ``target`` built from `corpus_sources` ``files``, once per content:
     cached like `bnc step --backend c`'s builds (``$BNDSL_CACHE``).  The drivers are
     compiled at -O1 (JSON reading and printing: integer code and library calls, half the
-    build's time), the networks with the target's own flags."""
+    build's time), the networks with the target's own flags.  (`SUPPORT` names them.)"""
     digest = hashlib.sha256(" ".join([target.cc, *target.command()]).encode())
     for name in sorted(files):
         digest.update(name.encode() + b"\0" + files[name].encode() + b"\0")
@@ -165,7 +222,7 @@ def build_corpus(target: Target, files: dict[str, str]) -> Path:
     work = Path(tempfile.mkdtemp(prefix=f"cross-{target.name}-", dir=directory.parent))
     for name, text in files.items():
         (work / name).write_text(text, encoding="ascii")
-    drivers = sorted(n for n in files if n.endswith("_main.c") or n == "dispatch.c")
+    drivers = sorted(n for n in files if n.endswith(SUPPORT))
     target.compile(drivers, work, extra=("-O1",))
     networks = sorted(n for n in files if n.endswith(".c") and n not in drivers)
     target.compile([*networks, *(n[:-2] + ".o" for n in drivers)], work, "corpus")
@@ -177,11 +234,18 @@ def build_corpus(target: Target, files: dict[str, str]) -> Path:
 
 
 def run_corpus(target: Target, executable: Path, cases: Sequence[Case]) -> dict[str, list[str]]:
-    """Each case's trace lines as the target's executable prints them, by prefix."""
-    out = target.run(executable, [str(c.inputs) for c in cases])
+    """Each case's trace lines as the target's executable prints them, by prefix: the
+    JSON lines of `bnc step` (a bare-metal harness's bit patterns read back into them)."""
+    out = target.run(executable, [] if target.bare_metal else [str(c.inputs) for c in cases])
     chunks = out.split("#\n")
     assert len(chunks) == len(cases) + 1 and chunks[-1] == "", f"{target.name}: output not in {len(cases)} parts"
-    return {case.prefix: chunk.splitlines() for case, chunk in zip(cases, chunks)}
+    traces = {}
+    for case, chunk in zip(cases, chunks):
+        lines = chunk.splitlines()
+        if target.bare_metal:
+            lines = [format_record(r) for r in trace_records(case.network, lines)]
+        traces[case.prefix] = lines
+    return traces
 
 
 def targets() -> tuple[Target, ...]:

@@ -1,10 +1,11 @@
-"""The generated C on other instruction sets and compilers: the interpreter's bytes.
+"""The generated C on other instruction sets, compilers and bare metal: the interpreter's bytes.
 
 Every conformance case (spec/conformance/, the Khepera recording and the 55-behavior
 network that fused multiply-adds used to change among them) in both dialects, built
 once per target as one executable (tests/cross_targets.py) and run under qemu-user for
-32-bit ARM, 64-bit ARM and big-endian s390x, and natively with gcc and clang at
-``-std=gnu11 -O3 -march=native``; every trace line must equal the interpreter's
+32-bit ARM, 64-bit ARM and big-endian s390x, natively with gcc and clang at
+``-std=gnu11 -O3 -march=native``, and as `bnc compile --target cortex-m` harnesses on
+QEMU's Cortex-M4 and Cortex-M3 boards; every trace line must equal the interpreter's
 `bnc step` line byte for byte.  Without the generated file's arithmetic guarantees the
 55-behavior network's bits change on a target with fused multiply-add, which shows
 what the guarantees hold.
@@ -21,7 +22,7 @@ import pytest
 import bndsl
 from bndsl import codegen
 from bndsl.runtime.trace import format_record, run_trace
-from cross_targets import (HOST_TARGETS, LINUX_TARGETS, STRICT, Case, Target, build_corpus, corpus_sources,
+from cross_targets import (BARE_METAL_TARGETS, HOST_TARGETS, LINUX_TARGETS, STRICT, Case, Target, build_corpus, corpus_sources,
                            run_corpus)
 from test_conformance import CASES, CORPUS, load_case
 
@@ -62,9 +63,20 @@ def require(target: Target) -> None:
         pytest.skip(f"{target.name}: {', '.join(missing)} not installed")
 
 
-@pytest.mark.parametrize("target", LINUX_TARGETS + HOST_TARGETS, ids=lambda t: t.name)
-def test_every_case_traces_the_interpreters_bytes(target: Target, sources, reference):
+@pytest.fixture(scope="module")
+def board_sources() -> dict[str, str]:
+    """The corpus as Cortex-M harnesses, their inputs compiled in."""
+    return corpus_sources(CROSS_CASES, bare_metal=True)
+
+
+@pytest.mark.parametrize("target", LINUX_TARGETS + HOST_TARGETS + BARE_METAL_TARGETS, ids=lambda t: t.name)
+def test_every_case_traces_the_interpreters_bytes(target: Target, reference, request):
+    """Bare-metal targets run `bnc compile --target cortex-m`'s harness on QEMU's MPS2
+    boards, with and without an FPU (its single-precision unit leaves doubles to the
+    software routines either way), linked without start files, so that any use of the
+    heap would fail to link (newlib's malloc needs `_sbrk`, which nothing provides)."""
     require(target)
+    sources = request.getfixturevalue("board_sources" if target.bare_metal else "sources")
     traces = run_corpus(target, build_corpus(target, sources), CROSS_CASES)
     wrong = {prefix: diff for prefix, lines in traces.items()
              if (diff := first_difference(lines, reference[prefix])) is not None}
@@ -112,3 +124,26 @@ def test_the_summary_line_names_each_skipped_target_and_what_it_lacks(monkeypatc
     line = cross_targets.summary()
     assert "\n" not in line and line.startswith("cross targets skipped: ")
     assert "s390x (no qemu-s390x)" in line and "clang-native (no clang)" in line
+
+
+def test_bnc_compile_target_cortex_m_writes_the_harness_and_checks_its_inputs(tmp_path: Path, capsys):
+    from bndsl.cli.main import main
+
+    chain = str(CORPUS / "chain" / "network.bn")
+    out = tmp_path / "out"
+    assert main(["compile", chain, "-o", str(out), "--target", "cortex-m",
+                 "--inputs", str(CORPUS / "chain" / "inputs.jsonl")]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["chain.c", "chain.h", "cortex_m.ld", "cortex_m_startup.c",
+                                                      "harness.c"]
+    harness = (out / "harness.c").read_text()
+    assert "#define HARNESS_TICKS 4\n" in harness and "harness_counts" in harness   # chain sets its `start`
+    assert main(["compile", chain, "-o", str(tmp_path / "zeros"), "--target", "cortex-m"]) == 0
+    assert "#define HARNESS_TICKS 1\n" in (tmp_path / "zeros" / "harness.c").read_text()
+    capsys.readouterr()
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"nonsense": 1}\n')
+    assert main(["compile", chain, "-o", str(tmp_path / "bad"), "--target", "cortex-m", "--inputs", str(bad)]) == 1
+    assert main(["compile", chain, "-o", str(tmp_path / "host"), "--inputs", str(bad)]) == 2
+    errors = capsys.readouterr().err.splitlines()
+    assert errors == [f"bnc: error: {bad}:1: unknown input `nonsense`",
+                      "bnc: error: --inputs is the harness's input table: it needs --target cortex-m"]

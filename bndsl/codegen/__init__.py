@@ -14,6 +14,7 @@ from pathlib import Path
 import jinja2
 
 from bndsl import ir
+from bndsl.codegen import cortex_m
 from bndsl.codegen.model import Context, build_context
 
 TEMPLATES = Path(__file__).with_name("templates")
@@ -72,10 +73,12 @@ def _int_needed(ctx: Context) -> int:
     return max(sizes)
 
 
-def generate(network: ir.Network, *, main: bool = False, plan: bool = True, rule: str | None = None) -> Generated:
+def generate(network: ir.Network, *, main: bool = False, plan: bool = True, rule: str | None = None,
+             harness: cortex_m.InputTable | None = None) -> Generated:
     """C sources for ``network``; ``main`` adds the `bnc step`-compatible driver,
     ``plan=False`` leaves the behavior search tree out even when the program has a plan,
-    ``rule`` overrides the program's spreading dialect."""
+    ``rule`` overrides the program's spreading dialect, ``harness`` adds the bare-metal
+    Cortex-M harness over that input table with its start-up and linker script."""
     ctx = build_context(network, plan=plan, rule=rule)
     env = _environment()
     values = {"ctx": ctx, "P": ctx.prefix, "PU": ctx.PREFIX, "guard": f"{ctx.PREFIX}_H",
@@ -86,4 +89,7 @@ def generate(network: ir.Network, *, main: bool = False, plan: bool = True, rule
     }
     if main:
         files["main.c"] = env.get_template("main.c.j2").render(values)
+    if harness is not None:
+        for name, template in cortex_m.FILES.items():
+            files[name] = env.get_template(template).render(values, harness=harness)
     return Generated(files, ctx)

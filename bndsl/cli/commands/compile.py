@@ -1,7 +1,9 @@
-"""`bnc compile FILE -o DIR [--main] [--no-plan] [--rule R] [--report]`: the network as C99.
+"""`bnc compile FILE -o DIR [--main] [--no-plan] [--rule R] [--report] [--target T]`: C99.
 
 Writes ``DIR/NAME.h`` and ``DIR/NAME.c`` (and with ``--main`` ``DIR/main.c``, a driver
 printing the trace lines of `bnc step`); `spec/c_backend.md` documents the generated API.
+``--target cortex-m`` adds a bare-metal harness running the network over the records of
+``--inputs IN.jsonl`` compiled in, its start-up code and linker script.
 ``--report`` prints the exact RAM (caller-owned structs) and ROM (tables) the network needs.
 """
 
@@ -11,7 +13,8 @@ import argparse
 import sys
 
 from bndsl import codegen
-from bndsl.cli.errors import InputError
+from bndsl.cli.errors import InputError, UsageError
+from bndsl.codegen import cortex_m
 from bndsl.codegen.report import render
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
 
@@ -24,17 +27,28 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-plan", action="store_true", help="leave the behavior search tree out")
     parser.add_argument("--rule", choices=("mkc", "maes89"), help="override the program's spreading rules")
     parser.add_argument("--report", action="store_true", help="print the RAM and table sizes")
+    parser.add_argument("--target", choices=("host", "cortex-m"), default="host",
+                        help="cortex-m: also harness.c, cortex_m_startup.c and cortex_m.ld, a bare-metal "
+                             "program printing the trace through semihosting")
+    parser.add_argument("--inputs", metavar="IN.jsonl",
+                        help="with --target cortex-m: the records the harness runs (default: one tick of zeros)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     if not args.output and not args.report:
         raise InputError("nothing to do: give -o DIR (and/or --report)")
+    if args.inputs and args.target != "cortex-m":
+        raise UsageError("--inputs is the harness's input table: it needs --target cortex-m")
     try:
         network = load_or_report(args.file)
     except ProgramInvalid:
         return 1
-    generated = codegen.generate(network, main=args.main, plan=not args.no_plan, rule=args.rule)
+    harness = None
+    if args.target == "cortex-m":
+        harness = _harness_table(network, args.inputs)
+    generated = codegen.generate(network, main=args.main, plan=not args.no_plan, rule=args.rule,
+                                 harness=harness)
     if args.output:
         try:
             written = generated.write(args.output)
@@ -45,3 +59,13 @@ def run(args: argparse.Namespace) -> int:
     if args.report:
         print(render(generated.context))
     return 0
+
+
+def _harness_table(network, inputs: str | None) -> cortex_m.InputTable:
+    """The harness's inputs: the records of ``inputs``, checked as `bnc step` checks them."""
+    from bndsl.cli.commands.step import read_inputs
+    from bndsl.runtime.bare_metal import input_rows
+    from bndsl.runtime.interpreter import Interpreter
+
+    records = list(read_inputs(inputs, Interpreter(network))) if inputs else []
+    return cortex_m.input_table(network, input_rows(network, records))
