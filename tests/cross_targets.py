@@ -62,11 +62,20 @@ class Target:
     def compile(self, sources: Sequence[str], cwd: Path, output: str | None = None,
                 extra: Sequence[str] = ()) -> None:
         """Compile ``sources`` in ``cwd``: linked into ``output``, or to objects when None."""
+        self.objects([(sources, extra)], cwd, output)
+
+    def objects(self, batches: Sequence[tuple[Sequence[str], Sequence[str]]], cwd: Path,
+                output: str | None = None) -> None:
+        """Compile each batch (sources, extra flags) in its own compiler process, all at
+        once (the machine has two cores); to objects, or linked into ``output``."""
         tail = ["-c"] if output is None else ["-lm", "-o", output]
-        command = [self.cc, *self.command(extra), *sources, *tail]
-        result = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
-        if result.returncode != 0:
-            raise AssertionError(f"{' '.join(command)} failed:\n{result.stderr[-4000:]}")
+        commands = [[self.cc, *self.command(extra), *sources, *tail] for sources, extra in batches]
+        running = [subprocess.Popen(c, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                   for c in commands]
+        for command, process in zip(commands, running):
+            _, errors = process.communicate()
+            if process.returncode != 0:
+                raise AssertionError(f"{' '.join(command)} failed:\n{errors[-4000:]}")
 
     def run(self, executable: Path, arguments: Sequence[str], timeout: float = 120) -> str:
         result = subprocess.run([*self.runner, str(executable), *arguments], capture_output=True,
@@ -209,9 +218,11 @@ SUPPORT = ("_main.c", "_harness.c", "dispatch.c", "cortex_m_startup.c")
 
 def build_corpus(target: Target, files: dict[str, str]) -> Path:
     """The executable of ``target`` built from `corpus_sources` ``files``, once per content:
-    cached like `bnc step --backend c`'s builds (``$BNDSL_CACHE``).  The drivers are
-    compiled at -O1 (JSON reading and printing: integer code and library calls, half the
-    build's time), the networks with the target's own flags.  (`SUPPORT` names them.)"""
+    cached like `bnc step --backend c`'s builds (``$BNDSL_CACHE``).  The networks are
+    compiled with the target's own flags; the drivers, harnesses and start-up (`SUPPORT`)
+    at -O0, in a second compiler process beside them: input reading, printing and
+    dispatch, integer code and library calls whose output no optimization changes, which
+    at -O3 took 40 % of a target's build."""
     digest = hashlib.sha256(" ".join([target.cc, *target.command()]).encode())
     for name in sorted(files):
         digest.update(name.encode() + b"\0" + files[name].encode() + b"\0")
@@ -219,13 +230,14 @@ def build_corpus(target: Target, files: dict[str, str]) -> Path:
     executable = directory / "corpus"
     if executable.exists():
         return executable
+    directory.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(prefix=f"cross-{target.name}-", dir=directory.parent))
     for name, text in files.items():
         (work / name).write_text(text, encoding="ascii")
     drivers = sorted(n for n in files if n.endswith(SUPPORT))
-    target.compile(drivers, work, extra=("-O1",))
     networks = sorted(n for n in files if n.endswith(".c") and n not in drivers)
-    target.compile([*networks, *(n[:-2] + ".o" for n in drivers)], work, "corpus")
+    target.objects([(drivers, ("-O0",)), (networks, ())], work)
+    target.compile([n[:-2] + ".o" for n in (*drivers, *networks)], work, "corpus")
     try:
         work.rename(directory)
     except OSError:                 # built meanwhile by another process
