@@ -2,8 +2,8 @@
 
 The package has three layers, each importing only the ones below it:
 
-* the language and compiler — `bndsl.parser`, `bndsl.checker`, `bndsl.ir`, `bndsl.linkgraph`,
-  `bndsl.formatter`, `bndsl.exporters`, `bndsl.codegen`;
+* the language and compiler — `bndsl.parser`, `bndsl.checker`, `bndsl.ir`, `bndsl.linkplan`,
+  `bndsl.rules`, `bndsl.linkgraph`, `bndsl.formatter`, `bndsl.exporters`, `bndsl.codegen`;
 * execution — `bndsl.runtime` (interpreter, planner, worlds, C backend, experiments, sweeps);
 * the `bnc` command line — `bndsl.cli`.
 

@@ -12,15 +12,14 @@ linked through two propositions have two links here (the runtime counts the pair
 - goal        g → b: g is in add(b);
 - protected_goal g → b: g is in del(b).
 
-Built with per-proposition indexes, so the cost is linear in the number of links.
+The pairs are the link plan's (`bndsl.linkplan`), which every engine spreads over.
 """
 
 from __future__ import annotations
 
-from collections import defaultdict
 from dataclasses import dataclass
 
-from bndsl import ir
+from bndsl import ir, linkplan
 
 LINK_TYPES = ("predecessor", "successor", "conflictor", "sensor", "goal", "protected_goal")
 
@@ -37,41 +36,25 @@ class Link:
 
 
 def build_links(network: ir.Network) -> list[Link]:
-    behaviors = network.behaviors
-    sensors = network.sensors
-    goals = network.goals
-    needing: dict[int, list[int]] = defaultdict(list)     # sensor -> behaviors with it in pre
-    adding: dict[int, list[int]] = defaultdict(list)
-    deleting: dict[int, list[int]] = defaultdict(list)
-    for k, b in enumerate(behaviors):
-        for s in b.pre:
-            needing[s].append(k)
-        for s in b.add_sensors:
-            adding[s].append(k)
-        for s in b.del_sensors:
-            deleting[s].append(k)
-
-    links: list[Link] = []
-    for c, bc in enumerate(behaviors):
-        for x in bc.pre:
-            for b in adding[x]:
-                if b != c:
-                    links.append(Link("predecessor", bc.name, behaviors[b].name, sensors[x].name))
-        for x in bc.add_sensors:
-            for b in needing[x]:
-                if b != c:
-                    links.append(Link("successor", bc.name, behaviors[b].name, sensors[x].name))
-        for x in bc.pre:
-            for b in deleting[x]:
-                if b != c:
-                    links.append(Link("conflictor", bc.name, behaviors[b].name, sensors[x].name))
-    for k, b in enumerate(behaviors):
-        for s in b.pre:
-            links.append(Link("sensor", sensors[s].name, b.name, sensors[s].name))
-        for g in b.add_goals:
-            links.append(Link("goal", goals[g].name, b.name, goals[g].name))
-        for g in b.del_goals:
-            links.append(Link("protected_goal", goals[g].name, b.name, goals[g].name))
+    """Every potential link, from the link plan (`bndsl.linkplan`): per behavior its
+    predecessor, successor and conflictor links (in pair order, each shared proposition
+    once), then the sensor, goal and protected-goal links of every behavior."""
+    plan = linkplan.derive(network)
+    behaviors = [b.name for b in network.behaviors]
+    sensors = [s.name for s in network.sensors]
+    goals = [g.name for g in network.goals]
+    internal: list[list[Link]] = [[] for _ in behaviors]
+    for kind, pairs, source_is_holder in (("predecessor", plan.enabling, True),
+                                          ("successor", plan.enabling, False),
+                                          ("conflictor", plan.conflicting, True)):
+        for pair in pairs:
+            source, target = (pair.holder, pair.other) if source_is_holder else (pair.other, pair.holder)
+            internal[source] += [Link(kind, behaviors[source], behaviors[target], sensors[x]) for x in pair.shared]
+    links = [link for rows in internal for link in rows]
+    for k, name in enumerate(behaviors):
+        links += [Link("sensor", sensors[s], name, sensors[s]) for s in plan.pre[k]]
+        links += [Link("goal", goals[g], name, goals[g]) for g in plan.add_goals[k]]
+        links += [Link("protected_goal", goals[g], name, goals[g]) for g in plan.del_goals[k]]
     return links
 
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from bndsl import rules
+
 
 @dataclass(frozen=True)
 class SettingSpec:
@@ -54,7 +56,7 @@ PARAMS = {
         SettingSpec("delta", "number", 50.0, low=0, doc="δ, conflictor and protected-goal gain"),
         SettingSpec("theta", "number", 45.0, low=0, low_open=True, doc="θ, initial activation threshold"),
         SettingSpec("pi", "number", 20.0, low=0, low_open=True, doc="π, mean activation kept by the normalization"),
-        SettingSpec("rule", "word", "mkc", words=("mkc", "maes89"), doc="spreading dialect"),
+        SettingSpec("rule", "word", rules.DEFAULT, words=rules.NAMES, doc="spreading dialect"),
         SettingSpec("max_rounds", "integer", 100, low=1, doc="spreading rounds per tick before giving up"),
         SettingSpec("theta_decay", "number", 0.9, low=0, high=1, low_open=True, high_open=True,
                     doc="factor applied to θ after a round without candidates"),

@@ -26,13 +26,11 @@ from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence
 
 import numpy as np
 
-from bndsl import ir
+from bndsl import ir, rules
 from bndsl.runtime import expressions, kernels
 from bndsl.runtime.inputs import FLOAT_ONLY, InputValueError, convert_count, convert_value
-from bndsl.runtime.spreading import RULES, TickLinks, Topology
-
-TIE_TOLERANCE = kernels.TIE_TOLERANCE
-select_winner = kernels.select_winner
+from bndsl.runtime.selection import TIE_TOLERANCE
+from bndsl.runtime.spreading import TickLinks, Topology
 
 _LINK_CACHE_ENTRIES = 512
 _LINK_CACHE_LINKS = 2_000_000
@@ -115,9 +113,7 @@ class Interpreter:
             raise ValueError(f"unknown kernel `{kernel}`")
         self.network = network
         self.params = params = network.params
-        self.rule = rule or params.rule or "mkc"
-        if self.rule not in RULES:
-            raise ValueError(f"unknown rule `{self.rule}` (expected one of {', '.join(RULES)})")
+        self.rule = rules.get(rule or params.rule).name
         if params.max_rounds < 1:
             raise ValueError("max_rounds must be at least 1")
         if not params.gamma > 0:

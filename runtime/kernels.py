@@ -25,26 +25,13 @@ from typing import Callable
 
 import numpy as np
 
-from bndsl.runtime import spreading
+from bndsl.runtime.selection import TIE_TOLERANCE, select
 from bndsl.runtime.spreading import TickLinks, Topology
-
-TIE_TOLERANCE = spreading.TIE_TOLERANCE
-"""Two candidates whose activations differ by at most this fraction of the largest are
-tied; the earlier-declared behavior wins a tie (DESIGN.md section 3)."""
 
 SMALL_NETWORK = 24
 """Networks with at most this many behaviors get generated kernels."""
 
 LoopResult = tuple  # (activation, theta checked last, theta after the loop, rounds, winner or None)
-
-
-def select_winner(activation: np.ndarray, candidates: np.ndarray) -> int:
-    """The candidate of largest activation; ties (within `TIE_TOLERANCE` relative) go to
-    the earliest-declared behavior.  ``candidates`` must have at least one True."""
-    best = activation[candidates].max()
-    near = activation >= best - TIE_TOLERANCE * best
-    near &= candidates
-    return int(near.argmax())
 
 
 def numpy_loop(topology: Topology, links: TickLinks, activation: np.ndarray, theta: float,
@@ -57,7 +44,8 @@ def numpy_loop(topology: Topology, links: TickLinks, activation: np.ndarray, the
         candidates = activation > theta
         candidates &= executable
         if candidates.any():
-            return activation, theta, theta, rounds, select_winner(activation, candidates)
+            found = np.flatnonzero(candidates)
+            return activation, theta, theta, rounds, select(found.tolist(), activation[found].tolist(), theta)
         checked = theta
         theta = theta * decay
     return activation, checked, theta, max_rounds, None
@@ -81,7 +69,7 @@ def compile_drive(topology: Topology) -> Callable[[list, list], list]:
     the same additions in the same order as `Topology.goal_drive` (entry order)."""
     B = topology.n_behaviors
     terms: list[list[str]] = [[] for _ in range(B)]
-    if topology.rule == "mkc":
+    if topology.spec.goal_loss == "wanted":
         for b, g, w in zip(topology.goal_b.tolist(), topology.goal_g.tolist(), topology.goal_w.tolist()):
             terms[b].append(f"{w!r} * g[{g}]")
         parts = [" + ".join(t) if t else "0.0" for t in terms]
@@ -97,12 +85,6 @@ def compile_drive(topology: Topology) -> Callable[[list, list], list]:
     namespace: dict = {"__builtins__": {}}
     exec(compile(source, "<goal drive>", "exec"), namespace)
     return namespace["drive"]
-
-
-def _winner(indices: tuple[int, ...], values: tuple[float, ...], theta: float) -> int:
-    best = max(x for x in values if x > theta)
-    floor = best - TIE_TOLERANCE * best
-    return next(i for i, x in zip(indices, values) if x > theta and x >= floor)
 
 
 def compile_loop(links: TickLinks, n_behaviors: int, cap: float) -> Callable[..., LoopResult]:
@@ -144,7 +126,7 @@ def compile_loop(links: TickLinks, n_behaviors: int, cap: float) -> Callable[...
         exec_names = [f"n{b}" for b in executable]
         body.append("if " + " or ".join(f"{n} > theta" for n in exec_names) + ":")
         body.append(f"    return [{', '.join(names)}], theta, theta, r, "
-                    f"_winner({tuple(executable)!r}, ({', '.join(exec_names)},), theta)")
+                    f"_select({tuple(executable)!r}, ({', '.join(exec_names)},), theta)")
     if B:
         body.append(", ".join(f"a{b}" for b in range(B)) + " = " + ", ".join(names))
     body.append("checked = theta")
@@ -152,7 +134,7 @@ def compile_loop(links: TickLinks, n_behaviors: int, cap: float) -> Callable[...
     lines.extend("    " + line for line in body)
     lines.append(f"return [{', '.join(f'a{b}' for b in range(B))}], checked, theta, max_rounds, None")
     source = "def loop(a, d, theta, decay, max_rounds):\n" + "".join(f"    {line}\n" for line in lines)
-    namespace = {"__builtins__": {"range": range, "min": min}, "_winner": _winner}
+    namespace = {"__builtins__": {"range": range, "min": min}, "_select": select}
     exec(compile(source, "<threshold loop>", "exec"), namespace)
     function = namespace["loop"]
     function.__source__ = source

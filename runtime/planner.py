@@ -35,7 +35,8 @@ from typing import Any, Hashable
 from bndsl import ir
 from bndsl.runtime import expressions
 from bndsl.runtime.forward_model import Controller, ForwardModel, Observation
-from bndsl.runtime.interpreter import TIE_TOLERANCE, Interpreter, State
+from bndsl.runtime.interpreter import Interpreter, State
+from bndsl.runtime.selection import rank
 
 SCORE_LEXICOGRAPHIC = "lexicographic"
 SCORE_PAPER = "paper"
@@ -116,27 +117,13 @@ class SearchTree:
 
 
 def rank_executable(activation, executable, limit: int) -> list[int]:
-    """The ``limit`` executable behaviors of largest activation, best first.
-
-    Applies the interpreter's selection rule (`select_winner`: largest activation, ties
-    within 1e-9 relative won by the earlier-declared behavior) again and again to the
-    behaviors not yet ranked, so the first entry is the behavior the network itself
-    selects whenever it selects one, and ties break exactly as in a real tick.  Written
-    over Python lists: with a handful of behaviors, each numpy call of `select_winner`
-    costs more than the whole comparison (6.6 us against about 1 us per expansion for
-    the Khepera network).  Activations are finite (capped at pi * N), so the float
-    comparisons are the numpy ones.
-    """
-    values = activation.tolist()
+    """The ``limit`` executable behaviors of largest activation, best first: the
+    selection rule's `selection.rank` (so the first is the network's own winner whenever
+    it has one, and ties break exactly as in a real tick) over Python lists, because with
+    a handful of behaviors a numpy call costs more than the whole comparison."""
     remaining = np.flatnonzero(executable).tolist()
-    ranked: list[int] = []
-    while remaining and len(ranked) < limit:
-        best = max([values[i] for i in remaining])
-        floor = best - TIE_TOLERANCE * best
-        winner = next(i for i in remaining if values[i] >= floor)
-        ranked.append(winner)
-        remaining.remove(winner)
-    return ranked
+    values = activation.tolist()
+    return rank(remaining, [values[i] for i in remaining], limit)
 
 
 def goal_activations(interpreter: Interpreter, observation: Observation, counts) -> tuple[float, ...]:

@@ -1,9 +1,9 @@
 """The planner's fast paths give what the checked paths give.
 
 `Interpreter.trusted_values` / `Interpreter.controller(trusted=True)` skip input checks
-for a forward model's own readings, and `rank_executable` ranks over Python lists instead
-of repeated numpy `select_winner` calls; both exist only for speed (spec/khepera.md
-section 6), so they must agree exactly with the slow paths they replace.
+for a forward model's own readings, and `rank_executable` ranks with the one selection rule
+over Python lists; both exist only for speed (spec/khepera.md section 6), so they must
+agree exactly with a plain statement of what they replace.
 """
 
 from __future__ import annotations
@@ -14,15 +14,24 @@ from pathlib import Path
 import numpy as np
 
 import bndsl
-from bndsl.runtime.interpreter import Interpreter, select_winner
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.selection import TIE_TOLERANCE
 from bndsl.runtime.planner import rank_executable
 from bndsl.runtime.worlds.khepera_host import KheperaHost
 
 EXAMPLE = Path(__file__).resolve().parent.parent / "examples" / "khepera.bn"
 
 
+def select_winner(activation: np.ndarray, candidates: np.ndarray) -> int:
+    """spec/semantics.md section 6 in numpy: the first candidate within 1e-9 relative of
+    the largest."""
+    best = activation[candidates].max()
+    near = (activation >= best - TIE_TOLERANCE * best) & candidates
+    return int(near.argmax())
+
+
 def reference_rank(activation: np.ndarray, executable: np.ndarray, limit: int) -> list[int]:
-    """`rank_executable` as it was: `select_winner` again and again."""
+    """The ranking as the planner's specification states it: `select_winner` again and again."""
     remaining = executable.copy()
     ranked: list[int] = []
     while len(ranked) < limit and remaining.any():

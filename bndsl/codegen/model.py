@@ -15,13 +15,15 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field, replace
 
-from bndsl import ir
+from bndsl import ir, linkplan, rules
 from bndsl.codegen import tables as tbl
 from bndsl.codegen.expressions import ExpressionEmitter
 from bndsl.codegen.layout import Field, Table, index_ctype, struct_size
 from bndsl.codegen.names import Namer, c_string, json_key, member_names, sanitize
 from bndsl.codegen.numbers import c_bool, c_double
 from bndsl.codegen.plan import PlanContext, build_plan
+from bndsl.linkplan import LinkPlan
+from bndsl.rules import Rule
 
 
 @dataclass(frozen=True)
@@ -75,6 +77,7 @@ class Context:
     actions: list[list[Computed]]
     params: dict[str, str]
     rule: str
+    spread_template: str
     tables: list[Table]
     state_fields: list[Field]
     input_fields: list[Field]
@@ -147,7 +150,7 @@ def _ctype(base: str) -> str:
     return "int" if base == ir.BOOL else "double"
 
 
-def _state_fields(rule: str, nb: int, ns: int, ng: int, n_enable: int, n_conflict: int,
+def _state_fields(rule: Rule, nb: int, ns: int, ng: int, n_enable: int, n_conflict: int,
                   pair_type: str) -> list[Field]:
     """The members of `NAME_state`, in order (the header prints them, the report sizes them)."""
     state_fields = [
@@ -160,9 +163,10 @@ def _state_fields(rule: str, nb: int, ns: int, ng: int, n_enable: int, n_conflic
         Field("double", "drive", nb, "delta1 + delta2 of this tick"),
         Field("double", "internal", nb, "scratch: delta3 of the round being computed"),
     ]
-    if rule == "maes89":
+    if rule.conflict == "stronger_takes":
+        state_fields.append(Field("double", "inhibition", nb, "scratch: activation taken by conflictors"))
+    if rule.pair_weight == "per_sensor":
         state_fields += [
-            Field("double", "inhibition", nb, "scratch: activation taken by conflictors"),
             Field("double", "backward_weight", n_enable, "per enabling pair: its backward link's weight this tick"),
             Field("double", "forward_weight", n_enable, "per enabling pair: its forward link's weight this tick"),
             Field("double", "take_weight", n_conflict, "per conflicting pair: its conflictor link's weight this tick"),
@@ -184,7 +188,7 @@ def _state_fields(rule: str, nb: int, ns: int, ng: int, n_enable: int, n_conflic
         Field("unsigned char", "sensor", ns, "sensor truth of the last perception"),
         Field("unsigned char", "executable", nb, "executable behaviors of the last perception"),
     ]
-    if rule == "maes89":
+    if rule.conflict == "stronger_takes":
         state_fields += [
             Field("unsigned char", "conflict_listed", n_conflict + 1,
                   "per conflicting pair: its conflictor link is active (one more: never)"),
@@ -215,7 +219,7 @@ def share_reductions(prefix: str, code: list[Computed]) -> tuple[list[Computed],
     return out, shared
 
 
-def drive_rows(network: ir.Network, prefix: str, enabling, conflicting) -> dict:
+def drive_rows(plan: LinkPlan, prefix: str) -> dict:
     """What the written-out drive of a small network (`drive_unrolled.c.j2`) spells out:
     per behavior its preconditions (deduplicated, in index order, as the semantics count
     them) and its delta2, the sum from 0.0 of gamma * G over added goals, then -delta * G
@@ -223,14 +227,14 @@ def drive_rows(network: ir.Network, prefix: str, enabling, conflicting) -> dict:
     shared sensors and the other behavior; and the sensors any of it reads."""
     PU = prefix.upper()
     behaviors = []
-    for k, b in enumerate(network.behaviors):
+    for k in range(plan.n_behaviors):
         text = "0.0"
-        for term in ([f"{PU}_GAMMA * g[{j}]" for j in tbl.unique(b.add_goals)]
-                     + [f"(-{PU}_DELTA) * g[{j}]" for j in tbl.unique(b.del_goals)]):
+        for term in ([f"{PU}_GAMMA * g[{j}]" for j in plan.add_goals[k]]
+                     + [f"(-{PU}_DELTA) * g[{j}]" for j in plan.del_goals[k]]):
             text = f"({text} + {term})"
-        behaviors.append((k, tbl.unique(b.pre), text))
-    enable = [(k, shared, o) for k, (_, o, shared) in enumerate(enabling)]
-    conflict = [(k, shared) for k, (_, _, shared) in enumerate(conflicting)]
+        behaviors.append((k, plan.pre[k], text))
+    enable = [(k, p.shared, p.other) for k, p in enumerate(plan.enabling)]
+    conflict = [(k, p.shared) for k, p in enumerate(plan.conflicting)]
     used = sorted({s for _, pre, _ in behaviors for s in pre} | {s for _, shared, _ in enable for s in shared}
                   | {s for _, shared in conflict for s in shared})
     return {"behaviors": behaviors, "enable": enable, "conflict": conflict, "sensors": used}
@@ -239,9 +243,9 @@ def drive_rows(network: ir.Network, prefix: str, enabling, conflicting) -> dict:
 def build_context(network: ir.Network, plan: bool = True, rule: str | None = None) -> Context:
     """Everything the templates need for ``network`` (``plan=False`` leaves the tree out;
     ``rule`` overrides the program's spreading dialect, as `bnc step --rule` does)."""
-    rule = rule or network.params.rule or "mkc"
-    if rule not in ("mkc", "maes89"):
-        raise ValueError(f"unknown rule `{rule}` (expected mkc or maes89)")
+    spec = rules.get(rule or network.params.rule)
+    rule = spec.name
+    links = linkplan.derive(network)
     prefix = sanitize(network.name)
     PREFIX = prefix.upper()
     namer = Namer()
@@ -294,13 +298,12 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
         "max_rounds": str(int(p.max_rounds)), "reset_theta": c_bool(p.reset_theta),
         "reset_winner": c_bool(p.reset_winner),
     }
-    enabling, conflicting = tbl.pairs(network, "add_sensors"), tbl.pairs(network, "del_sensors")
-    tables = tbl.spreading_tables(network, prefix, rule, enabling, conflicting)
+    tables = tbl.spreading_tables(links, prefix) + tbl.weight_tables(links, spec, p, prefix)
     nb, ns, ng = len(behaviors), len(sensors), len(goals)
-    n_enable, n_conflict = len(enabling), len(conflicting)
+    n_enable, n_conflict = len(links.enabling), len(links.conflicting)
     pair_type = index_ctype(max(n_enable, n_conflict, 1))
-    state_fields = _state_fields(rule, nb, ns, ng, n_enable, n_conflict, pair_type)
-    unrolled = rule == "mkc" and nb <= UNROLL_BEHAVIORS and n_enable + n_conflict <= UNROLL_PAIRS
+    state_fields = _state_fields(spec, nb, ns, ng, n_enable, n_conflict, pair_type)
+    unrolled = spec.written_out and nb <= UNROLL_BEHAVIORS and n_enable + n_conflict <= UNROLL_PAIRS
     if unrolled:   # the written-out drive spells the lists out; the loop still indexes the pairs
         tables = [t for t in tables if t.name.endswith(("_enable_holder", "_enable_other",
                                                         "_conflict_holder", "_conflict_other"))]
@@ -308,21 +311,21 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     output_fields = [Field(o.ctype, o.ident, None, f"output `{o.name}`") for o in outputs]
     init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
 
-    plan_context = build_plan(network, prefix, emitter) if plan else None
+    plan_context = build_plan(network, links, prefix, emitter) if plan else None
     return Context(prefix=prefix, PREFIX=PREFIX, network=network, source=network.source,
                    behaviors=behaviors, sensors=sensors, goals=goals, inputs=inputs, outputs=outputs,
                    state_sensors=state_sensors, sensor_code=sensor_code, goal_code=goal_code,
-                   actions=actions, params=params, rule=rule, tables=tables,
+                   actions=actions, params=params, rule=rule, spread_template=spec.c_template, tables=tables,
                    state_fields=state_fields, input_fields=input_fields, output_fields=output_fields,
                    helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
                    extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
                           "unrolled": unrolled, "local_perception": ns <= LOCAL_SENSORS,
                           "shared_reductions": shared, "trees": emitter.trees,
-                          "drive_rows": drive_rows(network, prefix, enabling, conflicting) if unrolled else None,
-                          "enable_multi": tbl.has_several(enabling), "conflict_multi": tbl.has_several(conflicting),
-                          "n_goal_behaviors": len(tbl.goal_behaviors(network)),
-                          "add_goals": any(b.add_goals for b in network.behaviors),
-                          "del_goals": any(b.del_goals for b in network.behaviors),
+                          "drive_rows": drive_rows(links, prefix) if unrolled else None,
+                          "enable_multi": tbl.has_several(links.enabling),
+                          "conflict_multi": tbl.has_several(links.conflicting),
+                          "n_goal_behaviors": len(links.goal_behaviors),
+                          "add_goals": any(links.add_goals), "del_goals": any(links.del_goals),
                           "positive_weights": _all_positive(tables, ("_enable_backward_weight", "_enable_forward_weight",
                                                                      "_conflict_weight", "_backward_first",
                                                                      "_forward_first", "_take_first")),

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from bndsl import ir
 from bndsl.codegen.layout import Field, Table, index_ctype, signed_ctype
 from bndsl.codegen.tables import effect_tables
+from bndsl.linkplan import LinkPlan
 
 SCORE_LEXICOGRAPHIC, SCORE_PAPER, SCORE_EXPRESSION = 0, 1, 2
 
@@ -64,7 +65,7 @@ class PlanContext:
         ]
 
 
-def build_plan(network: ir.Network, prefix: str, emitter) -> PlanContext | None:
+def build_plan(network: ir.Network, links: LinkPlan, prefix: str, emitter) -> PlanContext | None:
     """The planner's context, or None when the program has no `plan` block."""
     plan = network.plan
     if plan is None:
@@ -74,7 +75,7 @@ def build_plan(network: ir.Network, prefix: str, emitter) -> PlanContext | None:
         score_code = emitter.emit_real(plan.score)
     return PlanContext(
         breadth=int(plan.breadth), depth=int(plan.depth), score_code=score_code, paper=plan.score == "paper",
-        tables=effect_tables(network, prefix),
+        tables=effect_tables(links, prefix),
         behavior_ctype=signed_ctype(-1, max(len(network.behaviors) - 1, 0)), prefix=prefix,
     )
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from bndsl import codegen
+from bndsl import codegen, rules
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.codegen import cortex_m
 from bndsl.codegen.report import render
@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("-o", "--output", metavar="DIR", help="directory for NAME.h and NAME.c")
     parser.add_argument("--main", action="store_true", help="also write main.c, a `bnc step`-compatible driver")
     parser.add_argument("--no-plan", action="store_true", help="leave the behavior search tree out")
-    parser.add_argument("--rule", choices=("mkc", "maes89"), help="override the program's spreading rules")
+    parser.add_argument("--rule", choices=rules.NAMES, help="override the program's spreading rules")
     parser.add_argument("--report", action="store_true", help="print the RAM and table sizes")
     parser.add_argument("--target", choices=("host", "cortex-m"), default="host",
                         help="cortex-m: also harness.c, cortex_m_startup.c and cortex_m.ld, a bare-metal "

@@ -14,6 +14,7 @@ import json
 import sys
 from typing import Any, Iterator
 
+from bndsl import rules
 from bndsl.frontend import check_file
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.diagnostics import render_all
@@ -24,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("file", help="the .bn program")
     parser.add_argument("--inputs", required=True, metavar="IN.jsonl",
                         help="one JSON object per tick mapping input names to values ('-' reads stdin)")
-    parser.add_argument("--rule", choices=("mkc", "maes89"), help="spreading dialect (default: the program's)")
+    parser.add_argument("--rule", choices=rules.NAMES, help="spreading dialect (default: the program's)")
     parser.add_argument("--pretty", action="store_true", help="a readable per-tick table instead of JSON lines")
     parser.add_argument("--backend", default="py", help="py (the interpreter, default) or c (compiled)")
     parser.set_defaults(func=run)
