@@ -78,10 +78,10 @@ def count_arrays(network, records: list[dict]) -> list[np.ndarray]:
     return arrays
 
 
-def interpreter_rate(network, records, budget, kernel="auto", via_counts=False) -> float:
+def interpreter_rate(network, records, budget, engine=None, via_counts=False) -> float:
     """Ticks/s of the interpreter; ``via_counts`` hands the proposition counts as an
     array (how worlds and the planner call it) instead of a name -> value mapping."""
-    it = Interpreter(network, kernel=kernel)
+    it = Interpreter(network, engine=engine)
     state = it.initial_state()
     if via_counts:   # the host hands counts directly (the planner's and worlds' path)
         return rate(lambda c: it.tick(state, {}, counts=c), count_arrays(network, records), budget)
@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     records = khepera_inputs(2000)
     fast = interpreter_rate(khepera, records, budget)
     rows.append(("khepera (compiled loop)", 4, fast, oracle_rate(khepera, records, budget), ">= 20,000"))
-    rows.append(("khepera (numpy loop)", 4, interpreter_rate(khepera, records, budget, kernel="numpy"), None, ""))
+    rows.append(("khepera (numpy loop)", 4, interpreter_rate(khepera, records, budget, engine="numpy"), None, ""))
     rows.append(("khepera planner node", 4, planner_node_rate(khepera, records, budget), None, "nodes/s"))
     for size, target in ((100, ""), (1000, ">= 50x oracle"), (10000, ">= 200")):
         network = random_network(size)

@@ -40,13 +40,13 @@ class AgentStep:
 class Agent:
     """A behavior network with its state: ``Agent(path_or_network, rule=None)``."""
 
-    def __init__(self, network: ir.Network | str | Path, rule: str | None = None):
+    def __init__(self, network: ir.Network | str | Path, rule: str | None = None, engine: str | None = None):
         if not isinstance(network, ir.Network):
             from bndsl import frontend
 
             network = frontend.load(network)
         self.network = network
-        self.interpreter = Interpreter(network, rule)
+        self.interpreter = Interpreter(network, rule, engine=engine)
         self.state: State = self.interpreter.initial_state()
 
     @classmethod

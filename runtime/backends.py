@@ -4,14 +4,15 @@ A backend turns a checked network and a sequence of input mappings into trace re
 (`runtime.trace`), so `bnc step --backend NAME` and the conformance runner
 (`tests/test_conformance.py`) treat every backend alike.  An entry is
 ``"module:function"``, imported only when used; the function is called as
-``function(network, records, rule) -> iterator of trace records`` with records already
-checked by the Python interpreter's input validation.  A backend module may define
+``function(network, records, rule, engine) -> iterator of trace records`` with records
+already checked by the Python interpreter's input validation.  ``engine`` forces one of the
+backend's `ENGINES` (None: the backend chooses by the network's size), so every variant
+can be run by name whatever the network.  A backend module may define
 ``available() -> bool`` (e.g. "a C compiler is installed"); a backend whose module does
 not exist yet, or whose `available()` is false, is reported as unavailable and the
 conformance runner skips it.
 
-To add a backend: add its entry here (the C backend's is already present and becomes
-live when `runtime/c_backend.py` defines ``run_trace``).
+To add a backend: add its entry and its engines here.
 """
 
 from __future__ import annotations
@@ -19,14 +20,35 @@ from __future__ import annotations
 import importlib
 from typing import Any, Callable, Iterable, Iterator, Mapping
 
-from bndsl import ir
+from bndsl import ir, rules
 
 BACKENDS: dict[str, str] = {
     "py": "bndsl.runtime.trace:run_trace",
     "c": "bndsl.runtime.c_backend:run_trace",
 }
 
-TraceRunner = Callable[[ir.Network, Iterable[Mapping[str, Any]], "str | None"], Iterator[dict[str, Any]]]
+ENGINES: dict[str, tuple[str, ...]] = {
+    "py": ("numpy", "compiled"),
+    "c": ("general", "unrolled"),
+}
+"""Each backend's engine variants: the numpy loop and the generated Python kernels; the C
+list-walking loop and the written-out loop of small networks (mkc only)."""
+
+ENGINE_NAMES: tuple[str, ...] = tuple(name for names in ENGINES.values() for name in names)
+
+TraceRunner = Callable[..., Iterator[dict[str, Any]]]
+
+
+def check_engine(backend_name: str, engine: str | None, rule: str | None) -> None:
+    """ValueError when ``engine`` is not a variant of backend ``backend_name`` for
+    ``rule`` (the written-out C loop exists only for rules that have one)."""
+    if engine is None:
+        return
+    if engine not in ENGINES.get(backend_name, ()):
+        raise ValueError(f"engine `{engine}` is not one of backend `{backend_name}` "
+                         f"(expected one of {', '.join(ENGINES.get(backend_name, ()))})")
+    if engine == "unrolled" and not rules.get(rule).written_out:
+        raise ValueError(f"engine `unrolled` does not exist for rule `{rules.get(rule).name}`")
 
 
 class BackendUnavailable(Exception):

@@ -114,9 +114,10 @@ def build(generated: codegen.Generated, kind: str = "exe", extra_flags: Sequence
     return target
 
 
-def executable(network: ir.Network, rule: str | None = None, extra_flags: Sequence[str] = ()) -> Path:
-    """The compiled `bnc step` driver of ``network``."""
-    return build(codegen.generate(network, main=True, plan=False, rule=rule), "exe", extra_flags)
+def executable(network: ir.Network, rule: str | None = None, extra_flags: Sequence[str] = (),
+               engine: str | None = None) -> Path:
+    """The compiled `bnc step` driver of ``network`` (``engine``: `codegen.generate`'s)."""
+    return build(codegen.generate(network, main=True, plan=False, rule=rule, engine=engine), "exe", extra_flags)
 
 
 def _input_line(record: Mapping[str, Any]) -> str:
@@ -133,10 +134,10 @@ def _input_line(record: Mapping[str, Any]) -> str:
 
 
 def stream_lines(network: ir.Network, lines: Iterable[str], rule: str | None = None,
-                 extra_flags: Sequence[str] = ()) -> Iterator[str]:
+                 extra_flags: Sequence[str] = (), engine: str | None = None) -> Iterator[str]:
     """The trace lines the compiled driver prints for input ``lines``, as it prints them
     (a thread feeds the driver while the caller reads, so neither side waits on a full pipe)."""
-    binary = executable(network, rule, extra_flags)
+    binary = executable(network, rule, extra_flags, engine)
     process = subprocess.Popen([str(binary)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, bufsize=1 << 16)
 
@@ -174,15 +175,15 @@ def stream_lines(network: ir.Network, lines: Iterable[str], rule: str | None = N
 
 
 def run_lines(network: ir.Network, lines: Iterable[str], rule: str | None = None,
-              extra_flags: Sequence[str] = ()) -> list[str]:
+              extra_flags: Sequence[str] = (), engine: str | None = None) -> list[str]:
     """All trace lines of `stream_lines`."""
-    return list(stream_lines(network, lines, rule, extra_flags))
+    return list(stream_lines(network, lines, rule, extra_flags, engine))
 
 
 def run_trace(network: ir.Network, records: Iterable[Mapping[str, Any]],
-              rule: str | None = None) -> Iterator[dict[str, Any]]:
+              rule: str | None = None, engine: str | None = None) -> Iterator[dict[str, Any]]:
     """The C backend of `runtime.backends`: trace records of the compiled network, streamed."""
-    for line in stream_lines(network, (_input_line(r) for r in records), rule):
+    for line in stream_lines(network, (_input_line(r) for r in records), rule, engine=engine):
         yield json.loads(line)
 
 
@@ -201,9 +202,9 @@ class CompiledNetwork:
     """
 
     def __init__(self, network: ir.Network, rule: str | None = None, plan: bool = True,
-                 extra_flags: Sequence[str] = ()):
+                 extra_flags: Sequence[str] = (), engine: str | None = None):
         self.network = network
-        self.generated = codegen.generate(network, plan=plan, rule=rule)
+        self.generated = codegen.generate(network, plan=plan, rule=rule, engine=engine)
         self.path = build(self.generated, "shared", extra_flags)
         self.lib = ctypes.CDLL(str(self.path))
         self.prefix = prefix = self.generated.context.prefix
@@ -282,9 +283,10 @@ class CInterpreter(Interpreter):
 
     backend = "c"
 
-    def __init__(self, network: ir.Network, rule: str | None = None):
+    def __init__(self, network: ir.Network, rule: str | None = None, engine: str | None = None):
         super().__init__(network, rule)
-        self.compiled = c = CompiledNetwork(network, self.rule)
+        self.compiled = c = CompiledNetwork(network, self.rule, engine=engine)
+        self.engine = "unrolled" if c.generated.context.extra["unrolled"] else "general"
         self._work, self._inputs, self._outputs = c.buffer("state"), c.buffer("inputs"), c.buffer("outputs")
         c.init(self._work)
         self._activation = np.zeros(c.n_behaviors)

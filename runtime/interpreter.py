@@ -106,11 +106,12 @@ class TickResult(Spread):
 class Interpreter:
     """Runs one network's ticks; see the module docstring for the shape."""
 
-    def __init__(self, network: ir.Network, rule: str | None = None, kernel: str = "auto"):
-        """``kernel``: ``"auto"`` (generated code up to `kernels.SMALL_NETWORK` behaviors,
-        numpy above), ``"compiled"`` or ``"numpy"`` (tests compare the two)."""
-        if kernel not in ("auto", "compiled", "numpy"):
-            raise ValueError(f"unknown kernel `{kernel}`")
+    def __init__(self, network: ir.Network, rule: str | None = None, engine: str | None = None):
+        """``engine``: ``"compiled"`` (the generated kernels of `runtime.kernels`) or
+        ``"numpy"`` (the numpy loop), whatever the network's size; None chooses generated
+        code up to `kernels.SMALL_NETWORK` behaviors and numpy above."""
+        if engine not in (None, "compiled", "numpy"):
+            raise ValueError(f"unknown engine `{engine}` (expected compiled or numpy)")
         self.network = network
         self.params = params = network.params
         self.rule = rules.get(rule or params.rule).name
@@ -131,8 +132,8 @@ class Interpreter:
         self._pick_inputs = _picker(self.input_names)
         self._cap = float(params.pi) * len(network.behaviors)
         self._decay = float(params.theta_decay)
-        self._compiled = kernel == "compiled" or (kernel == "auto" and len(network.behaviors) <= kernels.SMALL_NETWORK)
-        self.kernel = "compiled" if self._compiled else "numpy"
+        self._compiled = engine == "compiled" or (engine is None and len(network.behaviors) <= kernels.SMALL_NETWORK)
+        self.engine = "compiled" if self._compiled else "numpy"
         self._link_cache: dict[bytes, tuple] = {}
         topology = self.topology
         self._cache_entries = max(8, min(_LINK_CACHE_ENTRIES, _LINK_CACHE_LINKS // max(1, topology.n_pa + topology.n_pd)))

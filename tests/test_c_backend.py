@@ -88,12 +88,14 @@ def assert_traces_match(c_lines: list[str], py_lines: list[str]) -> None:
                 assert close(got[field][name], want[field][name]), (field, name, c_line, py_line)
 
 
-def python_lines(network: ir.Network, records: list[dict], rule: str | None = None) -> list[str]:
-    return [format_record(r) for r in run_trace(network, records, rule)]
+def python_lines(network: ir.Network, records: list[dict], rule: str | None = None,
+                 engine: str | None = None) -> list[str]:
+    return [format_record(r) for r in run_trace(network, records, rule, engine)]
 
 
-def c_lines(network: ir.Network, records: list[dict], rule: str | None = None, flags=()) -> list[str]:
-    return c_backend.run_lines(network, [json.dumps(r) for r in records], rule, flags)
+def c_lines(network: ir.Network, records: list[dict], rule: str | None = None, flags=(),
+            engine: str | None = None) -> list[str]:
+    return c_backend.run_lines(network, [json.dumps(r) for r in records], rule, flags, engine)
 
 
 # --- examples -------------------------------------------------------------------------------
@@ -125,33 +127,23 @@ def test_sanitizers_find_nothing():
 # --- random networks (hypothesis) -------------------------------------------------------------
 
 
-@settings(max_examples=12, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+@settings(max_examples=8, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
           suppress_health_check=list(HealthCheck))
 @given(st.data())
-def test_random_networks_match_the_interpreter(data):
+def test_random_networks_give_the_same_bytes_on_every_engine(data):
+    """Every engine variant (`runtime.backends.ENGINES`: numpy, compiled; the general C
+    loop and, for mkc, the written-out one) forced by name, in both dialects: the same
+    trace to the byte."""
+    from bndsl import rules
     from strategies import input_records, networks
 
     network = data.draw(networks())
     records = data.draw(input_records(network))
-    assert_traces_match(c_lines(network, records), python_lines(network, records))
-
-
-@settings(max_examples=8, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
-          suppress_health_check=list(HealthCheck))
-@given(st.data())
-def test_random_networks_match_the_interpreter_in_the_general_loop(data):
-    """Small mkc networks get the threshold loop written out (model.UNROLL_BEHAVIORS); the
-    same networks through the list-walking loop of large ones must match too."""
-    from bndsl.codegen import model
-    from strategies import input_records, networks
-
-    network = data.draw(networks(rule="mkc"))
-    records = data.draw(input_records(network))
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(model, "UNROLL_BEHAVIORS", 0)
-        assert not codegen.generate(network).context.extra["unrolled"]
-        c = c_lines(network, records)
-    assert_traces_match(c, python_lines(network, records))
+    for rule in rules.NAMES:
+        reference = python_lines(network, records, rule, "compiled")
+        assert python_lines(network, records, rule, "numpy") == reference, rule
+        for engine in ("general", "unrolled") if rules.get(rule).written_out else ("general",):
+            assert c_lines(network, records, rule, engine=engine) == reference, (rule, engine)
 
 
 # --- names and numbers --------------------------------------------------------------------------

@@ -2,8 +2,9 @@
 
 A case is a directory with ``network.bn``, ``inputs.jsonl`` (one input object per tick)
 and ``expected.jsonl`` (the golden trace, reviewed by hand when created with
-``bnc step network.bn --inputs inputs.jsonl``).  Backends come from the one registry,
-`runtime.backends.BACKENDS`; a backend that cannot run here is skipped with its reason.
+``bnc step network.bn --inputs inputs.jsonl``).  Backends and their engine variants come
+from the one registry, `runtime.backends.ENGINES`, and each variant is forced by name; a
+backend that cannot run here is skipped with its reason.
 
 Comparison (spec/conformance/README.md): keys and their order, ``tick``, ``rounds``,
 ``executable``, ``selected`` and bool / non-finite outputs exactly; floats within 1e-9
@@ -13,6 +14,7 @@ scalar oracle, so a wrong golden cannot hide behind agreeing backends.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -21,8 +23,9 @@ import numpy as np
 import pytest
 
 import bndsl
-from bndsl.runtime.backends import BACKENDS, backend, unavailable_reason
-from bndsl.runtime.trace import TRACE_KEYS
+from bndsl import rules
+from bndsl.runtime.backends import ENGINES, backend, check_engine, unavailable_reason
+from bndsl.runtime.trace import TRACE_KEYS, format_record
 from oracle import Oracle
 
 CORPUS = Path(__file__).resolve().parent.parent / "spec" / "conformance"
@@ -61,16 +64,48 @@ def test_the_corpus_has_the_required_cases():
     assert {"chain", "conflict"} <= set(CASES)
 
 
-@pytest.mark.parametrize("backend_name", list(BACKENDS))
-@pytest.mark.parametrize("case", CASES)
-def test_conformance(case: str, backend_name: str):
+VARIANTS = [(name, engine) for name, engines in ENGINES.items() for engine in engines]
+
+
+def variant_lines(network, inputs, backend_name: str, engine: str) -> list[str] | None:
+    """The trace lines of one engine variant, None when it does not exist for the case's
+    rule (the written-out C loop is mkc's)."""
     reason = unavailable_reason(backend_name)
     if reason is not None:
         pytest.skip(reason)
+    try:
+        check_engine(backend_name, engine, network.params.rule)
+    except ValueError:
+        return None
+    return [format_record(r) for r in backend(backend_name)(network, inputs, None, engine)]
+
+
+@pytest.mark.parametrize("backend_name, engine", VARIANTS, ids=[f"{b}-{e}" for b, e in VARIANTS])
+@pytest.mark.parametrize("case", CASES)
+def test_conformance(case: str, backend_name: str, engine: str):
     network, inputs, expected = load_case(case)
-    rule = None
-    actual = list(backend(backend_name)(network, inputs, rule))
-    assert_same_trace(actual, expected)
+    lines = variant_lines(network, inputs, backend_name, engine)
+    if lines is None:
+        pytest.skip(f"engine `{engine}` does not exist for rule `{network.params.rule}`")
+    assert_same_trace([json.loads(line) for line in lines], expected)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_every_engine_variant_gives_the_same_bytes(case: str):
+    """Both dialects: every case run under each rule, by every variant of every backend."""
+    network, inputs, _ = load_case(case)
+    for rule in rules.NAMES:
+        ruled = dataclasses.replace(network, params=dataclasses.replace(network.params, rule=rule))
+        traces = {}
+        for backend_name, engine in VARIANTS:
+            if unavailable_reason(backend_name) is None:
+                lines = variant_lines(ruled, inputs, backend_name, engine)
+                if lines is not None:
+                    traces[f"{backend_name}-{engine}"] = lines
+        reference = traces["py-compiled"]
+        assert len(traces) >= 2
+        for name, lines in traces.items():
+            assert lines == reference, f"{rule}: {name} differs from py-compiled"
 
 
 @pytest.mark.parametrize("case", CASES)

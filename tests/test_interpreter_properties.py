@@ -35,8 +35,8 @@ def runs(draw, rule=None, max_size=12, **kwargs):
     return network, draw(input_records(network, max_size=max_size))
 
 
-def ticks(network, records, rule=None, kernel="auto"):
-    it = Interpreter(network, rule, kernel=kernel)
+def ticks(network, records, rule=None, engine=None):
+    it = Interpreter(network, rule, engine=engine)
     state = it.initial_state()
     for inputs in records:
         before = state.copy()
@@ -192,7 +192,7 @@ def test_activations_stay_finite_and_non_negative_over_100000_ticks(network, see
     network = dataclasses.replace(network, params=dataclasses.replace(
         network.params, phi=1e3, gamma=1e3, delta=1e3, max_rounds=2))
     for rule, kernel in (("mkc", "compiled"), ("maes89", "numpy")):
-        it = Interpreter(network, rule, kernel=kernel)
+        it = Interpreter(network, rule, engine=kernel)
         rng = np.random.default_rng(seed)
         n = 100_000
         truths = rng.random((n, len(network.sensors))) < 0.5

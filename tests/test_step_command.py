@@ -151,3 +151,38 @@ def test_the_agent_matches_the_trace(tmp_path, capsys):
         assert result.selected == record["selected"]
         assert result.activation == record["activation"]
         assert result.outputs == record["outputs"]
+
+
+def test_every_engine_is_forced_by_name_and_gives_the_same_trace(tmp_path, capsys):
+    """`--engine` reaches each variant whatever the network's size (Khepera is small: left
+    alone it gets the generated kernels and the written-out C loop)."""
+    from bndsl.runtime import c_backend
+    from bndsl.runtime.backends import ENGINES
+
+    lines = [json.dumps(GOOD), json.dumps({**GOOD, "battery": 900, "in_area": True})]
+    traces = {}
+    for backend, engines in ENGINES.items():
+        if backend == "c" and not c_backend.available():
+            continue
+        for engine in engines:
+            status, out, err = step(tmp_path, capsys, lines, "--backend", backend, "--engine", engine)
+            assert (status, err) == (0, ""), (backend, engine, err)
+            traces[(backend, engine)] = out
+    assert len(set(traces.values())) == 1 and len(traces) >= 2
+
+
+@pytest.mark.parametrize("extra", [("--backend", "py", "--engine", "unrolled"),
+                                   ("--backend", "c", "--engine", "numpy"),
+                                   ("--backend", "c", "--engine", "unrolled", "--rule", "maes89")])
+def test_an_engine_the_backend_does_not_have_is_a_usage_error(tmp_path, capsys, extra):
+    status, out, err = step(tmp_path, capsys, [json.dumps(GOOD)], *extra)
+    assert status == 2 and out == ""
+    assert "engine" in err and len(err.strip().splitlines()) == 1
+
+
+def test_step_help_lists_the_engines(capsys):
+    with pytest.raises(SystemExit):
+        main(["step", "--help"])
+    out = capsys.readouterr().out
+    for engine in ("numpy", "compiled", "general", "unrolled"):
+        assert engine in out

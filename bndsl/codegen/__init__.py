@@ -74,12 +74,13 @@ def _int_needed(ctx: Context) -> int:
 
 
 def generate(network: ir.Network, *, main: bool = False, plan: bool = True, rule: str | None = None,
-             harness: cortex_m.InputTable | None = None) -> Generated:
+             harness: cortex_m.InputTable | None = None, engine: str | None = None) -> Generated:
     """C sources for ``network``; ``main`` adds the `bnc step`-compatible driver,
     ``plan=False`` leaves the behavior search tree out even when the program has a plan,
     ``rule`` overrides the program's spreading dialect, ``harness`` adds the bare-metal
-    Cortex-M harness over that input table with its start-up and linker script."""
-    ctx = build_context(network, plan=plan, rule=rule)
+    Cortex-M harness over that input table with its start-up and linker script, ``engine``
+    forces the threshold loop (``general`` or ``unrolled``; None: by the network's size)."""
+    ctx = build_context(network, plan=plan, rule=rule, engine=engine)
     env = _environment()
     values = {"ctx": ctx, "P": ctx.prefix, "PU": ctx.PREFIX, "guard": f"{ctx.PREFIX}_H",
               "int_needed": _int_needed(ctx)}

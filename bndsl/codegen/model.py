@@ -240,11 +240,21 @@ def drive_rows(plan: LinkPlan, prefix: str) -> dict:
     return {"behaviors": behaviors, "enable": enable, "conflict": conflict, "sensors": used}
 
 
-def build_context(network: ir.Network, plan: bool = True, rule: str | None = None) -> Context:
+ENGINES = ("general", "unrolled")
+"""The C threshold loops: the list-walking loop, and the loop written out for one network."""
+
+
+def build_context(network: ir.Network, plan: bool = True, rule: str | None = None,
+                  engine: str | None = None) -> Context:
     """Everything the templates need for ``network`` (``plan=False`` leaves the tree out;
-    ``rule`` overrides the program's spreading dialect, as `bnc step --rule` does)."""
+    ``rule`` overrides the program's spreading dialect, as `bnc step --rule` does;
+    ``engine`` forces one of `ENGINES`, None chooses by the network's size)."""
     spec = rules.get(rule or network.params.rule)
     rule = spec.name
+    if engine not in (None, *ENGINES):
+        raise ValueError(f"unknown C engine `{engine}` (expected one of {', '.join(ENGINES)})")
+    if engine == "unrolled" and not spec.written_out:
+        raise ValueError(f"rule `{rule}` has no written-out C loop (engine `unrolled`)")
     links = linkplan.derive(network)
     prefix = sanitize(network.name)
     PREFIX = prefix.upper()
@@ -303,7 +313,8 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     n_enable, n_conflict = len(links.enabling), len(links.conflicting)
     pair_type = index_ctype(max(n_enable, n_conflict, 1))
     state_fields = _state_fields(spec, nb, ns, ng, n_enable, n_conflict, pair_type)
-    unrolled = spec.written_out and nb <= UNROLL_BEHAVIORS and n_enable + n_conflict <= UNROLL_PAIRS
+    unrolled = engine == "unrolled" or (engine is None and spec.written_out and nb <= UNROLL_BEHAVIORS
+                                        and n_enable + n_conflict <= UNROLL_PAIRS)
     if unrolled:   # the written-out drive spells the lists out; the loop still indexes the pairs
         tables = [t for t in tables if t.name.endswith(("_enable_holder", "_enable_other",
                                                         "_conflict_holder", "_conflict_other"))]

@@ -15,6 +15,7 @@ import sys
 from typing import Any, Iterator
 
 from bndsl import rules
+from bndsl.runtime.backends import ENGINE_NAMES
 from bndsl.frontend import check_file
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.diagnostics import render_all
@@ -28,11 +29,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--rule", choices=rules.NAMES, help="spreading dialect (default: the program's)")
     parser.add_argument("--pretty", action="store_true", help="a readable per-tick table instead of JSON lines")
     parser.add_argument("--backend", default="py", help="py (the interpreter, default) or c (compiled)")
+    parser.add_argument("--engine", choices=ENGINE_NAMES,
+                        help="force one engine variant of the backend: numpy or compiled (py), general or "
+                             "unrolled (c); default: chosen by the network's size")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from bndsl.runtime.backends import BackendUnavailable, backend
+    from bndsl.runtime.backends import BackendUnavailable, backend, check_engine
     from bndsl.runtime.interpreter import Interpreter
     from bndsl.runtime.trace import JsonLinesSink, PrettySink
 
@@ -43,12 +47,13 @@ def run(args: argparse.Namespace) -> int:
         return 1
     try:
         runner = backend(args.backend)
-    except BackendUnavailable as exc:
+        check_engine(args.backend, args.engine, args.rule or network.params.rule)
+    except (BackendUnavailable, ValueError) as exc:
         raise UsageError(str(exc)) from None
     interpreter = Interpreter(network, args.rule)
     records = list(read_inputs(args.inputs, interpreter))
     sink = PrettySink(sys.stdout, interpreter) if args.pretty else JsonLinesSink(sys.stdout)
-    for record in runner(network, records, args.rule):
+    for record in runner(network, records, args.rule, args.engine):
         sink.write(record)
     sink.flush()
     return 0
