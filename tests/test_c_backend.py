@@ -429,6 +429,18 @@ def test_every_power_of_two_and_random_doubles_print_as_python_repr():
     assert c_lines(echo_network(), records) == python_lines(echo_network(), records)
 
 
+def test_the_driver_prints_edge_cases_as_python_repr():
+    """The few-tries printer at its edges: subnormals (fewer digits than 15 survive), signed
+    zero, the switch to exponents at 1e16 and 1e-5, sums that need 17 digits, integers,
+    the largest and smallest exponents, and the digits next to powers of two."""
+    values = [5e-324, -5e-324, 1e-323, 2.2250738585072014e-308, 2.225073858507201e-308, 1e-310, 0.0, -0.0,
+              1e16, 9999999999999998.0, 1e15, 123456789012345.0, 1e-4, 1e-5, 0.1 + 0.2, 0.3, 1 / 3, 2 / 3,
+              1.0, 2.0, 3.0, 42.0, -7.0, 2.0 ** 53, 2.0 ** 53 + 2, 1.7976931348623157e308, -1e308, 1e300,
+              1e-300, 2.0 ** -24, 2.0 ** -1022, 2.0 ** 1023, 9007199254740993.0, 0.1, 100.0, 1e22, 1e23]
+    records = [{"x": v} for v in values]
+    assert c_lines(echo_network(), records) == python_lines(echo_network(), records)
+
+
 PROGRAMS = EXAMPLES + sorted((ROOT / "spec" / "conformance").glob("*/network.bn"))
 
 
