@@ -54,7 +54,7 @@ def random_network(n_behaviors: int, seed: int = 0, rule: str = "mkc") -> ir.Net
             f"b{k}", pre, add, delete,
             tuple(goal_of[p] for p in add if p in goal_of), tuple(goal_of[p] for p in delete if p in goal_of), ()))
     return ir.Network(f"random{n_behaviors}", "<bench>", ir.Params(rule=rule), None, (), (), sensors, goals,
-                      tuple(behaviors), tuple([0] * n_props))
+                      tuple(behaviors), tuple([0] * n_props), ())
 
 
 def random_counts(network: ir.Network, n: int, seed: int = 2) -> list[dict]:

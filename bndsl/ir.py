@@ -13,7 +13,7 @@ of the meaning and is kept exactly.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Union
 
 BOOL = "bool"
@@ -236,8 +236,10 @@ class Network:
     goals: tuple[Goal, ...]
     behaviors: tuple[Behavior, ...]
     init: tuple[int, ...]               # initial count of every sensor (0 unless in `init`)
-    sensor_order: tuple[int, ...] = field(default=())
-    """Computed sensors in an order where each is evaluated after the sensors it reads."""
+    sensor_order: tuple[int, ...]
+    """Computed sensors in an order where each is evaluated after the sensors it reads:
+    computed once, by the checker (a hand-built IR states it), and required, so no
+    consumer derives its own."""
 
     def sensor_index(self, name: str) -> int:
         return next(i for i, s in enumerate(self.sensors) if s.name == name)

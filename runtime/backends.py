@@ -76,6 +76,17 @@ def backend(name: str) -> TraceRunner:
     return runner
 
 
+def trace_lines(name: str) -> TraceRunner:
+    """Like `backend`, but the runner yields the trace's JSON lines (no newline), exactly
+    as `trace.format_record` writes them: the C driver's lines pass through unparsed."""
+    from bndsl.runtime.trace import format_record
+
+    runner = backend(name)
+    module = importlib.import_module(BACKENDS[name].partition(":")[0])
+    return getattr(module, "run_trace_lines", None) or (
+        lambda *args: (format_record(record) for record in runner(*args)))
+
+
 def unavailable_reason(name: str) -> str | None:
     """Why backend ``name`` cannot run here, or None when it can."""
     try:

@@ -180,10 +180,17 @@ def run_lines(network: ir.Network, lines: Iterable[str], rule: str | None = None
     return list(stream_lines(network, lines, rule, extra_flags, engine))
 
 
+def run_trace_lines(network: ir.Network, records: Iterable[Mapping[str, Any]],
+                    rule: str | None = None, engine: str | None = None) -> Iterator[str]:
+    """The trace lines of the compiled network, streamed as the driver prints them (the
+    same bytes as the Python backend's `format_record`)."""
+    return stream_lines(network, (_input_line(r) for r in records), rule, engine=engine)
+
+
 def run_trace(network: ir.Network, records: Iterable[Mapping[str, Any]],
               rule: str | None = None, engine: str | None = None) -> Iterator[dict[str, Any]]:
     """The C backend of `runtime.backends`: trace records of the compiled network, streamed."""
-    for line in stream_lines(network, (_input_line(r) for r in records), rule, engine=engine):
+    for line in run_trace_lines(network, records, rule, engine):
         yield json.loads(line)
 
 

@@ -225,26 +225,3 @@ def sensor_refs(expr: ir.Expr | None, into: set[int]) -> set[int]:
         for a in expr.args:
             sensor_refs(a, into)
     return into
-
-
-def sensor_order(network: ir.Network) -> list[int]:
-    """Computed sensors in dependency order, for IRs built without `sensor_order`."""
-    order: list[int] = []
-    done: set[int] = set()
-    visiting: set[int] = set()
-
-    def visit(i: int) -> None:
-        if i in done or network.sensors[i].is_state:
-            return
-        if i in visiting:
-            raise ValueError(f"sensor `{network.sensors[i].name}` depends on itself")
-        visiting.add(i)
-        for j in sorted(sensor_refs(network.sensors[i].expr, set())):
-            visit(j)
-        visiting.discard(i)
-        done.add(i)
-        order.append(i)
-
-    for i in range(len(network.sensors)):
-        visit(i)
-    return order

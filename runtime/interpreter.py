@@ -153,7 +153,7 @@ class Interpreter:
     def _compile(self, network: ir.Network) -> None:
         """Compile sensors, goals and `do` blocks once into Python functions."""
         to_py = expressions.to_python
-        order = list(network.sensor_order) or expressions.sensor_order(network)
+        order = list(network.sensor_order)
         self._computed = np.array(order, dtype=np.intp)
         reads_sensors = any(expressions.reads_sensor(network.sensors[i].expr) for i in order) or any(
             g.expr is not None and expressions.reads_sensor(g.expr) for g in network.goals)

@@ -160,6 +160,9 @@ class Planner:
         self._score_fn = None
         self._trusted = False
         self._last_counts: tuple = (None, None)
+        self._last_inputs, self._last_conversion = None, None
+        # the counts an observation without any stands on: the root state's, set by `build`
+        self._no_counts = interpreter.initial_state().counts
         if self.score_mode == SCORE_EXPRESSION:
             self._score_fn = expressions.compile_expression(self.plan_settings.score)
 
@@ -168,7 +171,7 @@ class Planner:
     def score(self, node: SearchNode):
         """The leaf score of ``node`` (larger is better); see the module docstring."""
         if self._score_fn is not None:
-            values, _, truths, _ = node.evaluation or self.evaluate(node.observation)
+            values, _, truths, _ = node.evaluation or self._evaluate(node.observation)
             value = float(self._score_fn(values, truths.tolist()))
             return -math.inf if math.isnan(value) else value
         achieved = node.achieved
@@ -199,7 +202,7 @@ class Planner:
             return (node.depth, state.activation.tobytes(), state.theta, model_key)
         return (node.depth, state.key(), model_key)
 
-    def evaluate(self, observation: Observation) -> tuple:
+    def _evaluate(self, observation: Observation) -> tuple:
         """``(values, counts, truths, goals)`` of an observation, as `Interpreter.spread`
         computes them: converted inputs, the counts (the observation's, else the root
         state's, then any state proposition named in the inputs), sensor truths, goals."""
@@ -229,7 +232,7 @@ class Planner:
     def _node(self, parent: SearchNode | None, behavior: int | None, depth: int, network_state: State,
               model_state: Any, activation: float) -> SearchNode:
         observation = self.model.observe(model_state)
-        evaluation = self.evaluate(observation)
+        evaluation = self._evaluate(observation)
         return SearchNode(parent, behavior, depth, network_state, model_state, observation, activation,
                           tuple(evaluation[3].tolist()), evaluation)
 

@@ -133,7 +133,8 @@ def networks(draw, max_behaviors: int = 7, max_sensors: int = 7, rule: str | Non
         p = ir.Params(rule=rule or "mkc")
     init = tuple(draw(st.integers(0, 2)) if s.is_state else 0 for s in sensors)
     return ir.Network("random", "<hypothesis>", p, None, INPUTS, OUTPUTS, tuple(sensors), tuple(goals),
-                      tuple(behaviors), init)
+                      tuple(behaviors), init,
+                      tuple(i for i, s in enumerate(sensors) if not s.is_state))   # they read earlier ones only
 
 
 def input_records(network: ir.Network, min_size: int = 1, max_size: int = 12) -> st.SearchStrategy[list[dict]]:

@@ -185,7 +185,7 @@ def echo_network() -> ir.Network:
     """Selected every tick (a constant goal), copying input `x` to output `y`."""
     behavior = ir.Behavior("copy", (), (), (), (0,), (), (ir.Assign(0, ir.InputRef(0, R)),))
     return ir.Network("echo", "<echo>", ir.Params(), None, (ir.Input("x", R),), (ir.Output("y", R, 0.0),), (),
-                      (ir.Goal("always", ir.Const(1.0, R), None),), (behavior,), ())
+                      (ir.Goal("always", ir.Const(1.0, R), None),), (behavior,), (), ())
 
 
 @settings(max_examples=5, deadline=None, suppress_health_check=list(HealthCheck))
@@ -202,7 +202,7 @@ def test_constants_round_trip_exactly():
     behavior = ir.Behavior("copy", (), (), (), (0,), (), ())
     outputs = tuple(ir.Output(f"o{i}", R, v) for i, v in enumerate(values))
     network = ir.Network("constants", "<c>", ir.Params(), None, (), outputs, (), (ir.Goal("g", ir.Const(1.0, R), None),),
-                         (behavior,), ())
+                         (behavior,), (), ())
     (line,) = c_lines(network, [{}])
     assert [float(v) for v in json.loads(line)["outputs"].values()] == values
 
@@ -522,7 +522,7 @@ def extremes_network(size: int) -> ir.Network:
     behavior = ir.Behavior("reduce", (), (), (), (0,), (), actions)
     return ir.Network(f"extremes{size}", "<extremes>", ir.Params(), None, (ir.Input("v", array),),
                       (ir.Output("lo", R, 0.0), ir.Output("hi", R, 0.0)), (),
-                      (ir.Goal("always", ir.Const(1.0, R), None),), (behavior,), ())
+                      (ir.Goal("always", ir.Const(1.0, R), None),), (behavior,), (), ())
 
 
 SPECIAL = [math.nan, math.inf, -math.inf, 0.0, -0.0, 1.0, -1.0, 2.5, 5e-324]

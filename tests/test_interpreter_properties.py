@@ -104,7 +104,7 @@ def test_threshold_loop_stops_after_max_rounds(run):
 def test_nothing_executable_runs_exactly_max_rounds_and_selects_nothing():
     sensor = ir.Sensor("p", None)
     behavior = ir.Behavior("b", (0,), (), (), (), (), ())
-    network = ir.Network("n", "<test>", ir.Params(max_rounds=7), None, (), (), (sensor,), (), (behavior,), (0,))
+    network = ir.Network("n", "<test>", ir.Params(max_rounds=7), None, (), (), (sensor,), (), (behavior,), (0,), ())
     it = Interpreter(network)
     state = it.initial_state()
     result = it.tick(state, {})
@@ -287,7 +287,8 @@ def permute(network: ir.Network, behavior_order: list[int], sensor_order: list[i
         )
         for old in behavior_order)
     init = tuple(network.init[old] for old in sensor_order)
-    return dataclasses.replace(network, sensors=sensors, goals=goals, behaviors=behaviors, init=init, sensor_order=())
+    return dataclasses.replace(network, sensors=sensors, goals=goals, behaviors=behaviors, init=init,
+                               sensor_order=tuple(s_new[i] for i in network.sensor_order))
 
 
 @FAST
@@ -312,7 +313,7 @@ def _tie_network(order: tuple[str, str]) -> ir.Network:
     """Two behaviors, identical but for their names: an exact tie every tick."""
     behaviors = tuple(ir.Behavior(n, (), (), (), (0,), (), ()) for n in order)
     goal = ir.Goal("g", ir.Const(1.0, ir.REAL_T), None)
-    return ir.Network("tie", "<test>", ir.Params(), None, (), (), (), (goal,), behaviors, ())
+    return ir.Network("tie", "<test>", ir.Params(), None, (), (), (), (goal,), behaviors, (), ())
 
 
 def test_a_tie_goes_to_the_earlier_declared_behavior():
@@ -383,7 +384,7 @@ def test_forced_tick_spreads_like_an_unforced_one_and_resets_the_forced_behavior
 def test_forcing_a_non_executable_behavior_is_an_error():
     sensor = ir.Sensor("p", None)
     behaviors = (ir.Behavior("needs_p", (0,), (), (), (), (), ()), ir.Behavior("free", (), (), (), (), (), ()))
-    network = ir.Network("n", "<test>", ir.Params(), None, (), (), (sensor,), (), behaviors, (0,))
+    network = ir.Network("n", "<test>", ir.Params(), None, (), (), (sensor,), (), behaviors, (0,), ())
     it = Interpreter(network)
     with pytest.raises(ValueError, match="not executable"):
         it.tick(it.initial_state(), {}, forced="needs_p")

@@ -12,6 +12,7 @@ keeps code size linear in the network and the RAM/ROM split explicit.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field, replace
 
@@ -133,17 +134,17 @@ LOCAL_SENSORS = 256
 stack: at most this many bytes) and copy them into the state once."""
 
 
-def _all_positive(tables: list[Table], suffixes: tuple[str, ...]) -> bool:
-    """Whether every value of the tables named ``*suffix`` is a finite positive double (a
-    sum of such weights over a nonempty set is positive, so a link is listed exactly when
-    one of its sensors counts)."""
-    def positive(text: str) -> bool:
-        try:
-            value = float(text)
-        except ValueError:          # HUGE_VAL, NAN
-            return False
-        return 0.0 < value < float("inf")
-    return all(positive(v) for t in tables if t.name.endswith(suffixes) for v in t.values)
+def _weight_facts(rule: Rule, links: LinkPlan, params: ir.Params) -> tuple[bool, bool]:
+    """Whether every weight of a rule with tables is finite, and whether every link weight
+    is finite and positive (then a sum of such weights over a nonempty set is positive, so
+    a link is listed exactly when one of its sensors counts).  Decided from the numbers;
+    a rule whose weights are its parameters prints no table and needs neither."""
+    if rule.pair_weight == "once":
+        return True, True
+    w = rule.weights(links, params)
+    link_weights = w.backward + w.forward + w.conflict
+    finite = all(math.isfinite(v) for v in w.pre + w.add_goal + w.del_goal + link_weights)
+    return finite, all(0.0 < v < math.inf for v in link_weights)
 
 
 def _ctype(base: str) -> str:
@@ -284,7 +285,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
 
     emitter = ExpressionEmitter(prefix, network.inputs, lambda i: f"in->{inputs[i].ident}",
                                 lambda i: f"sensor[{sensors[i].ident}]")
-    order = list(network.sensor_order) or [i for i, s in enumerate(network.sensors) if not s.is_state]
+    order = list(network.sensor_order)
     sensor_code = [Computed(i, sensors[i].ident, emitter.emit(network.sensors[i].expr)) for i in order]
     goal_code = []
     for j, g in enumerate(network.goals):
@@ -323,6 +324,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
 
     plan_context = build_plan(network, links, prefix, emitter) if plan else None
+    finite_weights, positive_weights = _weight_facts(spec, links, p)
     return Context(prefix=prefix, PREFIX=PREFIX, network=network, source=network.source,
                    behaviors=behaviors, sensors=sensors, goals=goals, inputs=inputs, outputs=outputs,
                    state_sensors=state_sensors, sensor_code=sensor_code, goal_code=goal_code,
@@ -337,8 +339,4 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                           "conflict_multi": tbl.has_several(links.conflicting),
                           "n_goal_behaviors": len(links.goal_behaviors),
                           "add_goals": any(links.add_goals), "del_goals": any(links.del_goals),
-                          "positive_weights": _all_positive(tables, ("_enable_backward_weight", "_enable_forward_weight",
-                                                                     "_conflict_weight", "_backward_first",
-                                                                     "_forward_first", "_take_first")),
-                          "finite_weights": not any(v in ("NAN", "HUGE_VAL", "(-HUGE_VAL)")
-                                                    for t in tables for v in t.values)})
+                          "positive_weights": positive_weights, "finite_weights": finite_weights})

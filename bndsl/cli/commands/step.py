@@ -36,9 +36,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bndsl.runtime.backends import BackendUnavailable, backend, check_engine
+    from bndsl.runtime.backends import BackendUnavailable, backend, check_engine, trace_lines
     from bndsl.runtime.interpreter import Interpreter
-    from bndsl.runtime.trace import JsonLinesSink, PrettySink
+    from bndsl.runtime.trace import PrettySink
 
     network, diagnostics, source = check_file(args.file)
     if diagnostics:
@@ -52,7 +52,12 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(str(exc)) from None
     interpreter = Interpreter(network, args.rule)
     records = list(read_inputs(args.inputs, interpreter))
-    sink = PrettySink(sys.stdout, interpreter) if args.pretty else JsonLinesSink(sys.stdout)
+    if not args.pretty:   # the lines as the backend writes them: the C driver's are not reparsed
+        for line in trace_lines(args.backend)(network, records, args.rule, args.engine):
+            sys.stdout.write(line + "\n")
+        sys.stdout.flush()
+        return 0
+    sink = PrettySink(sys.stdout, interpreter)
     for record in runner(network, records, args.rule, args.engine):
         sink.write(record)
     sink.flush()
