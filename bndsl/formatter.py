@@ -4,7 +4,20 @@ Declaration order is kept (it is part of the meaning: ties go to the earlier beh
 layout, spacing and parentheses are canonical.  Expressions get the fewest parentheses
 that re-parse to the same tree, so ``parse(format(x)) == parse(x)``.  Comments survive:
 a comment on its own line stays in front of the element that follows it, and a comment
-at the end of a line stays at the end of that element's line.
+at the end of a line stays at the end of that element's (first) line.
+
+Width.  A line longer than ``width`` (default `DEFAULT_WIDTH`) is wrapped: an expression
+breaks before the operators of its loosest chain (``or`` before ``and`` before ``+`` ...)
+with the continuation hanging under the chain's first operand, an ``if`` puts ``then``
+and ``else`` under its ``if``, a parenthesized part wraps inside its parenthesis, and
+name lists and calls break after commas.  Only a single name or number longer than the
+line is left to overflow.  The layout depends on the tree and the width alone, so
+formatting is idempotent.
+
+Alignment.  A run of declarations of one kind (inputs, outputs, constants, sensors,
+goals; the settings of a block; the assignments of a `do`) is aligned in columns: names
+padded to the longest, so their ``:`` or ``=`` line up, and their end-of-line comments
+start in one column.
 """
 
 from __future__ import annotations
@@ -16,6 +29,8 @@ from bndsl import ast
 from bndsl.diagnostics import source_lines
 
 INDENT = "    "
+DEFAULT_WIDTH = 100
+COMMENT_GAP = 2
 
 # binding strength; higher binds tighter
 _PRECEDENCE = {"or": 1, "and": 2, "<": 4, "<=": 4, ">": 4, ">=": 4, "==": 4, "!=": 4,
@@ -62,6 +77,117 @@ def format_expr(node: ast.Expr, context: int = 0) -> str:
     return f"({text})" if strength < context else text
 
 
+def layout_expr(node: ast.Expr, column: int, width: int, context: int = 0) -> list[str]:
+    """``node`` laid out from ``column`` within ``width``: the first line's text (which
+    starts at ``column``) and the following lines in full, indentation included."""
+    flat = format_expr(node, context)
+    if column + len(flat) <= width or isinstance(node, (ast.Number, ast.Boolean, ast.Name, ast.Index)):
+        return [flat]
+    if _strength(node) < context:               # wrapped inside its parentheses
+        inner = layout_expr(node, column + 1, width - 1, 0)
+        return ["(" + inner[0], *inner[1:-1], inner[-1] + ")"] if len(inner) > 1 else ["(" + inner[0] + ")"]
+    pad = " " * column
+    if isinstance(node, ast.IfElse):
+        lines = _prefixed("if ", node.cond, column, width, "")
+        lines += _prefixed("then ", node.then, column, width, pad)
+        lines += _prefixed("else ", node.otherwise, column, width, pad)
+        return lines
+    if isinstance(node, ast.Unary):
+        keyword = "-" if node.op == "-" else "not "
+        return _prefixed(keyword, node.operand, column, width, "", _NEGATION if node.op == "-" else _NOT)
+    if isinstance(node, ast.Call):
+        return _listed(f"{node.func.id}(", [a for a in node.args], ")", column, width)
+    assert isinstance(node, ast.Binary)
+    operands = _chain(node)
+    lines = layout_expr(operands[0][1], column, width, operands[0][2])
+    for op, operand, strength in operands[1:]:
+        current = lines[-1] if len(lines) > 1 else " " * column + lines[-1]
+        piece = f" {op} {format_expr(operand, strength)}"
+        if len(current) + len(piece) <= width:
+            lines[-1] += piece
+            continue
+        broken = _prefixed(f"{op} ", operand, column, width, pad, strength)
+        if _opens_late(operand, strength):       # `2 - 2 * (if ...`: wrap inside the parenthesis
+            start = len(current) + len(op) + 2
+            inner = layout_expr(operand, start, width, strength)
+            if start + len(inner[0]) <= width and len(inner) <= len(broken):
+                lines[-1] += f" {op} " + inner[0]
+                lines += inner[1:]
+                continue
+        lines += broken
+    return lines
+
+
+def _opens_late(node: ast.Expr, context: int) -> bool:
+    """Does ``node`` wrap inside brackets it opens at its end (a parenthesized part or a
+    call last in its chain)?  Then it may start on the current line."""
+    if _strength(node) < context or isinstance(node, ast.Call):
+        return True
+    if isinstance(node, ast.Binary) and _strength(node) >= context:
+        _, last, strength = _chain(node)[-1]
+        return _opens_late(last, strength)
+    return False
+
+
+def _prefixed(prefix: str, node: ast.Expr, column: int, width: int, pad: str, context: int = 0) -> list[str]:
+    """``prefix`` then ``node`` laid out after it; the first line starts with ``pad``."""
+    inner = layout_expr(node, column + len(prefix), width, context)
+    return [pad + prefix + inner[0], *inner[1:]]
+
+
+def _listed(opening: str, items: list, closing: str, column: int, width: int) -> list[str]:
+    """``opening item, item ... closing``, breaking after commas, continuation under the
+    first item."""
+    start = column + len(opening)
+    pad = " " * start
+    lines = [opening]
+    for position, item in enumerate(items):
+        last = position == len(items) - 1
+        tail = closing if last else ","
+        text = format_expr(item) if isinstance(item, ast.Expr) else item
+        current = lines[-1] if len(lines) > 1 else " " * column + lines[-1]
+        gap = "" if current.endswith(opening) and len(lines) == 1 else " "
+        if len(current) + len(gap) + len(text) + len(tail) <= width or (len(lines) == 1 and position == 0):
+            if isinstance(item, ast.Expr) and len(current) + len(gap) + len(text) + len(tail) > width:
+                inner = layout_expr(item, len(current) + len(gap), width - len(tail))
+                lines[-1] += gap + inner[0]
+                lines += inner[1:]
+                lines[-1] += tail
+            else:
+                lines[-1] += gap + text + tail
+        elif isinstance(item, ast.Expr):
+            inner = layout_expr(item, start, width - len(tail))
+            lines += [pad + inner[0], *inner[1:]]
+            lines[-1] += tail
+        else:
+            lines.append(pad + text + tail)
+    return lines
+
+
+def _strength(node: ast.Expr) -> int:
+    if isinstance(node, ast.Binary):
+        return _PRECEDENCE[node.op]
+    if isinstance(node, ast.Unary):
+        return _NEGATION if node.op == "-" else _NOT
+    if isinstance(node, ast.IfElse):
+        return 0
+    return _ATOM
+
+
+def _chain(node: ast.Binary) -> list[tuple[str | None, ast.Expr, int]]:
+    """The operands of ``node``'s left-associated chain of one precedence, each with the
+    operator before it and the context it is formatted in (as `format_expr` does)."""
+    strength = _PRECEDENCE[node.op]
+    if strength == 4:                              # comparisons do not chain
+        return [(None, node.left, 5), (node.op, node.right, 5)]
+    operands = []
+    while isinstance(node, ast.Binary) and _PRECEDENCE[node.op] == strength:
+        operands.append((node.op, node.right, strength + 1))
+        node = node.left
+    operands.append((None, node, strength))
+    return operands[::-1]
+
+
 class _Comments:
     """Comments by line, handed out once each as elements are written."""
 
@@ -86,11 +212,11 @@ class _Comments:
 
     def after(self, line: int, end_line: int | None = None) -> str:
         """Trailing comments of ``line`` (through ``end_line`` for an element that spans
-        several lines), joined onto the element's one formatted line."""
+        several lines), joined for the element's first formatted line ("" if none)."""
         end_line = line if end_line is None else end_line
         found = [self.trailing.pop(n) for n in range(line, end_line + 1) if n in self.trailing]
         self.written_up_to = max(self.written_up_to, line)
-        return "".join(f"  {c}" for c in found)
+        return "  ".join(found)
 
     def rest(self) -> list[str]:
         lines = [self.own_line[n] for n in sorted(self.own_line)]
@@ -106,20 +232,32 @@ def _comment_in(line: str) -> int | None:
 
 
 _BLOCKS = (ast.ParamsBlock, ast.PlanBlock, ast.BehaviorDecl, ast.InitBlock)
+_ALIGNED = (ast.InputDecl, ast.OutputDecl, ast.ConstDecl, ast.SensorDecl, ast.GoalDecl)
 
 
-def format_program(program: ast.Program, source: str = "") -> str:
-    comments = _Comments(source)
+def format_program(program: ast.Program, source: str = "", width: int = DEFAULT_WIDTH) -> str:
+    """The canonical text of ``program`` (``source`` supplies the comments)."""
+    writer = _Writer(_Comments(source), width)
     out: list[str] = []
+    items = list(program.items)
+    index = 0
     previous = None
-    for item in program.items:
+    while index < len(items):
+        item = items[index]
         if previous is not None and (isinstance(item, _BLOCKS) or isinstance(previous, _BLOCKS)
                                      or type(item) is not type(previous)):
             out.append("")
-        out.extend(comments.before(item.span.line, ""))
-        out.extend(_format_item(item, comments))
-        previous = item
-    rest = comments.rest()
+        if isinstance(item, _ALIGNED):
+            end = index
+            while end < len(items) and type(items[end]) is type(item):
+                end += 1
+            out.extend(writer.declarations(items[index:end]))
+            previous, index = items[end - 1], end
+            continue
+        out.extend(writer.before(item, ""))
+        out.extend(writer.item(item))
+        previous, index = item, index + 1
+    rest = writer.comments.rest()
     if rest:
         out.append("")
         out.extend(rest)
@@ -127,52 +265,94 @@ def format_program(program: ast.Program, source: str = "") -> str:
     return re.sub(r"\n{3,}", "\n\n", text) + "\n"
 
 
-def _line(text: str, node, comments: _Comments, indent: str = "", leaf: bool = True) -> list[str]:
-    """``text`` on one line with the comments that belong to ``node``.  A leaf element
-    (everything but a block's opening line) takes the trailing comments of every line it spans."""
-    lines = comments.before(node.span.line, indent)
-    end_line = node.span.end_line if leaf else None
-    return lines + [indent + text + comments.after(node.span.line, end_line)]
+class _Writer:
+    """Formats items into lines, handing out their comments and aligning groups."""
 
+    def __init__(self, comments: _Comments, width: int):
+        self.comments = comments
+        self.width = width
 
-def _format_item(item, comments: _Comments) -> list[str]:
-    if isinstance(item, ast.NetworkDecl):
-        return _line(f"network {item.name.id}", item, comments)
-    if isinstance(item, (ast.ParamsBlock, ast.PlanBlock)):
-        keyword = "params" if isinstance(item, ast.ParamsBlock) else "plan"
-        lines = _line(keyword + " {", item, comments, leaf=False)
-        width = max((len(s.name.id) for s in item.settings), default=0)
-        for setting in item.settings:
-            text = f"{setting.name.id.ljust(width)} = {format_expr(setting.value)}"
-            lines += _line(text, setting, comments, INDENT)
-        lines += comments.before(item.span.end_line, INDENT) + ["}" + comments.after(item.span.end_line)]
-        return lines
-    if isinstance(item, ast.InputDecl):
-        size = f"[{item.size}]" if item.size is not None else ""
-        return _line(f"input {item.name.id}{size} : {item.type_name.id}", item, comments)
-    if isinstance(item, ast.OutputDecl):
-        return _line(f"output {item.name.id} : {item.type_name.id} = {format_expr(item.default)}", item, comments)
-    if isinstance(item, ast.ConstDecl):
-        return _line(f"const {item.name.id} = {format_expr(item.value)}", item, comments)
-    if isinstance(item, (ast.SensorDecl, ast.GoalDecl)):
-        keyword = "sensor" if isinstance(item, ast.SensorDecl) else "goal"
-        value = f" = {format_expr(item.expr)}" if item.expr is not None else ""
-        return _line(f"{keyword} {item.name.id}{value}", item, comments)
-    if isinstance(item, ast.InitBlock):
-        entries = ", ".join(e.name.id + (f" * {e.count}" if e.count != 1 else "") for e in item.entries)
-        return _line(f"init {{ {entries} }}" if entries else "init { }", item, comments)
-    if isinstance(item, ast.BehaviorDecl):
-        lines = _line(f"behavior {item.name.id} {{", item, comments, leaf=False)
-        for clause in item.clauses:
-            if clause.kind == "do":
-                lines += _line("do {", clause, comments, INDENT, leaf=False)
-                for assignment in clause.assignments:
-                    text = f"{assignment.target.id} = {format_expr(assignment.value)}"
-                    lines += _line(text, assignment, comments, INDENT * 2)
-                lines += comments.before(clause.span.end_line, INDENT * 2)
-                lines.append(INDENT + "}" + comments.after(clause.span.end_line))
-            else:
-                lines += _line(f"{clause.kind} {', '.join(n.id for n in clause.names)}", clause, comments, INDENT)
-        lines += comments.before(item.span.end_line, INDENT) + ["}" + comments.after(item.span.end_line)]
-        return lines
-    raise TypeError(type(item).__name__)  # pragma: no cover
+    def before(self, node, indent: str) -> list[str]:
+        return self.comments.before(node.span.line, indent)
+
+    def expression(self, head: str, node: ast.Expr, indent: str = "", context: int = 0) -> list[str]:
+        """``head`` (already holding ``indent``) followed by ``node`` laid out after it."""
+        lines = layout_expr(node, len(head), self.width, context)
+        return [head + lines[0], *lines[1:]]
+
+    def group(self, entries: list[tuple[object, list[str]]], indent: str, leaf: bool = True) -> list[str]:
+        """Lines of aligned entries (node, code lines): each entry's own-line comments in
+        front, its trailing comments in one column after the group's first lines."""
+        collected = []
+        for node, code in entries:
+            before = self.comments.before(node.span.line, indent)
+            trailing = self.comments.after(node.span.line, node.span.end_line if leaf else None)
+            collected.append((before, code, trailing))
+        column = max((len(code[0]) for _, code, trailing in collected if trailing), default=0) + COMMENT_GAP
+        out: list[str] = []
+        for before, code, trailing in collected:
+            out.extend(before)
+            if trailing:
+                code = [code[0].ljust(column) + trailing, *code[1:]]
+            out.extend(code)
+        return out
+
+    def declarations(self, items: list) -> list[str]:
+        """A run of one kind of declaration, aligned."""
+        first = items[0]
+        if isinstance(first, ast.InputDecl):
+            heads = [f"input {i.name.id}" + (f"[{i.size}]" if i.size is not None else "") for i in items]
+            wide = max(map(len, heads))
+            return self.group([(i, [f"{h.ljust(wide)} : {i.type_name.id}"]) for i, h in zip(items, heads)], "")
+        if isinstance(first, ast.OutputDecl):
+            wide = max(len(i.name.id) for i in items)
+            return self.group([(i, self.expression(f"output {i.name.id.ljust(wide)} : {i.type_name.id} = ", i.default))
+                               for i in items], "")
+        if isinstance(first, ast.ConstDecl):
+            wide = max(len(i.name.id) for i in items)
+            return self.group([(i, self.expression(f"const {i.name.id.ljust(wide)} = ", i.value)) for i in items], "")
+        keyword = "sensor" if isinstance(first, ast.SensorDecl) else "goal"
+        wide = max((len(i.name.id) for i in items if i.expr is not None), default=0)
+        return self.group([(i, self.expression(f"{keyword} {i.name.id.ljust(wide)} = ", i.expr)
+                            if i.expr is not None else [f"{keyword} {i.name.id}"]) for i in items], "")
+
+    def item(self, item) -> list[str]:
+        if isinstance(item, ast.NetworkDecl):
+            return self.group([(item, [f"network {item.name.id}"])], "")
+        if isinstance(item, (ast.ParamsBlock, ast.PlanBlock)):
+            keyword = "params" if isinstance(item, ast.ParamsBlock) else "plan"
+            lines = self.group([(item, [keyword + " {"])], "", leaf=False)
+            wide = max((len(s.name.id) for s in item.settings), default=0)
+            lines += self.group([(setting, self.expression(f"{INDENT}{setting.name.id.ljust(wide)} = ", setting.value))
+                                 for setting in item.settings], INDENT)
+            return lines + self.close(item, "", INDENT)
+        if isinstance(item, ast.InitBlock):
+            entries = [e.name.id + (f" * {e.count}" if e.count != 1 else "") for e in item.entries]
+            one_line = f"init {{ {', '.join(entries)} }}" if entries else "init { }"
+            if len(one_line) <= self.width:
+                return self.group([(item, [one_line])], "")
+            return self.group([(item, ["init {", *(INDENT + e for e in entries), "}"])], "")
+        if isinstance(item, ast.BehaviorDecl):
+            lines = self.group([(item, [f"behavior {item.name.id} {{"])], "", leaf=False)
+            for clause in item.clauses:
+                lines += self.clause(clause)
+            return lines + self.close(item, "", INDENT)
+        raise TypeError(type(item).__name__)  # pragma: no cover
+
+    def clause(self, clause: ast.Clause) -> list[str]:
+        if clause.kind != "do":
+            names = [n.id for n in clause.names]
+            return self.group([(clause, _listed(f"{INDENT}{clause.kind} ", names, "", 0, self.width))], INDENT)
+        lines = self.group([(clause, [INDENT + "do {"])], INDENT, leaf=False)
+        wide = max((len(a.target.id) for a in clause.assignments), default=0)
+        lines += self.group([(a, self.expression(f"{INDENT * 2}{a.target.id.ljust(wide)} = ", a.value))
+                             for a in clause.assignments], INDENT * 2)
+        lines += self.comments.before(clause.span.end_line, INDENT * 2)
+        trailing = self.comments.after(clause.span.end_line)
+        return lines + [INDENT + "}" + (" " * COMMENT_GAP + trailing if trailing else "")]
+
+    def close(self, node, indent: str, inner: str) -> list[str]:
+        """The closing brace of a block, after the comments left inside it."""
+        lines = self.comments.before(node.span.end_line, inner)
+        trailing = self.comments.after(node.span.end_line)
+        return lines + [indent + "}" + (" " * COMMENT_GAP + trailing if trailing else "")]

@@ -37,6 +37,10 @@ def check_source(source: str, filename: str = "<input>"):
     return network, sorted(diagnostics, key=lambda d: (d.span.line, d.span.col))
 
 
+MAX_SOURCE_BYTES = 64 * 1024 * 1024
+"""The largest program `bnc` reads (64 MiB; the shipped examples are a few KB)."""
+
+
 def read_source(path: str | Path) -> tuple[str | None, list[Diagnostic]]:
     """The text of ``path``, or a BN0004/BN0005 diagnostic when it cannot be read as UTF-8."""
     from bndsl.diagnostics import NO_SPAN, DiagnosticSink
@@ -44,7 +48,12 @@ def read_source(path: str | Path) -> tuple[str | None, list[Diagnostic]]:
     sink = DiagnosticSink()
     p = Path(path)
     try:
-        data = p.read_bytes()
+        with p.open("rb") as handle:
+            data = handle.read(MAX_SOURCE_BYTES + 1)      # bounded: /dev/zero has no end
+        if len(data) > MAX_SOURCE_BYTES:
+            sink.error("BN0004", NO_SPAN, f"cannot read `{path}`: it is larger than {MAX_SOURCE_BYTES} bytes "
+                                          f"(the limit for a program)")
+            return None, sink.items
     except IsADirectoryError:
         sink.error("BN0004", NO_SPAN, f"cannot read `{path}`: it is a directory")
         return None, sink.items

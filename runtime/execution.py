@@ -43,6 +43,7 @@ import multiprocessing
 import os
 import re
 import signal
+import threading
 import time
 from abc import ABC, abstractmethod
 from collections import deque
@@ -155,13 +156,54 @@ class InlineExecutor(Executor):
 
 _worker_shared: Any = None
 
+OWNER_POLL_SECONDS = 0.5
+"""How often a worker checks that the process that started the pool is still alive."""
 
-def _init_worker(shared: Any) -> None:
-    """Runs once in each pool process: keep ``shared``, and leave Ctrl-C to the parent
-    (which cancels the run cleanly) instead of printing a traceback per worker."""
+_PR_SET_PDEATHSIG = 1
+
+
+def _init_worker(shared: Any, owner: int) -> None:
+    """Runs once in each pool process: keep ``shared``; leave Ctrl-C to the parent (which
+    cancels the run cleanly) instead of printing a traceback per worker; and end when the
+    pool's owner (the `bnc` process, pid ``owner``) ends, however it ends."""
     global _worker_shared
     _worker_shared = shared
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _end_with(owner)
+
+
+def _end_with(owner: int) -> None:
+    """Make this process exit when process ``owner`` is gone.
+
+    A worker's parent is the forkserver, not `bnc`, and nothing else would stop a worker
+    whose `bnc` was killed (SIGKILL leaves no chance to clean up): it would run its tasks,
+    orphaned, to the end.  On Linux the kernel signals the worker when its parent (the
+    forkserver, which exits with its owner) dies; everywhere a daemon thread also polls
+    the owner and exits the worker a moment after it disappears.
+    """
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):   # not Linux: the thread below does it alone
+        pass
+
+    def watch() -> None:
+        while _alive(owner):
+            time.sleep(OWNER_POLL_SECONDS)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="bndsl-owner-watch", daemon=True).start()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:            # alive, owned by someone else (a reused pid)
+        return True
+    return True
 
 
 def _call_in_worker(function: Callable[..., Any], args: tuple) -> Any:
@@ -191,7 +233,8 @@ class ProcessExecutor(Executor):
     def _start(self, function: Callable[..., Any], shared: Any) -> cf.ProcessPoolExecutor:
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload([function.__module__, *self.preload])
-        return cf.ProcessPoolExecutor(self.workers, mp_context=context, initializer=_init_worker, initargs=(shared,))
+        return cf.ProcessPoolExecutor(self.workers, mp_context=context, initializer=_init_worker,
+                                      initargs=(shared, os.getpid()))
 
     def worker_pids(self) -> list[int]:
         """The process ids of the current workers (tests kill one to check recovery)."""

@@ -38,7 +38,9 @@ from bndsl.runtime.forward_model import Controller, ForwardModel, Observation
 from bndsl.runtime.interpreter import Interpreter, State
 from bndsl.runtime.selection import rank
 
-SCORE_LEXICOGRAPHIC = "lexicographic"
+# The leaf scores by the names a program (`score = default|paper|EXPR`), `--score` and every
+# output use: one vocabulary.
+SCORE_LEXICOGRAPHIC = "default"
 SCORE_PAPER = "paper"
 SCORE_EXPRESSION = "expression"
 

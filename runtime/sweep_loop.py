@@ -1,7 +1,7 @@
 """The sweep's run loop: missing tasks out to an executor, each result into the store.
 
-Apart from `bndsl.runtime.sweep` (definition, episodes, store) because closing the store
-writes the summary of `bndsl.runtime.sweep_report`, which itself reads the store's rows.
+Apart from the store (`sweep_store`) because the loop closes the store with the summary of
+`sweep_report`, which itself reads the store's rows.
 """
 
 from __future__ import annotations
@@ -9,7 +9,8 @@ from __future__ import annotations
 from typing import Callable, Iterator
 
 from bndsl.runtime.execution import Executor, Outcome
-from bndsl.runtime.sweep import STATUS_FAILED, STATUS_OK, ResultStore, Row, run_task
+from bndsl.runtime.sweep_episode import run_task
+from bndsl.runtime.sweep_store import STATUS_FAILED, STATUS_OK, ResultStore, Row
 from bndsl.runtime.sweep_report import summarize
 
 

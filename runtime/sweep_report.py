@@ -6,6 +6,11 @@ condition), then by the mean of the metric (fewer selections or ticks is better;
 setting that is quick when it succeeds but often fails is not the better one, and the
 mean selections of a failing episode only measure ``--max-ticks``.
 
+Censoring.  An episode that never reached its goal is *censored* (`sweep_store.Row`): its
+selections and ticks say when it was cut off, not how long the task takes.  Means of
+selections and ticks are taken over the achieved episodes only; the censored ones are
+counted apart (``censored`` in the summary) and marked in the table and the plot.
+
 Intervals.  The interval of a mean is a 95% percentile bootstrap (2000 resamples of the
 setting's episodes).  Its generator is seeded from the sweep's seed and the setting's
 position, so the summary, like the results, is the same on every run of the same sweep.
@@ -25,7 +30,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from bndsl.runtime.statistics import bootstrap, rows_mean
-from bndsl.runtime.sweep import Parameter, ResultStore, Row, format_value
+from bndsl.runtime.sweep_store import ResultStore, Row
+from bndsl.runtime.sweep_values import Parameter, format_value
 
 BOOTSTRAP_RESAMPLES = 2000
 CONFIDENCE = 0.95
@@ -54,18 +60,20 @@ def summarize(store: ResultStore) -> list[dict[str, Any]]:
     for index, setting in enumerate(store.settings):
         rows = by_setting.get(index, [])
         ok = [r for r in rows if r.ok]
+        measured = ok if metric == "achieved" else [r for r in ok if not r.censored]
         entry: dict[str, Any] = {
             "setting": dict(zip(names, setting)),
             "episodes": len(ok),
             "failed": len(rows) - len(ok),
             "achieved": sum(bool(r.achieved) for r in ok),
+            "censored": sum(r.censored for r in ok),
             "metric": metric,
             "mean": None,
             "low": None,
             "high": None,
         }
-        if ok:
-            values = [metric_value(r, metric) for r in ok]
+        if measured:
+            values = [metric_value(r, metric) for r in measured]
             rng = np.random.default_rng([definition.seed, index])
             entry["mean"] = float(np.mean(values))
             entry["low"], entry["high"] = bootstrap_interval(values, rng)
@@ -76,6 +84,8 @@ def summarize(store: ResultStore) -> list[dict[str, Any]]:
         if not entry["episodes"]:
             return (1, 0.0, 0.0, index)
         rate = entry["achieved"] / entry["episodes"]
+        if entry["mean"] is None:
+            return (0, -rate, math.inf, index)
         mean = -entry["mean"] if metric == "achieved" else entry["mean"]
         return (0, -rate, mean, index)
 
@@ -91,7 +101,10 @@ def format_table(summary: list[dict[str, Any]], parameters: Sequence[Parameter],
         return "no settings"
     metric = summary[0]["metric"]
     names = [p.name for p in parameters]
-    header = ["rank", *names, "achieved", f"mean {metric}", f"{int(CONFIDENCE * 100)}% interval"]
+    censoring = metric != "achieved"
+    mean_header = f"mean {metric}" + (" (achieved)" if censoring else "")
+    header = ["rank", *names, "achieved", *(["censored"] if censoring else []), mean_header,
+              f"{int(CONFIDENCE * 100)}% interval"]
     lines = []
     for entry in summary[:top]:
         setting = [format_value(entry["setting"][n]) for n in names]
@@ -103,13 +116,16 @@ def format_table(summary: list[dict[str, Any]], parameters: Sequence[Parameter],
         else:
             mean = _number(entry["mean"])
             interval = f"[{_number(entry['low'])}, {_number(entry['high'])}]"
-        lines.append([str(entry["rank"]), *setting, achieved, mean, interval])
+        censored = [str(entry["censored"])] if censoring else []
+        lines.append([str(entry["rank"]), *setting, achieved, *censored, mean, interval])
     widths = [max(len(row[i]) for row in [header, *lines]) for i in range(len(header))]
     text = ["  ".join(cell.rjust(w) for cell, w in zip(row, widths)) for row in [header, *lines]]
     order = "the achieved rate" if metric == "achieved" else f"episodes achieved, then mean {metric}"
     shown = f"best {min(top, len(summary))} of {len(summary)} settings" if len(summary) > top else \
         f"all {len(summary)} setting{'s' if len(summary) != 1 else ''}"
-    return f"{shown}, ranked by {order} ({int(CONFIDENCE * 100)}% bootstrap interval):\n" + "\n".join(text)
+    note = ("\ncensored: episodes that never reached the goal; they count against `achieved` and are left "
+            "out of the mean") if censoring and any(e["censored"] for e in summary) else ""
+    return f"{shown}, ranked by {order} ({int(CONFIDENCE * 100)}% bootstrap interval):\n" + "\n".join(text) + note
 
 
 def _number(value: float) -> str:
@@ -119,8 +135,10 @@ def _number(value: float) -> str:
 def plot_summary(path: str | Path, summary: list[dict[str, Any]], parameters: Sequence[Parameter],
                  title: str) -> bool:
     """Draw the summary to ``path`` (format from the suffix); False when there is nothing
-    to plot (no parameter swept, or no finished episode)."""
-    if not parameters or all(entry["mean"] is None for entry in summary):
+    to plot (no parameter swept, or no finished episode).  Settings with censored episodes
+    are labelled with their count; a setting whose episodes were all censored has no mean
+    and is labelled "all censored"."""
+    if not parameters or all(entry["episodes"] == 0 for entry in summary):
         return False
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -158,6 +176,16 @@ def _line(axes, summary, parameter: Parameter, label: str) -> None:
     low = means - np.array([e["low"] for _, e in points])
     high = np.array([e["high"] for _, e in points]) - means
     axes.errorbar(xs, means, yerr=[low, high], marker="o", capsize=4, label=f"{label}, 95% interval")
+    for x, value in zip(position, parameter.values):
+        entry = by_value[value]
+        censored = entry.get("censored", 0)
+        if censored and entry["mean"] is not None:
+            axes.annotate(f"{censored} censored", (x, entry["mean"]), textcoords="offset points", xytext=(4, 6),
+                          fontsize=7, color="tab:red")
+        elif entry["mean"] is None and entry["episodes"]:
+            axes.axvline(x, color="tab:red", alpha=0.3, linestyle=":")
+            axes.annotate("all censored", (x, 0.98), xycoords=("data", "axes fraction"), rotation=90,
+                          ha="right", va="top", fontsize=7, color="tab:red")
     if labels is None and len(xs) > 1:
         axes.fill_between(xs, means - low, means + high, alpha=0.15)
     if labels is not None:
@@ -171,12 +199,16 @@ def _line(axes, summary, parameter: Parameter, label: str) -> None:
 def _heat_map(figure, axes, summary, rows: Parameter, columns: Parameter, label: str) -> None:
     grid_sum = np.zeros((len(rows.values), len(columns.values)))
     grid_count = np.zeros_like(grid_sum)
+    censored = np.zeros_like(grid_sum)
+    episodes = np.zeros_like(grid_sum)
     row_of = {v: i for i, v in enumerate(rows.values)}
     column_of = {v: i for i, v in enumerate(columns.values)}
     for entry in summary:
+        i, j = row_of[entry["setting"][rows.name]], column_of[entry["setting"][columns.name]]
+        censored[i, j] += entry.get("censored", 0)
+        episodes[i, j] += entry["episodes"]
         if entry["mean"] is None:
             continue
-        i, j = row_of[entry["setting"][rows.name]], column_of[entry["setting"][columns.name]]
         grid_sum[i, j] += entry["mean"]
         grid_count[i, j] += 1
     with np.errstate(invalid="ignore"):
@@ -193,5 +225,7 @@ def _heat_map(figure, axes, summary, rows: Parameter, columns: Parameter, label:
         for (i, j), value in np.ndenumerate(grid):
             if np.isfinite(value):
                 dark = value > middle if "achieved" not in label else value < middle
-                axes.text(j, i, _number(value), ha="center", va="center", fontsize=7,
-                          color="white" if dark else "black")
+                text = _number(value) + (f"\n({censored[i, j]:.0f} cens.)" if censored[i, j] else "")
+                axes.text(j, i, text, ha="center", va="center", fontsize=7, color="white" if dark else "black")
+            elif episodes[i, j]:
+                axes.text(j, i, "all\ncensored", ha="center", va="center", fontsize=7, color="tab:red")

@@ -131,7 +131,7 @@ def test_rendered_diagnostic_has_source_line_caret_note_and_hint(capsys, tmp_pat
 @pytest.mark.parametrize("argv", [
     [],                                  # no command
     ["check"],                           # no file
-    ["check", "a.bn", "b.bn"],           # two files
+    ["fmt", "a.bn", "b.bn"],             # two files to print at once
     ["check", "--bogus", "a.bn"],        # unknown option
     ["check", "--format", "xml", "a.bn"],
     ["frobnicate", "a.bn"],              # unknown command
@@ -144,11 +144,12 @@ def test_usage_errors_exit_2_with_one_error_line(capsys, argv):
     assert [line for line in err.splitlines() if line.startswith("bnc: error:")], err
 
 
-@pytest.mark.parametrize("argv", [["--help"], ["check", "--help"], ["graph", "--help"], ["fmt", "--help"]])
+@pytest.mark.parametrize("argv", [["--help"], ["check", "--help"], ["graph", "--help"], ["fmt", "--help"],
+                                  ["--version"]])
 def test_help_exits_0(capsys, argv):
     status, out, err = run(capsys, *argv)
     assert (status, err) == (0, "")
-    assert out.startswith("usage: bnc")
+    assert out.startswith("usage: bnc") or out.startswith("bnc (bndsl) ")
 
 
 @pytest.mark.parametrize("command", ["check", "graph", "fmt"])
@@ -410,7 +411,7 @@ def test_fmt_check_on_canonical_and_non_canonical(capsys, tmp_path, valid_file):
     assert run(capsys, "fmt", str(canonical)) == (0, formatted, "")   # idempotent
 
     messy = tmp_path / "messy.bn"
-    messy.write_text(formatted.replace("sensor far = distance > 10", "sensor   far=distance>10"))
+    messy.write_text(formatted.replace("network ", "network   ", 1))
     status, out, err = run(capsys, "fmt", "--check", str(messy))
     assert (status, out) == (1, "")
     assert err.splitlines() == [f"{messy}: would be reformatted"]

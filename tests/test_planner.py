@@ -119,7 +119,7 @@ def test_chosen_leaf_maximizes_the_score_and_ties_go_to_the_first(network, plan)
 def test_lexicographic_score_prefers_goals_then_short_paths_then_activation():
     network = example("two_handed_robot")
     _, planner, tree = build(network, ir.Plan(breadth=2, depth=6))
-    assert planner.score_mode == "lexicographic"
+    assert planner.score_mode == "default"
     assert tree.best.achieved == 2 and len(tree.sequence) == 6
     for leaf in leaves(tree):
         assert leaf.score <= tree.best.score
@@ -188,7 +188,7 @@ def test_score_expression_ranks_leaves_when_the_model_predicts_inputs():
     assert tree.best.score == 3.0
     # the same expression against a model that does not predict inputs is not used
     model.predicts_inputs = False
-    assert score_mode(network.plan, model) == "lexicographic"
+    assert score_mode(network.plan, model) == "default"
 
 
 # --- transpositions -----------------------------------------------------------------------

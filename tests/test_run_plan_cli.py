@@ -48,6 +48,9 @@ def test_run_with_plan_reports_planning_and_the_optimum(capsys):
 
 def test_run_text_lists_the_selections(capsys):
     status, out, _ = bnc(capsys, "run", CHAIN, "--world", "symbolic")
+    assert status == 0 and out.splitlines() == ["chain: achieved (goals) after 3 ticks, 3 selections; "
+                                                "shortest possible: 3"]
+    status, out, _ = bnc(capsys, "run", CHAIN, "--world", "symbolic", "--verbose")
     assert status == 0
     assert out.splitlines()[:3] == ["   1  first", "   2  second", "   3  third"]
     assert "achieved (goals) after 3 ticks, 3 selections; shortest possible: 3" in out
@@ -72,7 +75,7 @@ def test_run_until_and_trace_are_byte_identical(capsys, tmp_path):
     (["run", KHEPERA, "--world", "symbolic"], 1, "khepera.bn:13:1: input `ir` is not supplied by world `symbolic`"),
     (["run", ROBOT, "--world", "symbolic", "-W", "layout"], 2, "KEY=VALUE"),
     (["plan", ROBOT, "--state", "wings*2"], 2, "no sensor `wings`"),
-    (["plan", ROBOT, "--state", "{oops"], 2, "not valid JSON"),
+    (["plan", ROBOT, "--state", "{oops"], 2, "malformed JSON"),
     (["plan", KHEPERA], 2, "--inputs"),
     (["plan", KHEPERA, "--inputs", '{"battery": 1}'], 1, "missing input"),
 ])
@@ -86,7 +89,7 @@ def test_plan_text_marks_the_chosen_path(capsys):
     status, out, _ = bnc(capsys, "plan", CHAIN)
     assert status == 0
     lines = out.splitlines()
-    assert lines[0].startswith("chain: breadth 2, depth 4, score lexicographic; 4 nodes")
+    assert lines[0].startswith("chain: breadth 2, depth 4, score default; 4 nodes")
     assert lines[1].startswith("* root")
     assert "* third" in out and "[goals]" in out
     assert lines[-1] == "chosen: first -> second -> third"
@@ -126,7 +129,7 @@ def test_plan_with_fixed_inputs_on_a_network_with_computed_sensors(capsys):
     status, out, _ = bnc(capsys, "plan", KHEPERA, "--inputs", json.dumps(inputs), "--format", "json",
                          "--depth", "2")
     tree = json.loads(out)
-    assert status == 0 and tree["score"] == "lexicographic"
+    assert status == 0 and tree["score"] == "default"
     assert tree["sequence"][0] in ("avoid_obstacles", "go_straight")
 
 

@@ -131,8 +131,9 @@ def test_missing_inputs_file_and_unknown_backend(tmp_path, capsys):
     assert "cannot read" in capsys.readouterr().err
     inputs = tmp_path / "in.jsonl"
     inputs.write_text(json.dumps(GOOD) + "\n")
-    assert main(["step", str(KHEPERA), "--inputs", str(inputs), "--backend", "fortran"]) == 2
-    assert "unknown backend" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:
+        main(["step", str(KHEPERA), "--inputs", str(inputs), "--backend", "fortran"])
+    assert exit_.value.code == 2 and "invalid choice: 'fortran'" in capsys.readouterr().err
 
 
 def test_an_invalid_program_reports_its_diagnostics(tmp_path, capsys):

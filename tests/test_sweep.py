@@ -24,7 +24,7 @@ import pytest
 
 import bndsl
 from bndsl.cli.main import main
-from bndsl.runtime import sweep as sweep_module
+from bndsl.runtime import sweep_episode
 from bndsl.runtime.execution import (MAX_TASK_DEATHS, DaskExecutor, ExecutionError, InlineExecutor, ProcessExecutor, Task,
                                open_executor, task_seed)
 from bndsl.runtime.sweep import ResultStore, SweepDefinition, SweepError, apply_setting, parse_parameter
@@ -291,7 +291,7 @@ def test_an_existing_sweep_needs_resume_and_the_same_definition(reference, tmp_p
     assert "holds a sweep over gamma, phi (in that order), not phi, gamma" in capsys.readouterr().err
     assert files(out) == before == reference
     assert sweep(*SWEEP, "--out", str(out), "--workers", "0", "--resume") == 0   # nothing missing
-    assert "12 of 12 episodes; 0 ran" in capsys.readouterr().out
+    assert "12 of 12 episodes, 4 censored (goal not reached); 0 ran" in capsys.readouterr().out
 
 
 # --- interruption, resume, failures --------------------------------------------------------
@@ -349,20 +349,20 @@ def test_ctrl_c_on_the_command_line_then_resume(reference, tmp_path):
 def test_a_failed_task_is_reported_with_setting_and_seed_and_retried_on_resume(tmp_path, capsys, monkeypatch):
     out = tmp_path / "out"
     bad_seed = task_seed(3, 1)
-    real_episode = sweep_module.run_episode
+    real_episode = sweep_episode.run_episode
 
     def flaky(network, world, seed, **options):
         if seed == bad_seed and network.params.gamma == 60.0:
             raise RuntimeError("the world fell over")
         return real_episode(network, world, seed, **options)
 
-    monkeypatch.setattr(sweep_module, "run_episode", flaky)
+    monkeypatch.setattr(sweep_episode, "run_episode", flaky)
     assert sweep(*SWEEP, "--out", str(out), "--workers", "0") == 1
     error = capsys.readouterr().err
     assert f"bnc: task failed: gamma=60.0 phi=10.0 trial 1 seed {bad_seed}: RuntimeError: the world fell over" in error
     document = json.loads((out / "results.json").read_text())
     assert document["failed"] == 2 and document["finished"] == 10 and not document["complete"]
-    monkeypatch.setattr(sweep_module, "run_episode", real_episode)
+    monkeypatch.setattr(sweep_episode, "run_episode", real_episode)
     assert sweep(*SWEEP, "--out", str(out), "--workers", "0", "--resume") == 0
     assert json.loads((out / "results.json").read_text())["complete"]
 

@@ -11,3 +11,17 @@ class UsageError(Exception):
 
 class InputError(Exception):
     """Bad input data (not the program): reported in one line, exit status 1."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (or SIGHUP), raised where SIGINT raises KeyboardInterrupt so that every
+    command cleans up the same way on either; the exit status is 128 + the signal."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def interrupt_status(exc: KeyboardInterrupt) -> int:
+    """The exit status for an interrupt: 130 for Ctrl-C, 128 + N for signal N."""
+    return 128 + exc.signum if isinstance(exc, Terminated) else 130

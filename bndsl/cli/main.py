@@ -2,18 +2,23 @@
 
 Each subcommand lives in its own module under `bndsl.cli.commands` with a
 ``register(subparsers)`` function that adds its parser and sets ``func``; ``func(args)``
-returns the exit status.  Exit statuses (DESIGN.md section 4): 0 success, 1 the program
-or its inputs are invalid, 2 usage errors.  No input may produce a Python traceback:
-`UsageError` and `InputError` become one-line messages.
+returns the exit status.  Exit statuses, the same for every command (README, "Exit
+statuses"): 0 success, 1 the program or its input data are invalid (or a task failed), 2
+the command line is wrong (unknown option, a value out of range, an unusable ``--out``),
+130 on Ctrl-C and 143 on SIGTERM.  No input may produce a Python traceback: `UsageError`
+and `InputError` become one-line messages.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+import threading
 
-from bndsl.cli.errors import InputError, UsageError
+from bndsl.cli.errors import InputError, Terminated, UsageError, interrupt_status
+from bndsl.cli.output import discard_stdout
 
 COMMANDS = (
     "check",
@@ -27,6 +32,13 @@ COMMANDS = (
 )
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("bndsl")
+    except PackageNotFoundError:       # run from a source tree that was never installed
+        return "unknown"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -37,6 +49,8 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="bnc", description="Check, draw, run, plan with and compile behavior networks.")
+    parser.add_argument("--version", action="version", version=f"bnc (bndsl) {_version()}",
+                        help="print the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:
@@ -44,11 +58,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _terminate(signum: int, _frame) -> None:
+    raise Terminated(signum)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     from bndsl.cli.commands._load import ProgramInvalid
 
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
     try:
         return int(args.func(args) or 0)
     except ProgramInvalid:
@@ -59,12 +79,12 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"bnc: error: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         print("bnc: interrupted", file=sys.stderr)
-        return 130
+        return interrupt_status(exc)
     except BrokenPipeError:
+        discard_stdout()
         return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)

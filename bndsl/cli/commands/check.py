@@ -1,4 +1,9 @@
-"""`bnc check FILE [--format text|json]`: report every diagnostic; exit 1 on any error."""
+"""`bnc check FILE... [--format text|json]`: report every diagnostic; exit 1 on any error.
+
+Several files (or a shell glob) are checked one after the other; the exit status is 1 when
+any of them has an error.  With ``--format json`` one file prints one object, several
+print a JSON array of those objects, in the order given.
+"""
 
 from __future__ import annotations
 
@@ -11,32 +16,38 @@ from bndsl.diagnostics import render_all
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    parser = sub.add_parser("check", help="check a .bn program and report every problem")
-    parser.add_argument("file", help="the .bn program")
+    parser = sub.add_parser("check", help="check .bn programs and report every problem")
+    parser.add_argument("files", nargs="+", metavar="FILE", help="the .bn programs (one or more)")
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="text (gcc-style, default) or json (for editors and CI)")
-    parser.add_argument("--quiet", "-q", action="store_true", help="print no summary line")
+    parser.add_argument("--quiet", "-q", action="store_true", help="print no summary line (default: one per file)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    network, diagnostics, source = check_file(args.file)
-    errors = sum(d.is_error for d in diagnostics)
-    warnings = len(diagnostics) - errors
-    if args.format == "json":
-        print(json.dumps({
-            "file": args.file,
-            "valid": errors == 0,
-            "errors": errors,
-            "warnings": warnings,
-            "diagnostics": [d.to_json(args.file) for d in diagnostics],
-        }, indent=2))
-    else:
+    reports = []
+    failed = False
+    for path in args.files:
+        network, diagnostics, source = check_file(path)
+        errors = sum(d.is_error for d in diagnostics)
+        warnings = len(diagnostics) - errors
+        failed |= errors > 0
+        if args.format == "json":
+            reports.append({
+                "file": path,
+                "valid": errors == 0,
+                "errors": errors,
+                "warnings": warnings,
+                "diagnostics": [d.to_json(path) for d in diagnostics],
+            })
+            continue
         if diagnostics:
-            print(render_all(diagnostics, args.file, source), file=sys.stderr)
+            print(render_all(diagnostics, path, source), file=sys.stderr)
         if not args.quiet:
-            print(summary(args.file, network, errors, warnings), file=sys.stderr if errors else sys.stdout)
-    return 1 if errors else 0
+            print(summary(path, network, errors, warnings), file=sys.stderr if errors else sys.stdout)
+    if args.format == "json":
+        print(json.dumps(reports[0] if len(reports) == 1 else reports, indent=2))
+    return 1 if failed else 0
 
 
 def _count(n: int, noun: str) -> str:

@@ -19,8 +19,8 @@ from pathlib import Path
 
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
-from bndsl.cli.commands._arguments import non_negative, positive
-from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options
+from bndsl.cli.commands._arguments import add_out_option, add_seed_option, positive
+from bndsl.cli.commands._world import add_world_arguments, open_world
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -30,35 +30,36 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("file", help="the .bn program (examples/khepera.bn)")
     add_world_arguments(parser)
     parser.add_argument("--trials", type=positive, required=True, help="start poses (each runs in both conditions)")
-    parser.add_argument("--seed", type=non_negative, default=0, help="experiment seed (default 0)")
-    parser.add_argument("--out", required=True, metavar="DIR", help="directory for results and plots")
+    add_seed_option(parser, "experiment seed")
+    add_out_option(parser, "results and plots")
     parser.add_argument("--max-ticks", type=positive, default=None,
                         help="give up a trial after N ticks (default 20000)")
     parser.add_argument("--until", metavar="BEHAVIOR",
                         help="end each episode once BEHAVIOR is selected (default: the world's task, "
                              "recharge_battery for khepera, else when every goal holds)")
-    parser.add_argument("--layout", help="the arena (shorthand for -W layout=LAYOUT), e.g. cluttered or random:SEED")
+    parser.add_argument("--layout", help="the arena (shorthand for -W layout=LAYOUT), e.g. cluttered or random:SEED "
+                                         "(default: the world's)")
     parser.add_argument("--layouts", metavar="L1,L2,...",
                         help="run the experiment on each layout (into DIR/LAYOUT) and write a table and "
                              "DIR/layouts.png of the ratio per layout; -W density applies to the random ones")
     parser.add_argument("--scenario", metavar="NAME",
                         help="one of the world's named comparisons, e.g. khepera's local (start 250-750 mm "
                              "from the lamp: the paper's local comparison)")
-    parser.add_argument("--no-plots", action="store_true", help="write the results only")
+    parser.add_argument("--no-plots", action="store_true", help="write the results only (default: results and plots)")
     add_execution_options(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from bndsl.cli.commands.run import world_options
+
     try:
         network = load_or_report(args.file)
     except ProgramInvalid:
         return 1
     if args.layout is not None and args.layouts is not None:
         raise UsageError("give --layout or --layouts, not both")
-    options = parse_world_options(args.world_option)
-    if args.layout is not None:
-        options["layout"] = args.layout
+    options = world_options(args)
     layouts = None if args.layouts is None else [name.strip() for name in args.layouts.split(",")]
     if layouts is not None and "" in layouts:
         raise UsageError(f"--layouts expects LAYOUT,LAYOUT,..., got `{args.layouts}`")

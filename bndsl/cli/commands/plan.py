@@ -1,10 +1,11 @@
-"""`bnc plan FILE [--state ...|--inputs ...] [--format text|dot|json]`: one behavior search tree.
+"""`bnc plan FILE [--state ...|--inputs ...] [--format text|dot|json] [-o FILE]`: one behavior search tree.
 
 Builds the tree of one decision (Figure 2 of the paper) from the program's `init` state,
 or a given proposition state (``--state``), or given inputs (``--inputs``, the world then
 holding them fixed while the add and delete lists change the state propositions), or a
 world's start (``--world khepera --seed N``), and shows every node with the activation
-that put it in the tree, every leaf with its score, and the chosen path highlighted.
+that put it in the tree, every leaf with its score, and the chosen path highlighted; with
+``-o TREE.svg|png|pdf`` as a picture (`_plan_picture`).
 """
 
 from __future__ import annotations
@@ -12,13 +13,17 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from pathlib import Path
 from typing import Any
 
 from bndsl import ir
 from bndsl.cli.errors import InputError, UsageError
+from bndsl.cli.commands._arguments import add_layout_option, add_seed_option, output_file
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
-from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options, world_failed
-from bndsl.cli.commands.run import add_plan_overrides, plan_settings
+from bndsl.cli.commands._plan_picture import PICTURE_SUFFIXES, draw_tree
+from bndsl.cli.commands._world import add_world_arguments, open_world, world_failed
+from bndsl.cli.commands.run import add_plan_overrides, plan_settings, world_options
+from bndsl.runtime.inputs import MAX_COUNT, parse_line, read_lines
 from bndsl.runtime.interpreter import InputValueError, Interpreter
 from bndsl.runtime.planner import Planner, SearchNode, SearchTree
 
@@ -32,9 +37,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     source.add_argument("--inputs", metavar="JSON",
                         help="input values as a JSON object, or @FILE holding one (first line of a .jsonl)")
     add_world_arguments(parser, required=False, group=source)
-    parser.add_argument("--seed", type=int, default=0, help="world seed with --world (default 0)")
-    parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT)")
-    parser.add_argument("--format", choices=("text", "dot", "json"), default="text")
+    add_seed_option(parser, "world seed with --world")
+    add_layout_option(parser)
+    parser.add_argument("--format", choices=("text", "dot", "json"), default="text",
+                        help="text (an indented tree, default), dot (Graphviz) or json")
+    parser.add_argument("-o", "--output", metavar="FILE", type=output_file,
+                        help="write to FILE instead of stdout: a picture for .svg, .png or .pdf (drawn with "
+                             "matplotlib), else the --format text (default: stdout)")
     add_plan_overrides(parser)
     parser.set_defaults(func=run, execute=None)
 
@@ -48,10 +57,7 @@ def run(args: argparse.Namespace) -> int:
 
     interpreter = Interpreter(network)
     if args.world is not None:
-        options = parse_world_options(args.world_option)
-        if args.layout is not None:
-            options["layout"] = args.layout
-        world = open_world(args.file, args.world, network, options)
+        world = open_world(args.file, args.world, network, world_options(args))
         try:
             world.reset(args.seed)
             model = world.forward_model()
@@ -75,13 +81,43 @@ def run(args: argparse.Namespace) -> int:
         model = SymbolicModel(interpreter, counts, inputs)
     planner = Planner(interpreter, model, plan_settings(network, args))
     tree = planner.build(interpreter.initial_state())
+    if args.output is not None and Path(args.output).suffix.lower() in PICTURE_SUFFIXES:
+        _draw(args.output, network, planner, tree)
+        return 0
     if args.format == "json":
-        print(json.dumps(tree_json(network, planner, tree), indent=2))
+        text = json.dumps(tree_json(network, planner, tree), indent=2) + "\n"
     elif args.format == "dot":
-        print(tree_dot(network, planner, tree), end="")
+        text = tree_dot(network, planner, tree)
     else:
-        print(tree_text(network, planner, tree), end="")
+        text = tree_text(network, planner, tree)
+    if args.output is None:
+        print(text, end="")
+        return 0
+    try:
+        Path(args.output).write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot write `{args.output}`: {exc.strerror or exc}") from None
     return 0
+
+
+def _draw(path: str, network: ir.Network, planner: Planner, tree: SearchTree) -> None:
+    """The tree as a picture (`_plan_picture.draw_tree`), labelled as the DOT view is."""
+    names = [b.name for b in network.behaviors]
+
+    def label(node: SearchNode) -> str:
+        if node.behavior is None:
+            return "root"
+        text = f"B{node.depth}: {names[node.behavior]}\na={_number(node.activation)}"
+        if node.stop is not None:
+            text += f"\n[{node.stop}]"
+            if node.score is not None:
+                text += f"\nscore {_score_text(node.score)}"
+        return text
+
+    try:
+        draw_tree(path, tree.root, _chosen(tree), label, _header(network, planner, tree))
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot draw to `{path}`: {exc}") from None
 
 
 def parse_state(network: ir.Network, text: str) -> tuple[int, ...]:
@@ -92,9 +128,9 @@ def parse_state(network: ir.Network, text: str) -> tuple[int, ...]:
     entries: list[tuple[str, Any]]
     if text.startswith("{"):
         try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise UsageError(f"--state is not valid JSON: {exc.msg}") from None
+            data = parse_line(text)
+        except InputValueError as exc:
+            raise UsageError(f"--state: {exc}") from None
         if not isinstance(data, dict):
             raise UsageError("--state JSON must be an object mapping proposition names to counts")
         entries = list(data.items())
@@ -113,10 +149,11 @@ def parse_state(network: ir.Network, text: str) -> tuple[int, ...]:
         else:
             try:
                 count = int(value)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise UsageError(f"--state: count of `{name}` must be a non-negative integer, got `{value}`") from None
-        if count < 0:
-            raise UsageError(f"--state: count of `{name}` must be a non-negative integer, got `{value}`")
+        if not 0 <= count <= MAX_COUNT:
+            raise UsageError(f"--state: count of `{name}` must be an integer from 0 to {MAX_COUNT}, "
+                             f"got `{str(value)[:20]}`")
         counts[names[name]] = count
     return tuple(counts)
 
@@ -126,13 +163,15 @@ def parse_inputs(network: ir.Network, text: str) -> dict[str, Any]:
     if text.startswith("@"):
         try:
             with open(text[1:], encoding="utf-8") as handle:
-                text = handle.readline()
+                _, text = next(read_lines(handle, text[1:]), (0, ""))
         except OSError as exc:
             raise InputError(f"cannot read `{text[1:]}`: {exc.strerror}") from None
+        except InputValueError as exc:
+            raise InputError(f"--inputs: {exc}") from None
     try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"--inputs is not valid JSON: {exc.msg}") from None
+        data = parse_line(text.rstrip("\r\n"))
+    except InputValueError as exc:
+        raise InputError(f"--inputs: {exc}") from None
     if not isinstance(data, dict):
         raise InputError("--inputs must be a JSON object mapping input names to values")
     return data

@@ -1,13 +1,17 @@
 """`bnc run FILE --world NAME [--plan] ...`: run a network in a world, optionally planning.
 
-The contract (DESIGN.md section 4): with ``--json`` the last stdout line is a JSON object
-with ``ticks``, ``selections``, ``sequence``, ``goals``, ``achieved`` and ``stop``.  This
-command adds ``world``, ``plan`` (planning on or off), ``optimum`` (the length of the
-shortest behavior sequence reaching every goal, by breadth-first search, for symbolic
-worlds; null elsewhere or when none exists), ``planning`` (trees built, nodes, ms per
-decision; with ``--plan`` only), ``stuck`` (with ``stop: "stuck"`` for a run that went
-round in circles: where and which behaviors, `runtime.livelock`) and ``world_summary``
-(whatever the world reports).
+The contract: with ``--json`` the last stdout line is a JSON object with ``ticks``,
+``selections``, ``sequence``, ``goals``, ``achieved`` and ``stop``.  This command adds
+``world``, ``plan`` (planning on or off), ``optimum`` (the length of the shortest behavior
+sequence reaching every goal, by breadth-first search, for symbolic worlds; null elsewhere
+or when none exists), ``planning`` (trees built and their nodes; with ``--plan`` only),
+``stuck`` (with ``stop: "stuck"`` for a run that went round in circles: where and which
+behaviors, `runtime.livelock`) and ``world_summary`` (whatever the world reports).  The summary depends on the program, the
+options and the seed only, so it is byte-identical across runs; wall-clock figures are
+added under ``timing`` only when asked for (``--timing``).
+
+Without ``--json`` the report is one line on how the run ended; ``--verbose`` lists the
+selections before it (``--trace F`` writes every tick as JSON to F).
 """
 
 from __future__ import annotations
@@ -19,38 +23,62 @@ import sys
 
 from bndsl import ir
 from bndsl.cli.errors import InputError, UsageError
-from bndsl.cli.commands._arguments import positive
+from bndsl.cli.commands._arguments import (add_backend_option, add_layout_option, add_seed_option, output_file,
+                                           positive, setting)
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
 from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options, world_failed
+from bndsl.settings import PLAN
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("run", help="run a network in a world (symbolic, khepera, gym:ENV_ID, your own), "
-                                        "with or without planning")
+                                        "with or without planning",
+                            description="Run a network closed-loop in a world and print a one-line summary "
+                                        "(with --verbose the selections first; with --json the summary as JSON).")
     parser.add_argument("file", help="the .bn program")
     add_world_arguments(parser)
-    parser.add_argument("--plan", action="store_true", help="select by the behavior search tree")
-    parser.add_argument("--seed", type=int, default=0, help="world seed (default 0)")
+    parser.add_argument("--plan", action="store_true", help="select by the behavior search tree (default: off)")
+    add_seed_option(parser, "world seed")
     parser.add_argument("--max-ticks", type=positive, default=1000, help="stop after N ticks (default 1000)")
-    parser.add_argument("--until", metavar="BEHAVIOR", help="stop once BEHAVIOR has been selected")
-    parser.add_argument("--trace", metavar="F", help="write one JSON line per tick to F")
-    parser.add_argument("--plot", metavar="F", help="plot the run to F (png, svg, pdf)")
-    parser.add_argument("--json", action="store_true", help="end with a one-line JSON summary")
-    parser.add_argument("--backend", choices=("py", "c"), default="py", help="interpreter backend (default py)")
+    parser.add_argument("--until", metavar="BEHAVIOR", help="stop once BEHAVIOR has been selected "
+                                                             "(default: run until the goals or --max-ticks)")
+    parser.add_argument("--verbose", "-v", action="store_true",
+                        help="print every selection (tick and behavior) before the summary (default: off)")
+    parser.add_argument("--trace", metavar="F", type=output_file,
+                        help="write one JSON line per tick to F (default: no trace)")
+    parser.add_argument("--plot", metavar="F", type=output_file,
+                        help="plot the run to F (png, svg, pdf; default: no plot)")
+    parser.add_argument("--json", action="store_true",
+                        help="print the summary as one JSON line instead of the text report (byte-identical "
+                             "across runs with the same seed; wall-clock timing only with --timing)")
+    parser.add_argument("--timing", action="store_true",
+                        help="add `timing` (wall-clock ms per planning decision) to the --json summary")
+    add_backend_option(parser)
     add_plan_overrides(parser)
-    parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT)")
+    add_layout_option(parser)
     parser.set_defaults(func=run)
 
 
+SCORES = ("default", "paper", "expression")
+"""The leaf scores, named as in a program's `plan { score = ... }` and in every output:
+``default`` (lexicographic), ``paper`` (f_goal + a_max) or ``expression`` (the program's)."""
+
+
 def add_plan_overrides(parser: argparse.ArgumentParser) -> None:
-    """Options that override the program's `plan` block (shared with `bnc plan`)."""
-    group = parser.add_argument_group("plan overrides (default: the program's plan block)")
-    group.add_argument("--breadth", type=positive, help="children kept per node")
-    group.add_argument("--depth", type=positive, help="levels of the tree")
-    group.add_argument("--score", choices=("default", "paper", "program"),
-                       help="leaf score: lexicographic default, the paper's f_goal + a_max, or the program's")
-    group.add_argument("--execute", choices=("sequence", "first"), help="run the whole path or only its first step")
-    group.add_argument("--no-transpositions", action="store_true", help="expand repeated states again")
+    """Options that override the program's `plan` block (shared with `bnc plan`); each is
+    read and bounded as the same setting in the program (`_arguments.setting`)."""
+    group = parser.add_argument_group("plan overrides (default: the program's plan block, else its defaults)")
+    group.add_argument("--breadth", type=setting("breadth"), metavar="N",
+                       help=f"children kept per node, {PLAN['breadth'].range_text()} (default {PLAN['breadth'].default})")
+    group.add_argument("--depth", type=setting("depth"), metavar="N",
+                       help=f"levels of the tree, {PLAN['depth'].range_text()} (default {PLAN['depth'].default})")
+    group.add_argument("--score", choices=SCORES,
+                       help="leaf score: default (lexicographic: goals, path length, activation), paper "
+                            "(f_goal + a_max) or expression (the program's `score = EXPR`)")
+    group.add_argument("--execute", choices=("sequence", "first"),
+                       help="run the whole planned path, or only its first step before replanning (default sequence)")
+    group.add_argument("--no-transpositions", action="store_true",
+                       help="expand states reached twice in one tree again (default: once)")
 
 
 def plan_settings(network: ir.Network, args: argparse.Namespace) -> ir.Plan:
@@ -65,11 +93,21 @@ def plan_settings(network: ir.Network, args: argparse.Namespace) -> ir.Plan:
         changes["score"] = None
     elif args.score == "paper":
         changes["score"] = "paper"
+    elif args.score == "expression" and (plan.score is None or isinstance(plan.score, str)):
+        raise UsageError(f"--score expression: `{network.name}` has no `score = EXPR` in its plan block")
     if getattr(args, "execute", None) is not None:
         changes["execute"] = args.execute
     if args.no_transpositions:
         changes["transpositions"] = False
     return dataclasses.replace(plan, **changes)
+
+
+def world_options(args: argparse.Namespace) -> dict[str, str]:
+    """``-W KEY=VALUE`` options with ``--layout`` folded in."""
+    options = parse_world_options(args.world_option)
+    if getattr(args, "layout", None) is not None:
+        options["layout"] = args.layout
+    return options
 
 
 def make_interpreter(network: ir.Network, backend: str):
@@ -103,10 +141,7 @@ def run(args: argparse.Namespace) -> int:
         if args.until not in names:
             raise UsageError(f"--until: no behavior `{args.until}` in `{network.name}` (behaviors: {', '.join(names)})")
         until = names.index(args.until)
-    options = parse_world_options(args.world_option)
-    if args.layout is not None:
-        options["layout"] = args.layout
-    world = open_world(args.file, args.world, network, options)
+    world = open_world(args.file, args.world, network, world_options(args))
     from bndsl.runtime.runner import WorldFailure, run as run_network
     from bndsl.runtime.worlds import WorldError
     from bndsl.runtime.trace import format_record, trace_record
@@ -142,10 +177,10 @@ def run(args: argparse.Namespace) -> int:
     summary = summary_json(network, args, world, record, interpreter)
     if args.plot:
         _plot(args.plot, network, world, record, pictures)
-    if not args.json:
-        print(describe(network, record, summary))
-    else:
+    if args.json:
         print(json.dumps(summary))
+    else:
+        print(describe(network, record, summary, verbose=args.verbose))
     return 0
 
 
@@ -157,22 +192,31 @@ def summary_json(network, args, world, record, interpreter) -> dict:
     planning = summary.pop("planning", None)
     summary.update({"world": args.world, "plan": bool(args.plan)})
     summary.update(world.optimum() or {"optimum": None})
+    timing = {}
     if planning is not None:
+        timing = {key: planning.pop(key) for key in TIMING_KEYS if key in planning}
         summary["planning"] = planning
     summary["world_summary"] = world_summary
+    if getattr(args, "timing", False):
+        summary["timing"] = timing
     return summary
 
 
-def describe(network: ir.Network, record, summary: dict) -> str:
-    """The human-readable report: the selections, then one line on how it ended."""
-    lines = [f"{i + 1:4d}  {name}" for i, name in enumerate(record.sequence)]
+TIMING_KEYS = ("ms_per_decision", "ms_max")
+"""Wall-clock figures of planning: kept out of the reproducible summary (``--timing``)."""
+
+
+def describe(network: ir.Network, record, summary: dict, verbose: bool = False) -> str:
+    """The human-readable report: one line on how the run ended (after the selections,
+    numbered, with ``verbose``)."""
+    lines = [f"{i + 1:4d}  {name}" for i, name in enumerate(record.sequence)] if verbose else []
     verdict = "achieved" if record.achieved else "not achieved"
     line = f"{network.name}: {verdict} ({record.stop}) after {record.ticks} ticks, {record.selections} selections"
     if summary.get("optimum") is not None:
         line += f"; shortest possible: {summary['optimum']}"
     if "planning" in summary:
         p = summary["planning"]
-        line += f"; {p['decisions']} plans, {p['nodes_per_decision']} nodes and {p['ms_per_decision']} ms per plan"
+        line += f"; {p['decisions']} plans, {p['nodes_per_decision']} nodes per plan"
     lines.append(line)
     if record.stuck is not None:
         lines.append(f"{network.name}: {record.stuck.describe()}")

@@ -24,10 +24,13 @@ import sys
 import time
 from pathlib import Path
 
-from bndsl.cli.errors import InputError, UsageError
+from bndsl.cli.errors import InputError, UsageError, interrupt_status
+from bndsl.cli.output import discard_stdout
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
-from bndsl.cli.commands._arguments import non_negative, positive
-from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options
+from bndsl.cli.commands._arguments import (add_layout_option, add_out_option, add_seed_option, non_negative,
+                                           positive, seconds as duration)
+from bndsl.cli.commands._world import add_world_arguments, open_world
+from bndsl.cli.commands.run import world_options as parse_world_arguments
 from bndsl.runtime.worlds import world_module
 
 PLOT_NAME = "sweep.png"
@@ -39,21 +42,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_world_arguments(parser)
     parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUES",
                         help="a setting to sweep (repeatable): a list 2,4,8 or an inclusive range START:STOP[:STEP]; "
-                             "NAME is any params or plan setting (phi, gamma, ..., breadth, depth, ...)")
-    parser.add_argument("--trials", type=non_negative, default=1, help="episodes per setting (default 1)")
-    parser.add_argument("--seed", type=non_negative, default=0, help="the sweep's seed; trial t of every setting "
-                                                                      "runs with the same world seed (default 0)")
-    parser.add_argument("--out", required=True, metavar="DIR", help="where results.csv, results.json and the plot go")
+                             "NAME is any params or plan setting (phi, gamma, ..., breadth, depth, ...); "
+                             "default: none (every trial with the program's settings)")
+    parser.add_argument("--trials", type=positive, default=1, help="episodes per setting (default 1)")
+    add_seed_option(parser, "the sweep's seed; trial t of every setting runs with the same world seed")
+    add_out_option(parser, "results.csv, results.json and the plot")
     parser.add_argument("--resume", action="store_true", help="finish the sweep already in DIR: run only the "
-                                                              "missing or failed episodes")
+                                                              "missing, failed or mismatching episodes")
     parser.add_argument("--plan", action="store_true", help="select by the behavior search tree (needed to sweep "
-                                                            "plan settings)")
+                                                            "plan settings; default: off)")
     parser.add_argument("--max-ticks", type=positive, default=1000,
                         help="stop each episode after N ticks (default 1000)")
-    parser.add_argument("--until", metavar="BEHAVIOR", help="stop each episode once BEHAVIOR has been selected")
+    parser.add_argument("--until", metavar="BEHAVIOR", help="stop each episode once BEHAVIOR has been selected "
+                                                             "(default: run until the goals or --max-ticks)")
     parser.add_argument("--metric", choices=("selections", "ticks", "achieved"), default="selections",
                         help="what ranks the settings after the achieved rate (default selections)")
-    parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT)")
+    add_layout_option(parser)
     parser.add_argument("--top", type=positive, default=5, help="settings shown in the table (default 5)")
     add_execution_options(parser)
     parser.set_defaults(func=run)
@@ -65,8 +69,8 @@ def add_execution_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--workers", type=non_negative, metavar="W",
                        help="local worker processes (default: one per CPU; 0 runs in this process)")
     group.add_argument("--scheduler", metavar="ADDRESS",
-                       help="run on the Dask cluster whose scheduler listens at tcp://HOST:PORT")
-    parser.add_argument("--connect-timeout", type=float, default=10.0, metavar="SECONDS",
+                       help="run on the Dask cluster whose scheduler listens at tcp://HOST:PORT (default: local)")
+    parser.add_argument("--connect-timeout", type=duration, default=10.0, metavar="SECONDS",
                         help="how long to wait for the scheduler and its first worker (default 10)")
 
 
@@ -90,9 +94,7 @@ def run(args: argparse.Namespace) -> int:
         network = load_or_report(args.file)
     except ProgramInvalid:
         return 1
-    world_options = parse_world_options(args.world_option)
-    if args.layout is not None:
-        world_options["layout"] = args.layout
+    world_options = parse_world_arguments(args)
     _check_world(args, network, world_options)
     try:
         parameters = tuple(parse_parameter(text) for text in args.param)
@@ -104,8 +106,14 @@ def run(args: argparse.Namespace) -> int:
         store = ResultStore.prepare(args.out, definition, args.resume)
     except SweepError as exc:
         raise UsageError(str(exc)) from None
-    with open_executor_from_args(args, requires=("bndsl.runtime.sweep", world_module(args.world))) as executor:
-        return _sweep(args, store, executor)
+    try:
+        report = store.rejection_report()
+        if report is not None:
+            print(f"bnc sweep: {report}", file=sys.stderr)
+        with open_executor_from_args(args, requires=("bndsl.runtime.sweep", world_module(args.world))) as executor:
+            return _sweep(args, store, executor)
+    finally:
+        store.lock.release()
 
 
 def _sweep(args: argparse.Namespace, store, executor) -> int:
@@ -115,21 +123,21 @@ def _sweep(args: argparse.Namespace, store, executor) -> int:
     total = store.definition.task_count
     try:
         new_rows, failures, seconds = _execute(args, store, executor)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         finished = sum(r.ok for r in store.rows.values())
         print(f"bnc sweep: interrupted with {finished} of {total} episodes in {args.out}; "
               f"run the same command with --resume to finish", file=sys.stderr)
-        return 130
+        return interrupt_status(exc)
     except ExecutionError as exc:
         finished = sum(r.ok for r in store.rows.values())
         raise InputError(f"{exc}; {finished} of {total} episodes are in {args.out}: "
                          f"run the same command with --resume to finish") from None
     try:
         return _report(args, store, new_rows, failures, seconds)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         print(f"bnc sweep: interrupted while reporting; the episodes are in {args.out}: "
               f"run the same command with --resume to see the summary", file=sys.stderr)
-        return 130
+        return interrupt_status(exc)
 
 
 def _execute(args: argparse.Namespace, store, executor) -> tuple[list, int, float]:
@@ -171,24 +179,34 @@ def _execute(args: argparse.Namespace, store, executor) -> tuple[list, int, floa
 
 
 def _report(args: argparse.Namespace, store, new_rows: list, failures: int, seconds: float) -> int:
-    """The summary line and table on stdout, the plot in DIR; the exit status."""
+    """The plot in DIR, then the summary line and table on stdout; the exit status.
+
+    The plot comes first so that it is written even when stdout's reader has gone
+    (``bnc sweep ... | head``): a closed stdout then ends only the printing.
+    """
     from bndsl.runtime.sweep_report import format_table, plot_summary, summarize
 
     definition = store.definition
     total = definition.task_count
     summary = summarize(store)
-    print(f"{definition.network.name} in the {definition.world} world"
-          f"{' with planning' if definition.planning else ''}: {len(store.rows) - failures} of {total} episodes"
-          f"{f', {failures} failed' if failures else ''}; {len(new_rows)} ran in {seconds:.1f} s "
-          f"({len(new_rows) / seconds if seconds > 0 else 0:.1f}/s)")
-    print(format_table(summary, definition.parameters, top=args.top))
     plot_path = Path(args.out) / PLOT_NAME
     title = f"{definition.network.name}: {_plural(definition.trials, 'trial')} per setting"
     try:
         plotted = plot_summary(plot_path, summary, definition.parameters, title)
     except (OSError, ValueError) as exc:
         raise InputError(f"cannot plot to `{plot_path}`: {exc}") from None
-    print(f"results: {store.csv_path}, {store.json_path}" + (f"; plot: {plot_path}" if plotted else ""))
+    censored = sum(entry["censored"] for entry in summary)
+    try:
+        print(f"{definition.network.name} in the {definition.world} world"
+              f"{' with planning' if definition.planning else ''}: {len(store.rows) - failures} of {total} episodes"
+              f"{f', {failures} failed' if failures else ''}"
+              f"{f', {censored} censored (goal not reached)' if censored else ''}; {len(new_rows)} ran in "
+              f"{seconds:.1f} s ({len(new_rows) / seconds if seconds > 0 else 0:.1f}/s)")
+        print(format_table(summary, definition.parameters, top=args.top))
+        print(f"results: {store.csv_path}, {store.json_path}" + (f"; plot: {plot_path}" if plotted else ""))
+        sys.stdout.flush()
+    except BrokenPipeError:
+        discard_stdout()
     if failures:
         print(f"bnc sweep: {_plural(failures, 'episode')} failed; --resume runs them again", file=sys.stderr)
         return 1
@@ -213,7 +231,7 @@ def _plural(count: int, noun: str) -> str:
 
 
 def _show(value) -> str:
-    from bndsl.runtime.sweep import format_value
+    from bndsl.runtime.sweep_values import format_value
 
     return format_value(value)
 
