@@ -198,6 +198,34 @@ def test_scheduler_results_equal_local_results(cluster, reference, tmp_path):
     assert (tmp_path / "dask" / "sweep.png").stat().st_size > 0
 
 
+def test_sigterm_cancels_the_sweeps_futures_on_the_cluster(cluster, tmp_path):
+    """SIGTERM to a `bnc sweep` on Dask: exit 143, and the scheduler is left with no task."""
+    from distributed import Client
+
+    out = tmp_path / "out"
+    slow = ["--param", "gamma=20,30", "--trials", "40", "--max-ticks", "600"]
+    command = [sys.executable, "-m", "bndsl", "sweep", ROBOT, "--world", "symbolic", *slow, "--out", str(out),
+               "--scheduler", cluster.scheduler_address, "--connect-timeout", "60"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and not (out / "results.csv").exists():
+            time.sleep(0.05)
+        while time.monotonic() < deadline and len((out / "results.csv").read_text().splitlines()) < 3:
+            time.sleep(0.05)
+        process.send_signal(signal.SIGTERM)
+        _, stderr = process.communicate(timeout=60)
+    finally:
+        process.kill()
+    assert process.returncode == 143, stderr
+    assert "--resume" in stderr and "Traceback" not in stderr
+    with Client(cluster.scheduler_address, timeout=30) as client:
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.tasks)):
+            time.sleep(0.2)
+        assert client.run_on_scheduler(lambda dask_scheduler: len(dask_scheduler.tasks)) == 0
+
+
 def test_sweep_completes_when_a_dask_worker_is_killed(cluster, tmp_path):
     work = definition(trials=4, max_ticks=1000)
     reference = ResultStore.prepare(tmp_path / "inline", work, resume=False)

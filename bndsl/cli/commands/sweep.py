@@ -11,7 +11,8 @@ the settings catalogue, the output directory, the scheduler's reachability — s
 input leaves nothing behind: exit 1 for an invalid program (as `bnc check`), exit 2 with
 one line for bad usage.  The sweep's exit status is 0 when every task succeeded, 1 when
 some failed (each reported with its setting and seed; ``--resume`` retries them), 130
-when interrupted (``--resume`` runs the rest).
+when interrupted by Ctrl-C and 143 by SIGTERM (``--resume`` runs the rest).  A second
+sweep writing to the same ``DIR`` stops at once (`runtime.sweep_store`'s lock).
 
 `add_execution_options` and `open_executor_from_args` are shared with `bnc experiment`.
 """
@@ -117,7 +118,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace, store, executor) -> int:
-    """Run, then report; Ctrl-C in either stops with a line saying what is on disk (130)."""
+    """Run, then report; Ctrl-C or SIGTERM in either stops with a line saying what is on
+    disk (130 or 143)."""
     from bndsl.runtime.execution import ExecutionError
 
     total = store.definition.task_count
