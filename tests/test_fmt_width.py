@@ -12,10 +12,12 @@ from hypothesis import strategies as st
 from bndsl import check_source
 from bndsl.formatter import DEFAULT_WIDTH, format_program
 from bndsl.parser import parse
+from example_files import VALID_EXAMPLES
 from test_roundtrip import valid_programs
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = sorted((ROOT / "examples").glob("*.bn"))
+EXAMPLES = VALID_EXAMPLES
+"""`broken.bn` is left as the README quotes it (its error's line and column are in the text)."""
 PROGRAMS = EXAMPLES + sorted((ROOT / "spec" / "conformance").rglob("*.bn"))
 
 
