@@ -10,9 +10,10 @@ from pathlib import Path
 import pytest
 
 from bndsl.cli.main import build_parser, main
+from example_files import VALID_EXAMPLES
 
 ROOT = Path(__file__).resolve().parents[1]
-EXAMPLES = sorted(str(p) for p in (ROOT / "examples").glob("*.bn"))
+EXAMPLES = [str(p) for p in VALID_EXAMPLES]
 ROBOT = str(ROOT / "examples" / "two_handed_robot.bn")
 
 
