@@ -302,7 +302,7 @@ def test_bnc_compile_writes_the_files_and_reports(tmp_path, capsys):
     assert "#ifndef KHEPERA_H" in header and "khepera_planner" in header
     assert main(["compile", str(ROOT / "examples" / "khepera.bn"), "-o", str(tmp_path / "np"), "--no-plan"]) == 0
     assert "khepera_planner" not in (tmp_path / "np" / "khepera.h").read_text()
-    assert main(["compile", str(ROOT / "examples" / "khepera.bn")]) == 1
+    assert main(["compile", str(ROOT / "examples" / "khepera.bn")]) == 2      # nothing to do: a usage error
 
 
 @pytest.mark.parametrize("rule", ["mkc", "maes89"])

@@ -119,5 +119,5 @@ def add_backend_option(parser: argparse.ArgumentParser) -> None:
 
 def add_layout_option(parser: argparse.ArgumentParser) -> None:
     """``--layout``, the same in every world command (``-W`` comes with ``--world``)."""
-    parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT; the world's "
-                                         "default when omitted)")
+    parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT), e.g. khepera's "
+                                         "cluttered or random:SEED (default: the world's)")

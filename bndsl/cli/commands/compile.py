@@ -13,6 +13,7 @@ import argparse
 import sys
 
 from bndsl import codegen, rules
+from bndsl.cli.commands._arguments import output_directory
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.codegen import cortex_m
 from bndsl.codegen.report import render
@@ -22,22 +23,24 @@ from bndsl.cli.commands._load import ProgramInvalid, load_or_report
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser("compile", help="compile a .bn network to standalone C99 (no heap)")
     parser.add_argument("file", help="the .bn program")
-    parser.add_argument("-o", "--output", metavar="DIR", help="directory for NAME.h and NAME.c")
+    parser.add_argument("-o", "--output", metavar="DIR", type=output_directory,
+                        help="directory for NAME.h and NAME.c (created if missing; an existing file is an error)")
     parser.add_argument("--main", action="store_true", help="also write main.c, a `bnc step`-compatible driver")
-    parser.add_argument("--no-plan", action="store_true", help="leave the behavior search tree out")
-    parser.add_argument("--rule", choices=rules.NAMES, help="override the program's spreading rules")
+    parser.add_argument("--no-plan", action="store_true", help="leave the behavior search tree out (default: in)")
+    parser.add_argument("--rule", choices=rules.NAMES,
+                        help="override the program's spreading rules (default: the program's)")
     parser.add_argument("--report", action="store_true", help="print the RAM and table sizes")
     parser.add_argument("--target", choices=("host", "cortex-m"), default="host",
-                        help="cortex-m: also harness.c, cortex_m_startup.c and cortex_m.ld, a bare-metal "
-                             "program printing the trace through semihosting")
+                        help="host (default) or cortex-m: also harness.c, cortex_m_startup.c and cortex_m.ld, "
+                             "a bare-metal program printing the trace through semihosting")
     parser.add_argument("--inputs", metavar="IN.jsonl",
                         help="with --target cortex-m: the records the harness runs (default: one tick of zeros)")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    if not args.output and not args.report:
-        raise InputError("nothing to do: give -o DIR (and/or --report)")
+    if args.output is None and not args.report:
+        raise UsageError("nothing to do: give -o DIR (and/or --report)")
     if args.inputs and args.target != "cortex-m":
         raise UsageError("--inputs is the harness's input table: it needs --target cortex-m")
     try:
@@ -49,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         harness = _harness_table(network, args.inputs)
     generated = codegen.generate(network, main=args.main, plan=not args.no_plan, rule=args.rule,
                                  harness=harness)
-    if args.output:
+    if args.output is not None:
         try:
             written = generated.write(args.output)
         except OSError as exc:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
-from bndsl.cli.commands._arguments import add_out_option, add_seed_option, positive
+from bndsl.cli.commands._arguments import add_layout_option, add_out_option, add_seed_option, positive
 from bndsl.cli.commands._world import add_world_arguments, open_world
 
 
@@ -37,8 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--until", metavar="BEHAVIOR",
                         help="end each episode once BEHAVIOR is selected (default: the world's task, "
                              "recharge_battery for khepera, else when every goal holds)")
-    parser.add_argument("--layout", help="the arena (shorthand for -W layout=LAYOUT), e.g. cluttered or random:SEED "
-                                         "(default: the world's)")
+    add_layout_option(parser)
     parser.add_argument("--layouts", metavar="L1,L2,...",
                         help="run the experiment on each layout (into DIR/LAYOUT) and write a table and "
                              "DIR/layouts.png of the ratio per layout; -W density applies to the random ones")
