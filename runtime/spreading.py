@@ -111,6 +111,10 @@ class Topology:
         self.bw_entry_w = _array(weights.backward, np.float64)
         self.fw_entry_w = _array(weights.forward, np.float64)
         self.cf_entry_w = _array(weights.conflict, np.float64)
+        # a rule weighing a pair once has one weight per kind of link (`Rule.pair_weight`)
+        self.bw_once = float(self.bw_entry_w[0]) if len(self.bw_entry_w) else 1.0
+        self.fw_once = float(self.fw_entry_w[0]) if len(self.fw_entry_w) else 0.0
+        self.cf_once = float(self.cf_entry_w[0]) if len(self.cf_entry_w) else 0.0
         self.linear_conflicts = spec.conflict == "linear"
         # Static edges, in the order of spec/semantics.md section 3: predecessor links
         # (holder -> adder), successor links (adder -> holder), then linear conflictors.
@@ -149,10 +153,14 @@ class Topology:
         if spec.pair_weight == "once":
             # a pair's link counts once: its first shared sensor's weight while any counts
             backward = (_sum_by(self.pa_entry_pair, false[self.pa_entry_prop], self.n_pa) > 0).astype(np.float64)
-            forward = backward * executable[self.pa_give] * self.fw_entry_w[self.pa_first]
-            backward *= self.bw_entry_w[self.pa_first]
+            forward = backward * executable[self.pa_give] * self.fw_once
+            if self.bw_once != 1.0:
+                backward *= self.bw_once
             conflicting = _sum_by(self.pd_entry_pair, true[self.pd_entry_prop], self.n_pd) > 0
-            take = np.where(conflicting, self.cf_entry_w[self.pd_first], 0.0)
+            if self.linear_conflicts:
+                weight = np.concatenate([backward, forward, np.where(conflicting, -self.cf_once, 0.0)])
+                return TickLinks(executable, state_drive, self.edge_src, self.edge_dst, weight)
+            take = np.where(conflicting, self.cf_once, 0.0)
         else:
             backward = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop] * self.bw_entry_w, self.n_pa)
             forward = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop] * self.fw_entry_w,
