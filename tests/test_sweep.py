@@ -350,7 +350,9 @@ def test_interrupt_then_resume_gives_the_uninterrupted_results(tmp_path):
 def test_ctrl_c_on_the_command_line_then_resume(reference, tmp_path):
     """A real SIGINT to a running `bnc sweep`: exit 130, finished rows kept, --resume finishes."""
     out = tmp_path / "out"
-    slow = ["--param", "gamma=20,30", "--trials", "12", "--max-ticks", "600"]
+    # Enough episodes that the signal, sent once three rows are on disk, lands before the last
+    # one even when other processes hold both cores.
+    slow = ["--param", "gamma=20,30", "--trials", "60", "--max-ticks", "600"]
     command = [sys.executable, "-m", "bndsl", "sweep", ROBOT, "--world", "symbolic", *slow, "--out", str(out),
                "--workers", "1"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -368,7 +370,7 @@ def test_ctrl_c_on_the_command_line_then_resume(reference, tmp_path):
     assert process.returncode == 130, stderr
     assert "run the same command with --resume" in stderr and "Traceback" not in stderr
     kept = json.loads((out / "results.json").read_text())
-    assert 2 <= kept["finished"] <= 24                      # < 24 but for a very late signal
+    assert 2 <= kept["finished"] < 120
     assert main(["sweep", ROBOT, "--world", "symbolic", *slow, "--out", str(out), "--workers", "2", "--resume"]) == 0
     main(["sweep", ROBOT, "--world", "symbolic", *slow, "--out", str(tmp_path / "whole"), "--workers", "0"])
     assert files(out) == files(tmp_path / "whole")
