@@ -139,7 +139,7 @@ class _Checker:
         sensors = [self._sensor(d, i) for i, d in enumerate(self.sensor_decls)]
         goals = [self._goal(d) for d in self.goal_decls]
         behaviors = [self._behavior(d) for d in self.behavior_decls]
-        init = self._init(get(ast.InitBlock))
+        init = self._init(get(ast.InitBlock), params["state"])
         order = self._sensor_order()
         if self.sink.has_errors or not networks:
             return None
@@ -416,7 +416,7 @@ class _Checker:
                 actions.append(ir.Assign(symbol.index, value))
         return actions
 
-    def _init(self, blocks) -> tuple[int, ...]:
+    def _init(self, blocks, state: str) -> tuple[int, ...]:
         counts = [0] * len(self.sensor_decls)
         for extra in blocks[1:]:
             self.sink.error("BN0405", extra.span, "a file has at most one `init` block",
@@ -444,6 +444,12 @@ class _Checker:
             seen[name.id] = entry
             if entry.count < 1:
                 self.sink.error("BN0502", entry.span, f"the count of `{name.id}` must be at least 1")
+                continue
+            if entry.count > 1 and state == "strips":
+                self.sink.error("BN0505", entry.span,
+                                f"`{name.id}` has a count of {entry.count}, but under `state = strips` "
+                                "a proposition is only true or false",
+                                hint=f"write `{name.id}` alone, or use `state = counts`")
                 continue
             counts[symbol.index] = entry.count
         return tuple(counts)

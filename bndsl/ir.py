@@ -210,6 +210,9 @@ class Params:
     theta_decay: float = 0.9
     reset_theta: bool = True
     reset_winner: bool = True
+    state: str = "counts"
+    """How effects change state propositions: ``counts`` (add +1, delete -1 floored at 0,
+    Maes's two hands) or ``strips`` (add sets the count to 1, delete to 0)."""
 
 
 @dataclass(frozen=True)

@@ -62,6 +62,9 @@ PARAMS = {
                     doc="factor applied to θ after a round without candidates"),
         SettingSpec("reset_theta", "bool", True, doc="θ returns to its initial value after a selection"),
         SettingSpec("reset_winner", "bool", True, doc="the winner's activation is set to 0 after a selection"),
+        SettingSpec("state", "word", "counts", words=("counts", "strips"),
+                    doc="state propositions count adds and deletes (`counts`), or add sets true and "
+                        "delete sets false (`strips`)"),
     )
 }
 

@@ -147,6 +147,7 @@ class Interpreter:
         add = [np.array(sorted(set(b.add_sensors)), dtype=np.intp) for b in network.behaviors]
         delete = [np.array(sorted(set(b.del_sensors)), dtype=np.intp) for b in network.behaviors]
         self._effects = list(zip(add, delete))
+        self._strips = network.params.state == "strips"
 
     # --- compilation ----------------------------------------------------------------------
 
@@ -427,10 +428,15 @@ class Interpreter:
         """Counts after ``behavior``'s add and delete lists act on ``counts`` (a new array).
 
         Delete first (decrement, floored at 0), then add (increment): a proposition in
-        both lists ends true, as in STRIPS.  Only sensors in the lists change.
+        both lists ends true, as in STRIPS.  Under ``state = strips`` a delete sets the
+        count to 0 and an add to 1.  Only sensors in the lists change.
         """
         add, delete = self._effects[self.index(behavior)]
         result = np.array(counts, dtype=np.int64)
+        if self._strips:
+            result[delete] = 0
+            result[add] = 1
+            return result
         result[delete] -= 1
         np.maximum(result, 0, out=result)
         result[add] += 1

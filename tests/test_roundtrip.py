@@ -310,7 +310,10 @@ def valid_programs(draw) -> str:
                    for s in subset(draw, state_sensors)]
         items.append(settings_block(draw, "init", entries))
     if draw(st.booleans()):
-        items.append(settings_choice(draw, "params", PARAMS, scope))
+        params = settings_choice(draw, "params", PARAMS, scope)
+        if "state = strips" in params:       # true or false only: no counts in `init` (BN0505)
+            items = [re.sub(r" \* [2-9]", "", item) if item.startswith("init") else item for item in items]
+        items.append(params)
     if draw(st.booleans()):
         items.append(settings_choice(draw, "plan", PLAN, scope))
 

@@ -29,6 +29,7 @@ COMMANDS = (
     "compile",
     "step",
     "experiment",
+    "import_",          # `bnc import` (the module name avoids the keyword)
 )
 
 

@@ -33,6 +33,7 @@ class PlanContext:
     tables: list[Table]
     behavior_ctype: str
     prefix: str
+    strips: bool = False          # `state = strips`: a delete sets a count to 0, an add to 1
 
     @property
     def max_leaves(self) -> int:
@@ -77,6 +78,7 @@ def build_plan(network: ir.Network, links: LinkPlan, prefix: str, emitter) -> Pl
         breadth=int(plan.breadth), depth=int(plan.depth), score_code=score_code, paper=plan.score == "paper",
         tables=effect_tables(links, prefix),
         behavior_ctype=signed_ctype(-1, max(len(network.behaviors) - 1, 0)), prefix=prefix,
+        strips=network.params.state == "strips",
     )
 
 

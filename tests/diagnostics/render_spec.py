@@ -232,6 +232,11 @@ CATALOGUE: dict[str, tuple[str, str, str, str, tuple[str, ...]]] = {
                "as `NAME * N`.",
                "In `init` write `NAME * N` once.",
                ("061_init_listed_twice",)),
+    "BN0505": ("error", "init count under STRIPS state",
+               "With `params { state = strips }` an add sets a proposition true and a delete "
+               "sets it false, so a proposition has no count above 1 and `init` gives none.",
+               "List the proposition without `* N`, or keep counting with `state = counts`.",
+               ("150_strips_init_count",)),
     "BN1001": ("warning", "goal that no behavior adds",
                "Nothing can achieve the goal, so it spreads activation to no behavior.",
                "Add the goal to the `add` list of the behavior that achieves it (or delete it).",
