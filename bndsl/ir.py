@@ -225,6 +225,8 @@ class Plan:
     score: Expr | str | None = None
     execute: str = "sequence"
     transpositions: bool = True
+    budget: int = 0
+    """0: the fixed-depth tree; N > 0: best-first search of at most N expansions."""
 
 
 @dataclass(frozen=True)

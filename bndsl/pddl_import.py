@@ -19,7 +19,7 @@ from bndsl.pddl_reader import PddlError, parse_domain, parse_problem, read_file
 KEYWORDS = frozenset("network params plan input output const sensor goal behavior init pre add del do "
                      "if then else and or not true false".split())
 
-PLAN_SETTINGS = (("breadth", "16"), ("depth", "8"))
+PLAN_SETTINGS = (("breadth", "16"), ("budget", "50000"))
 """The `plan` block written for every imported network."""
 
 

@@ -78,5 +78,8 @@ PLAN = {
         SettingSpec("execute", "word", "sequence", words=("sequence", "first"),
                     doc="run the whole planned path, or only its first step before replanning"),
         SettingSpec("transpositions", "bool", True, doc="expand states reached twice in one tree only once"),
+        SettingSpec("budget", "integer", 0, low=0, high=10_000_000,
+                    doc="0: the fixed-depth tree; N: best-first search over the same tree, at most N "
+                        "expansions per decision, duplicates detected on the world model's state"),
     )
 }

@@ -112,6 +112,8 @@ class SearchTree:
     leaves: int = 0
     transposition_hits: int = 0
     seconds: float = 0.0
+    cpu_seconds: float = 0.0
+    """Process CPU time of the build (on a loaded machine far below ``seconds``)."""
 
     @property
     def sequence(self) -> tuple[int, ...]:
@@ -167,6 +169,9 @@ class Planner:
         self._no_counts = interpreter.initial_state().counts
         if self.score_mode == SCORE_EXPRESSION:
             self._score_fn = expressions.compile_expression(self.plan_settings.score)
+        self.learned: dict[Hashable, float] = {}
+        """Distance-to-goal lower bounds the best-first searches of this run learned, by
+        model key (`bndsl.runtime.search`)."""
 
     # --- scores ----------------------------------------------------------------------
 
@@ -238,22 +243,54 @@ class Planner:
         return SearchNode(parent, behavior, depth, network_state, model_state, observation, activation,
                           tuple(evaluation[3].tolist()), evaluation)
 
-    def build(self, network_state: State, model_state: Any | None = None, root_tick: Any = None) -> SearchTree:
-        """The tree from ``network_state`` and the model's current (or given) state.
-
-        ``root_tick`` may pass the real tick of this decision when the caller has
-        already run it on the same state and observation (it is reused, not rerun).
-        """
-        started = time.perf_counter()
-        settings = self.plan_settings
+    def _root(self, network_state: State, model_state: Any | None) -> SearchNode:
         if model_state is None:
             model_state = self.model.initial()
         self._no_counts = network_state.counts.copy()
         self._last_inputs, self._last_conversion = None, None
         self._last_counts = (None, None)
         self._trusted = self.model.trusted_inputs
-        root = self._node(None, None, 0, network_state, model_state, 0.0)
-        tree = SearchTree(root=root, best=root, score_mode=self.score_mode)
+        return self._node(None, None, 0, network_state, model_state, 0.0)
+
+    def _children(self, node: SearchNode, tick: Any = None) -> list[int]:
+        """Run ``node``'s tick (or take the given one) and rank its executable behaviors."""
+        if tick is None:
+            values, counts, truths, goals = node.evaluation
+            tick = self.interpreter.spread_evaluated(node.network_state, truths, goals, counts, values)
+        node.tick = tick
+        return rank_executable(tick.activation, tick.executable, self.plan_settings.breadth)
+
+    def new_tree(self, root: SearchNode) -> SearchTree:
+        return SearchTree(root=root, best=root, score_mode=self.score_mode)
+
+    def _predict(self, node: SearchNode, behavior: int) -> Any:
+        return self.model.predict(node.model_state, behavior, self.controller(behavior))
+
+    def _child(self, node: SearchNode, behavior: int, model_state: Any = None) -> SearchNode:
+        """``node``'s child by ``behavior`` (``model_state``: its prediction, if made already)."""
+        tick = node.tick
+        child = self._node(node, behavior, node.depth + 1,
+                           self.interpreter.successor(node.network_state, tick, behavior),
+                           self._predict(node, behavior) if model_state is None else model_state,
+                           float(tick.activation[behavior]))
+        node.children.append(child)
+        return child
+
+    def build(self, network_state: State, model_state: Any | None = None, root_tick: Any = None) -> SearchTree:
+        """The tree from ``network_state`` and the model's current (or given) state.
+
+        ``root_tick`` may pass the real tick of this decision when the caller has
+        already run it on the same state and observation (it is reused, not rerun).
+        With ``budget`` set the tree is searched best first (`bndsl.runtime.search`).
+        """
+        if self.plan_settings.budget > 0:
+            from bndsl.runtime.search import best_first
+
+            return best_first(self, network_state, model_state, root_tick)
+        started, cpu_started = time.perf_counter(), time.process_time()
+        settings = self.plan_settings
+        root = self._root(network_state, model_state)
+        tree = self.new_tree(root)
         table: dict[Hashable, SearchNode] | None = {} if settings.transpositions else None
         best_score: list[Any] = [None]
         all_goals = len(self.network.goals)
@@ -283,22 +320,14 @@ class Planner:
                         tree.transposition_hits += 1
                         return leaf(node, "transposition")
                     table[key] = node
-            if tick is None:
-                values, counts, truths, goals = node.evaluation
-                tick = self.interpreter.spread_evaluated(node.network_state, truths, goals, counts, values)
-            node.tick = tick
+            ranked = self._children(node, tick)
             tree.expanded += 1
-            ranked = rank_executable(tick.activation, tick.executable, settings.breadth)
             if not ranked:
                 return leaf(node, "dead_end")
             for behavior in ranked:
-                child = self._node(node, behavior, node.depth + 1,
-                                   self.interpreter.successor(node.network_state, tick, behavior),
-                                   self.model.predict(node.model_state, behavior, self.controller(behavior)),
-                                   float(tick.activation[behavior]))
-                node.children.append(child)
-                grow(child)
+                grow(self._child(node, behavior))
 
         grow(root, root_tick)
         tree.seconds = time.perf_counter() - started
+        tree.cpu_seconds = time.process_time() - cpu_started
         return tree
