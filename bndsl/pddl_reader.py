@@ -103,6 +103,9 @@ def _parse(parser_class, source: SourceFile):
         raise source.error(0, "PDDL nests too deeply to parse") from None
     except Exception as exc:                          # the package's own checks (types, names)
         text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        missing = re.search(r"Missing PDDL requirement, (:[\w-]+) not found", text)
+        if missing:
+            raise _undeclared(source, missing.group(1).lower()) from None
         raise source.error(0, f"invalid PDDL: {text}") from None
     finally:
         if limit is None:
@@ -110,6 +113,31 @@ def _parse(parser_class, source: SourceFile):
                 del sys.tracebacklimit
         else:
             sys.tracebacklimit = limit
+
+
+# The keyword that needs each requirement the package checks for (first use is reported).
+_KEYWORDS = {
+    ":equality": r"\(\s*=", ":negative-preconditions": r"\(\s*not\b", ":typing": r"\s-\s",
+    ":disjunctive-preconditions": r"\(\s*(?:or|imply)\b", ":universal-preconditions": r"\(\s*forall\b",
+    ":existential-preconditions": r"\(\s*exists\b", ":quantified-preconditions": r"\(\s*(?:forall|exists)\b",
+    ":conditional-effects": r"\(\s*(?:when|forall)\b", ":non-deterministic": r"\(\s*oneof\b",
+    ":derived-predicates": r"\(\s*:derived\b", ":numeric-fluents": r"\(\s*(?:increase|decrease|assign)\b",
+    ":action-costs": r"\(\s*(?:increase|total-cost)\b",
+}
+
+
+def _undeclared(source: SourceFile, requirement: str) -> PddlError:
+    """A construct used without its requirement: declare it (if bnc import grounds it) or
+    drop it (if not), at the construct's first use."""
+    pattern = _KEYWORDS.get(requirement)
+    offset = source.find(pattern, max(source.find(r"\(\s*:(?:predicates|init)\b"), 0)) if pattern else -1
+    offset = offset if offset >= 0 else 0
+    word = re.match(r"\(?\s*([^\s()]+)", source.code()[offset:offset + 40]) if pattern else None
+    what = f"`{word.group(1)}`" if word else "the domain"
+    if requirement in SUPPORTED_REQUIREMENTS:
+        return source.error(offset, f"{what} needs the PDDL requirement `{requirement}`: add it to `:requirements`")
+    return source.error(offset, f"{what} needs the PDDL requirement `{requirement}`, which bnc import does not "
+                                f"support (it grounds {', '.join(SUPPORTED_REQUIREMENTS)})", EXIT_UNSUPPORTED)
 
 
 def parse_domain(source: SourceFile):

@@ -154,3 +154,16 @@ def test_an_unreachable_goal_is_an_error(tmp_path):
     problem = LOGISTICS_PROBLEM.replace("(:goal (on box shop))", "(:goal (on box island))")
     with pytest.raises(PddlError, match="goal `\\(on box island\\)` can never hold"):
         imported(tmp_path, LOGISTICS, problem)
+
+
+def test_a_construct_without_its_requirement_is_located(tmp_path):
+    forall = ("(define (domain d)\n  (:requirements :strips)\n  (:predicates (p ?x) (q))\n"
+              "  (:action a :parameters () :precondition (forall (?x) (p ?x)) :effect (q)))\n")
+    with pytest.raises(PddlError) as caught:
+        imported(tmp_path, forall, "(define (problem p) (:domain d) (:objects o) (:init) (:goal (q)))")
+    assert caught.value.status == 2 and (caught.value.line, caught.value.column) == (4, 43)
+    assert caught.value.message.startswith("`forall` needs the PDDL requirement `:universal-preconditions`")
+    undeclared = BLOCKS.replace(" :equality", "")
+    with pytest.raises(PddlError) as caught:
+        imported(tmp_path, undeclared, BLOCKS_PROBLEM)
+    assert caught.value.status == 1 and "`=` needs the PDDL requirement `:equality`" in caught.value.message
