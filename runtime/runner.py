@@ -75,7 +75,12 @@ class PlanExecutor:
             self.queue = []
         if not self.queue:
             model = self.planner.model = model()
-            tree = self.planner.build(state, root_tick=tick)
+            try:
+                tree = self.planner.build(state, root_tick=tick)
+            finally:
+                finish = getattr(model, "finish", None)
+                if finish is not None:
+                    finish()
             self.stats.decisions += 1
             self.stats.nodes += tree.nodes
             self.stats.expanded += tree.expanded

@@ -40,6 +40,9 @@ BUILTIN: dict[str, str] = {
 }
 ENTRY_POINT_GROUP = "bndsl.worlds"
 GYM_PREFIX = "gym:"
+GYM_WORLD = "bndsl.runtime.worlds.gym:GymWorld"
+"""The adapter behind every ``gym:ENV_ID`` name (named, like the built-ins, by a string so
+that the protocol's module imports no world)."""
 WORLD_HELP = ("symbolic, khepera, gym:ENV_ID, package.module:Class, or a name a package registers "
               "in the bndsl.worlds entry points")
 WORLDS = BUILTIN
@@ -151,7 +154,7 @@ def _entry_point(name: str) -> str | None:
     return None
 
 
-def _import(module_name: str):
+def import_module(module_name: str):
     """Import ``module_name`` from the Python path, or else from the current directory (as
     ``python -m`` would: the `bnc` script's own directory is what its path starts with)."""
     try:
@@ -167,35 +170,37 @@ def _import(module_name: str):
 def resolve(name: str) -> tuple[Callable[..., Any], dict[str, str]]:
     """The factory (class or function) a world name stands for, and the options the name
     itself carries (``gym:ENV_ID`` carries ``env_id``)."""
+    implied: dict[str, str] = {}
     if name.startswith(GYM_PREFIX):
-        from bndsl.runtime.worlds.gym import GymWorld
-
-        return GymWorld, {"env_id": name[len(GYM_PREFIX):]}
-    target = BUILTIN.get(name) or _entry_point(name)
+        target, implied = GYM_WORLD, {"env_id": name[len(GYM_PREFIX):]}
+    else:
+        target = BUILTIN.get(name) or _entry_point(name)
     if target is None:
         if ":" not in name:
             raise WorldError(f"unknown world `{name}` (use {WORLD_HELP})")
         target = name
     module_name, _, attribute = target.partition(":")
     try:
-        module = _import(module_name)
+        module = import_module(module_name)
     except ImportError as exc:
         raise WorldError(f"world `{name}`: cannot import `{module_name}` ({exc})") from None
     factory = getattr(module, attribute, None)
     if not callable(factory):
         raise WorldError(f"world `{name}`: `{module_name}` has no class or function `{attribute}`")
-    return factory, {}
+    return factory, implied
 
 
 def world_module(name: str) -> str:
     """The module that defines world ``name`` (what a remote worker must be able to import)."""
     if name.startswith(GYM_PREFIX):
-        return "bndsl.runtime.worlds.gym"
+        return GYM_WORLD.partition(":")[0]
     target = BUILTIN.get(name) or _entry_point(name) or name
     return target.partition(":")[0]
 
 
-def _construct(factory: Callable[..., Any], name: str, network: ir.Network, options: dict[str, str]) -> Any:
+def construct(factory: Callable[..., Any], name: str, network: ir.Network, options: dict[str, str]) -> Any:
+    """``factory(**options)`` (plus ``network=`` when it takes one); an option it does not
+    take, or a `ValueError`/`TypeError` it raises, is a one-line `WorldError`."""
     try:
         parameters = inspect.signature(factory).parameters
     except (TypeError, ValueError):
@@ -220,7 +225,7 @@ def create_world(name: str, network: ir.Network, options: Mapping[str, str] | No
     """World ``name`` built with ``options`` and checked against ``network``; `WorldError`
     (a `ValueError`) with one line when it cannot be."""
     factory, implied = resolve(name)
-    world = _construct(factory, name, network, {**implied, **dict(options or {})})
+    world = construct(factory, name, network, {**implied, **dict(options or {})})
     return BoundWorld(world, network, name)
 
 
@@ -371,7 +376,7 @@ class ModelState:
 
 class SavedWorldModel(ForwardModel):
     """A forward model made of the world itself: restore the parent's snapshot, run the
-    behavior's `do` block for ``ticks_per_step`` ticks, save the child, and put the live
+    behavior's `do` block for ``ticks_per_step`` ticks, save the child; `finish` puts the live
     world back as it was at the decision, so the real run never sees planning.
 
     A world with a ``key()`` method (a hashable summary of its state now, equal only for
@@ -383,6 +388,7 @@ class SavedWorldModel(ForwardModel):
         self.world = world
         self.ticks_per_step = world.ticks_per_step
         self.start = world.save()
+        self.dirty = False
         self.key_of = getattr(world.world, "key", None)
 
     def _here(self, snapshot: Any, observation: Observation, stopped: bool) -> ModelState:
@@ -396,17 +402,22 @@ class SavedWorldModel(ForwardModel):
             return state
         world = self.world
         world.restore(state.snapshot)
-        try:
-            observation, stopped = state.observation, False
-            for _ in range(self.ticks_per_step):
-                world.act(controller(observation.inputs), behavior)
-                observation = world.observe()
-                stopped = world.stop_reason() is not None
-                if stopped:
-                    break
-            return self._here(world.save(), observation, stopped)
-        finally:
-            world.restore(self.start)
+        self.dirty = True
+        observation, stopped = state.observation, False
+        for _ in range(self.ticks_per_step):
+            world.act(controller(observation.inputs), behavior)
+            observation = world.observe()
+            stopped = world.stop_reason() is not None
+            if stopped:
+                break
+        return self._here(world.save(), observation, stopped)
+
+    def finish(self) -> None:
+        """Put the live world back as it was at the decision (the run loop calls this once a
+        tree is built: restoring after every prediction would copy the world once more)."""
+        if self.dirty:
+            self.world.restore(self.start)
+            self.dirty = False
 
     def observe(self, state: ModelState) -> Observation:
         return state.observation

@@ -155,9 +155,22 @@ def run(args: argparse.Namespace) -> int:
 
         pictures = RunPictures(network, world)
 
+    pending: list = []
+
+    def flush_trace() -> None:
+        """Write the previous tick's line, now that its action ran: a world with `state()`
+        (a Gymnasium world's step reward) adds it as ``world``."""
+        if pending:
+            record = pending.pop()
+            state = world.state()
+            if state is not None:
+                record["world"] = state
+            trace.write(format_record(record) + "\n")
+
     def on_tick(result) -> None:
         if trace is not None:
-            trace.write(format_record(trace_record(interpreter, result)) + "\n")
+            flush_trace()
+            pending.append(trace_record(interpreter, result))
         if pictures is not None:
             pictures.tick(result)
         if progress is not None:
@@ -171,6 +184,7 @@ def run(args: argparse.Namespace) -> int:
         raise world_failed(exc, args.debug) from None
     finally:
         if trace is not None:
+            flush_trace()
             trace.close()
         if progress is not None:
             progress.close()
