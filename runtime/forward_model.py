@@ -1,6 +1,6 @@
 """Forward models: what the planner asks a world to predict.
 
-The behavior search tree (DESIGN.md section 3, `runtime.planner`) needs, for every node,
+The behavior search tree (`runtime.planner`) needs, for every node,
 the world as it would be after the node's behavior ran.  A *forward model* supplies that
 prediction and nothing else; the planner never knows which world it runs against.
 

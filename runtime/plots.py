@@ -27,6 +27,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 CONDITION_COLOURS = {"network": "tab:red", "planning": "tab:blue"}
 MAX_FRAMES = 6
@@ -79,6 +80,7 @@ def draw_sequence(ax, behavior_names: Sequence[str], sequence: Sequence[int], *,
     ax.set_yticklabels([f"{i + 1} {name}" for i, name in enumerate(behavior_names)], fontsize=8)
     ax.set_ylim(0.5, len(behavior_names) + 0.5)
     ax.set_xlabel("behavior selections")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     if title:
         ax.set_title(title, fontsize=10)
 
@@ -92,6 +94,7 @@ def draw_activations(ax, behavior_names: Sequence[str], activations: Sequence[Se
     for index, name in enumerate(behavior_names):
         ax.plot(ticks, [a[index] for a in activations], linewidth=0.8, label=name)
     ax.set_xlabel("tick")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel("activation")
     if activations:
         ax.set_xlim(1, max(2, len(activations)))
@@ -137,8 +140,7 @@ class RunPictures:
                 self.frames.append((f"tick {result.tick}: {self.names[result.selected]}", np.asarray(frame)))
 
     def series(self) -> dict[str, list[float]]:
-        series = getattr(self.world.world, "series", None)
-        return {name: list(values) for name, values in series().items()} if series is not None else {}
+        return {name: list(values) for name, values in self.world.series().items()}
 
     def finish(self, record) -> list[tuple[str, Any]]:
         """The run's pictures as (caption, RGB array): the world's drawing, or its frames
@@ -186,8 +188,8 @@ def plot_run(path: str | Path, network, world, record, pictures: RunPictures | N
     drawn = world.can_draw()
     columns = 1 + drawn + (activations is not None)
     rows = 2 if frames else 1
-    figure = plt.figure(figsize=(6.5 * columns + 1.5, 5.5 * rows))
-    grid = figure.add_gridspec(rows, columns)
+    figure = plt.figure(figsize=(6.5 * columns + 1.5, 5.5 + 3.0 * (rows - 1)))
+    grid = figure.add_gridspec(rows, columns, height_ratios=[5.5, 3.0][:rows])
     column = 0
     if drawn:
         ax = figure.add_subplot(grid[0, column])

@@ -1,6 +1,6 @@
 """The run loop behind `bnc run`: a network, a world, and optionally the planner.
 
-Each tick (DESIGN.md section 3): observe the world; stop when every goal is achieved
+Each tick: observe the world; stop when every goal is achieved
 (or after the `--until` behavior ran, or at `max_ticks`, or when the world says so);
 spread activation; select (the network's own winner, or with planning the plan's next
 behavior, which runs in place of the winner and is reset as if selected); act.
@@ -24,7 +24,7 @@ from bndsl.runtime.interpreter import Interpreter, Spread, State, TickResult
 from bndsl.runtime.livelock import STOP_STUCK, LivelockDetector, Stuck
 from bndsl.runtime.planner import Planner, SearchTree, goal_activations
 from bndsl.runtime.forward_model import ForwardModel
-from bndsl.runtime.worlds import BoundWorld, WorldError
+from bndsl.runtime.worlds import BoundWorld, WorldError, WorldFailure
 
 STOP_GOALS = "goals"
 STOP_UNTIL = "until"
@@ -96,13 +96,6 @@ class PlanExecutor:
         if not self.queue:
             return tick.winner
         return self.queue.pop(0)
-
-
-class WorldFailure(Exception):
-    """The world raised while the run loop called it; ``__cause__`` is its exception."""
-
-    def __init__(self, world: str, call: str, tick: int, error: BaseException):
-        super().__init__(f"world `{world}` failed in {call}() at tick {tick}: {type(error).__name__}: {error}")
 
 
 @dataclass
@@ -180,8 +173,9 @@ def run(
 
 @contextmanager
 def _calling(world: BoundWorld, call: str, record: RunRecord):
-    """Turns an exception escaping the world's ``call`` into a `WorldFailure` (a `WorldError`
-    is already a one-line message and passes as it is)."""
+    """Turns an exception escaping ``call`` into a `WorldFailure`: the world's own forward
+    model (Khepera's) is called by the planner, not through `BoundWorld` (a `WorldError` is
+    already a one-line message and passes as it is)."""
     try:
         yield
     except (WorldError, WorldFailure):
@@ -192,8 +186,7 @@ def _calling(world: BoundWorld, call: str, record: RunRecord):
 
 def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, until, on_tick, on_tree,
           detect_livelock) -> None:
-    with _calling(world, "reset", record):
-        world.reset(seed)
+    world.reset(seed)
     state = interpreter.initial_state()
     executor = None
     if planning:
@@ -206,14 +199,13 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
     livelock = LivelockDetector([b.name for b in network.behaviors]) if callable(position) else None
     goals: tuple[float, ...] = ()
     while True:
-        with _calling(world, "observe", record):
-            observation = world.observe()
+        world.tick = record.ticks
+        observation = world.observe()
         goals = goal_activations(interpreter, observation, state.counts)
         if until is None and goals and not any(goals):
             record.stop, record.achieved = STOP_GOALS, True
             break
-        with _calling(world, "done", record):
-            reason = world.stop_reason()
+        reason = world.stop_reason()
         if reason is not None:
             record.stop = reason
             break
@@ -232,8 +224,7 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
         result = interpreter.commit(state, spread, selected)
         if on_tick is not None:
             on_tick(result)
-        with _calling(world, "act", record):
-            world.act(result.outputs, selected)
+        world.act(result.outputs, selected)
         record.ticks += 1
         if selected is not None:
             record.selections += 1
@@ -249,10 +240,8 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
                 record.stop = STOP_STUCK
                 break
     if record.stop != STOP_GOALS:
-        with _calling(world, "observe", record):
-            goals = goal_activations(interpreter, world.observe(), state.counts)
+        goals = goal_activations(interpreter, world.observe(), state.counts)
     record.goals = {g.name: float(v) for g, v in zip(network.goals, goals)}
-    with _calling(world, "summary", record):
-        record.measures = world.measures()
-        record.world_summary = world.summary()
+    record.measures = world.measures()
+    record.world_summary = world.summary()
 

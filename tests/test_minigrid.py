@@ -116,3 +116,13 @@ def test_experiment_reports_env_steps_against_the_optimum(capsys, tmp_path):
     document = json.loads((tmp_path / "results.json").read_text())
     assert document["statistics"]["conditions"]["planning"]["success_rate"] == 1.0
     assert (tmp_path / "frames.png").stat().st_size > 0
+
+
+def test_a_task_outside_the_behaviors_fails_cleanly(capsys):
+    # A ball blocks the door: no behavior moves it, so nothing becomes executable after the
+    # key is in hand; the run ends at the tick limit, and the optimum still counts the moves.
+    status, out, err = bnc(capsys, "run", str(EXAMPLES / "keycorridor.bn"), "--world", "gym:MiniGrid-BlockedUnlockPickup-v0",
+                           "--seed", "1", "--max-ticks", "5", "--json")
+    assert status == 0, err
+    summary = json.loads(out.strip().splitlines()[-1])
+    assert not summary["achieved"] and summary["stop"] == "max_ticks" and summary["optimum"] > summary["env_steps"]

@@ -140,3 +140,40 @@ def test_world_that_cannot_be_copied_stops_planning_before_the_first_tick(corrid
     status, out, err = bnc(capsys, "run", "corridor.bn", "--world", "locked:Locked", "--plan")
     assert status == 1 and len(err.strip().splitlines()) == 1
     assert "world `locked:Locked` cannot be copied for planning" in err and "give it save() and restore()" in err
+
+
+def test_experiment_counts_censored_trials_apart(corridor, capsys):
+    status, out, err = bnc(capsys, "experiment", "corridor.bn", "--world", "corridor:Corridor", "--trials", "4",
+                           "--workers", "0", "--max-ticks", "3", "--out", str(corridor / "short"))
+    assert status == 0, err
+    document = json.loads((corridor / "short" / "results.json").read_text())
+    network = document["statistics"]["conditions"]["network"]
+    censored = [t for t in document["trials"] if t["condition"] == "network" and not t["achieved"]]
+    assert network["censored"] == len(censored) > 0 and network["achieved"] == 4 - len(censored)
+    assert network["measures"]["moves"]["n"] == network["achieved"]     # measures over achieved trials only
+    assert "censored (not achieved within 3 ticks" in out
+
+
+def test_entry_point_names_a_world(corridor, capsys, monkeypatch):
+    import importlib.metadata
+
+    registered = [importlib.metadata.EntryPoint("corridor", "corridor:Corridor", "bndsl.worlds")]
+    real = importlib.metadata.entry_points
+    monkeypatch.setattr(importlib.metadata, "entry_points",
+                        lambda **kw: registered if kw.get("group") == "bndsl.worlds" else real(**kw))
+    status, out, err = bnc(capsys, "run", "corridor.bn", "--world", "corridor", "--seed", "3", "--json")
+    assert status == 0, err
+    assert json.loads(out.strip().splitlines()[-1])["achieved"]
+
+
+def test_a_failing_hook_after_the_run_is_one_line(corridor, capsys):
+    (corridor / "grumpy.py").write_text(textwrap.dedent("""
+        from corridor import Corridor
+
+
+        class Grumpy(Corridor):
+            def summary(self):
+                raise KeyError("no summary today")
+    """))
+    status, _, err = bnc(capsys, "run", "corridor.bn", "--world", "grumpy:Grumpy", "--seed", "3")
+    assert status == 1 and len(err.strip().splitlines()) == 1 and "failed in summary()" in err

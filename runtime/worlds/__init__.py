@@ -53,6 +53,13 @@ class WorldError(ValueError):
     """A world cannot be found, built, or does not fit the network: one line for the user."""
 
 
+class WorldFailure(Exception):
+    """The world's own code raised; ``__cause__`` is its exception (its traceback for --debug)."""
+
+    def __init__(self, world: str, call: str, tick: int, error: BaseException):
+        super().__init__(f"world `{world}` failed in {call}() at tick {tick}: {type(error).__name__}: {error}")
+
+
 class World:
     """Optional base class of a world: the protocol's defaults, written down once.
 
@@ -261,6 +268,22 @@ class BoundWorld:
         self.static = bool(getattr(world, "static", False))
         self.ticks_per_step = max(1, int(getattr(world, "ticks_per_step", 1)))
         self.default_until = getattr(world, "default_until", None)
+        self.tick = 0
+        """The run's tick count, kept by the run loop for the messages of `WorldFailure`."""
+
+    def _call(self, call: str, function: Callable[..., Any], *args: Any) -> Any:
+        """``function(*args)``, an exception from the world's code becoming `WorldFailure`."""
+        try:
+            return function(*args)
+        except (WorldError, WorldFailure):
+            raise
+        except Exception as exc:
+            raise WorldFailure(self.name, call, self.tick, exc) from exc
+
+    def _hook(self, call: str, *args: Any, default: Any = None) -> Any:
+        """The world's optional hook ``call`` applied to ``args``, or ``default`` without one."""
+        hook = getattr(self.world, call, None)
+        return default if hook is None else self._call(call, hook, *args)
 
     def __getattr__(self, attribute: str) -> Any:
         if attribute == "world":           # not yet set: during unpickling
@@ -268,10 +291,10 @@ class BoundWorld:
         return getattr(self.world, attribute)
 
     def reset(self, seed: int) -> None:
-        self.world.reset(seed)
+        self._call("reset", self.world.reset, seed)
 
     def observe(self) -> Observation:
-        raw = self.world.observe()
+        raw = self._call("observe", self.world.observe)
         if isinstance(raw, Observation):
             inputs, counts = raw.inputs, raw.counts or self._counts
         else:
@@ -285,51 +308,51 @@ class BoundWorld:
 
     def act(self, outputs: Outputs, selected: int | None) -> None:
         if self._act_selected:
-            self.world.act(outputs, selected)
+            self._call("act", self.world.act, outputs, selected)
         else:
-            self.world.act(outputs)
+            self._call("act", self.world.act, outputs)
 
     def stop_reason(self) -> str | None:
-        done = getattr(self.world, "done", None)
-        reason = done() if done is not None else None
+        reason = self._hook("done")
         if reason is None or reason is False:
             return None
         return reason if isinstance(reason, str) else "done"
 
     def summary(self) -> dict[str, Any]:
-        summary = getattr(self.world, "summary", None)
-        return dict(summary()) if summary is not None else {}
+        return dict(self._hook("summary", default={}))
 
     def measures(self) -> dict[str, Any]:
         """The world's per-episode figures that stand beside ticks and selections in every
         report (numbers or None; e.g. ``reward``, ``env_steps``)."""
-        measures = getattr(self.world, "measures", None)
-        return dict(measures()) if measures is not None else {}
+        return dict(self._hook("measures", default={}))
 
     def scene(self) -> dict[str, Any] | None:
         """A static, JSON-ready description of the world (a viewer draws it once)."""
-        scene = getattr(self.world, "scene", None)
-        return scene() if scene is not None else None
+        return self._hook("scene")
 
     def state(self) -> dict[str, Any] | None:
         """The world's JSON-ready state now (a viewer draws it every tick)."""
-        state = getattr(self.world, "state", None)
-        return state() if state is not None else None
+        return self._hook("state")
 
     def optimum(self) -> dict[str, Any] | None:
         """``{"optimum": N, ...}``: the shortest solution from the start, in the unit the
         world measures (selections for a symbolic world, environment steps for a grid);
         None when the world cannot compute one."""
-        optimum = getattr(self.world, "optimum", None)
-        return optimum() if optimum is not None else None
+        return self._hook("optimum")
 
     def can_draw(self) -> bool:
         return callable(getattr(self.world, "draw", None))
 
     def render(self) -> Any:
         """An RGB picture (height x width x 3 array) of the world now, or None."""
-        render = getattr(self.world, "render", None)
-        return render() if render is not None else None
+        return self._hook("render")
+
+    def draw(self, ax) -> None:
+        """The world's drawing of itself and the run so far on matplotlib axes."""
+        self._hook("draw", ax)
+
+    def series(self) -> dict[str, list[float]]:
+        return dict(self._hook("series", default={}))
 
     # planning
 
@@ -338,7 +361,7 @@ class BoundWorld:
         attributes; `WorldError` when neither works."""
         save = getattr(self.world, "save", None)
         if save is not None:
-            return save()
+            return self._call("save", save)
         try:
             return copy.deepcopy(vars(self.world))
         except Exception as exc:           # deepcopy raises whatever the object does
@@ -348,7 +371,7 @@ class BoundWorld:
     def restore(self, snapshot: Any) -> None:
         restore = getattr(self.world, "restore", None)
         if restore is not None:
-            restore(snapshot)
+            self._call("restore", restore, snapshot)
             return
         vars(self.world).clear()
         vars(self.world).update(copy.deepcopy(snapshot))
@@ -357,7 +380,7 @@ class BoundWorld:
         """The world's own forward model, else `SavedWorldModel` over save/restore."""
         own = getattr(self.world, "forward_model", None)
         if own is not None:
-            return own()
+            return self._call("forward_model", own)
         return SavedWorldModel(self)
 
 
@@ -389,7 +412,8 @@ class SavedWorldModel(ForwardModel):
         self.ticks_per_step = world.ticks_per_step
         self.start = world.save()
         self.dirty = False
-        self.key_of = getattr(world.world, "key", None)
+        key = getattr(world.world, "key", None)
+        self.key_of = None if key is None else (lambda: world._call("key", key))
 
     def _here(self, snapshot: Any, observation: Observation, stopped: bool) -> ModelState:
         return ModelState(snapshot, observation, stopped, None if self.key_of is None else self.key_of())

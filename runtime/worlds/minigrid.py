@@ -92,8 +92,7 @@ class MiniGridHost:
             "facing_target": ahead is not None and ahead is target,
             "key_reachable": any(isinstance(grid.get(*cell), Key) for cell in near),
             "door_reachable": self.door_at is not None and self.door_at in near and not door.is_open,
-            "target_reachable": target is not None and target.cur_pos is not None
-                                and tuple(target.cur_pos) in near,
+            "target_reachable": target is not None and any(grid.get(*cell) is target for cell in near),
             "goal_reachable": any(isinstance(grid.get(*cell), Goal) for cell in near),
             "door_open": door is not None and door.is_open,
             "at_goal": isinstance(under, Goal),
@@ -245,7 +244,9 @@ def shortest_solution(game, success: str, target, door_at, drops: bool) -> int |
     grid = game.grid
     walls = set()
     movables: list[Any] = []
+    movable_cells: list[tuple[int, int]] = []
     doors: list[Door] = []
+    door_cells: list[tuple[int, int]] = []
     goals = set()
     for x in range(grid.width):
         for y in range(grid.height):
@@ -256,16 +257,17 @@ def shortest_solution(game, success: str, target, door_at, drops: bool) -> int |
                 walls.add((x, y))
             elif isinstance(cell, Door):
                 doors.append(cell)
+                door_cells.append((x, y))
             elif isinstance(cell, Goal):
                 goals.add((x, y))
             elif cell.can_pickup():
                 movables.append(cell)
-    door_cells = [tuple(int(v) for v in d.cur_pos) for d in doors]
+                movable_cells.append((x, y))
     door_index = {cell: i for i, cell in enumerate(door_cells)}
     target_index = next((i for i, m in enumerate(movables) if m is target), -1)
     carrying = game.carrying
     movables_all = movables + ([carrying] if carrying is not None else [])
-    positions = tuple(tuple(int(v) for v in m.cur_pos) for m in movables) + ((None,) if carrying is not None else ())
+    positions = tuple(movable_cells) + ((None,) if carrying is not None else ())
     carried = len(movables) if carrying is not None else -1
     if carrying is not None and carrying is target:
         target_index = carried

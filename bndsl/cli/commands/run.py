@@ -1,14 +1,15 @@
 """`bnc run FILE --world NAME [--plan] ...`: run a network in a world, optionally planning.
 
 The contract: with ``--json`` the last stdout line is a JSON object with ``ticks``,
-``selections``, ``sequence``, ``goals``, ``achieved`` and ``stop``.  This command adds
-``world``, ``plan`` (planning on or off), ``optimum`` (the length of the shortest behavior
-sequence reaching every goal, by breadth-first search, for symbolic worlds; null elsewhere
-or when none exists), ``planning`` (trees built and their nodes; with ``--plan`` only),
-``stuck`` (with ``stop: "stuck"`` for a run that went round in circles: where and which
-behaviors, `runtime.livelock`) and ``world_summary`` (whatever the world reports).  The summary depends on the program, the
-options and the seed only, so it is byte-identical across runs; wall-clock figures are
-added under ``timing`` only when asked for (``--timing``).
+``selections``, ``sequence``, ``goals``, ``achieved``, ``stop`` and the world's measures
+(``reward`` and ``env_steps`` for Gymnasium worlds), then ``world``, ``plan`` (planning on or
+off), ``optimum`` (the world's shortest solution from the start: behaviors for symbolic
+worlds, environment steps for MiniGrid; null when the world cannot compute one),
+``planning`` (trees built and their nodes; with ``--plan`` only), ``stuck`` (with
+``stop: "stuck"`` for a run that went round in circles: where and which behaviors,
+`runtime.livelock`) and ``world_summary`` (whatever the world reports).  The summary depends
+on the program, the options and the seed only, so it is byte-identical across runs;
+wall-clock figures are added under ``timing`` only when asked for (``--timing``).
 
 Without ``--json`` the report is one line on how the run ended; ``--verbose`` lists the
 selections before it (``--trace F`` writes every tick as JSON to F).
@@ -162,7 +163,10 @@ def run(args: argparse.Namespace) -> int:
         (a Gymnasium world's step reward) adds it as ``world``."""
         if pending:
             record = pending.pop()
-            state = world.state()
+            try:
+                state = world.state()
+            except WorldFailure:          # reported by the run; keep the line without it
+                state = None
             if state is not None:
                 record["world"] = state
             trace.write(format_record(record) + "\n")
@@ -180,6 +184,9 @@ def run(args: argparse.Namespace) -> int:
         record = run_network(network, world, interpreter=interpreter, plan=plan_settings(network, args),
                              planning=args.plan, seed=args.seed, max_ticks=args.max_ticks, until=until,
                              on_tick=on_tick)
+        summary = summary_json(network, args, world, record, interpreter)
+        if args.plot:
+            _plot(args.plot, network, world, record, pictures)
     except (WorldFailure, WorldError) as exc:
         raise world_failed(exc, args.debug) from None
     finally:
@@ -188,9 +195,6 @@ def run(args: argparse.Namespace) -> int:
             trace.close()
         if progress is not None:
             progress.close()
-    summary = summary_json(network, args, world, record, interpreter)
-    if args.plot:
-        _plot(args.plot, network, world, record, pictures)
     if args.json:
         print(json.dumps(summary))
     else:
