@@ -54,19 +54,22 @@ class Shared:
 def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any]:
     """One trial of one condition: the run loop of `bnc run`, with the figures' data for
     the first trials.  The result depends on the arguments only, except ``timing``."""
-    from bndsl.runtime.interpreter import Interpreter
+    from bndsl.runtime.episodes import run_episode
     from bndsl.runtime.plots import RunPictures
-    from bndsl.runtime.runner import run
-    from bndsl.runtime.worlds import create_world
 
     network = shared.network
-    world = create_world(shared.world, network, dict(shared.world_options))
-    pictures = RunPictures(network, world) if trial < PICTURED_TRIALS else None
+    watched: list[RunPictures] = []
+
+    def watch(world):
+        if trial >= PICTURED_TRIALS:
+            return None
+        watched.append(RunPictures(network, world))
+        return watched[0].tick
+
     started = time.perf_counter()
-    record = run(network, world, interpreter=Interpreter(network), plan=network.plan or ir.Plan(),
-                 planning=bool(arm), seed=seed, max_ticks=shared.max_ticks,
-                 until=None if shared.until is None else network.behavior_index(shared.until),
-                 on_tick=pictures.tick if pictures is not None else None)
+    record, world = run_episode(network, shared.world, seed, plan=bool(arm), max_ticks=shared.max_ticks,
+                                until=shared.until, world_options=dict(shared.world_options), watch=watch)
+    pictures = watched[0] if watched else None
     seconds = time.perf_counter() - started
     names = [b.name for b in network.behaviors]
     planning = record.planning.as_json() if record.planning is not None else None

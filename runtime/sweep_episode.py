@@ -18,16 +18,13 @@ def run_episode(network: ir.Network, world_name: str, seed: int, *, plan: bool =
 
     Returns the run record's JSON (`RunRecord.as_json`, what `bnc run --json` reports).
     With ``plan`` the network's plan block (its defaults if it has none) drives the
-    planner.  This is the unit `bnc sweep` and `bnc experiment` run as tasks; the loop
-    itself is `runtime.runner.run`, the one `bnc run` uses.
+    planner.  The episode itself is `runtime.episodes.run_episode`, which `bnc experiment`
+    runs too.
     """
-    from bndsl.runtime.runner import run
-    from bndsl.runtime.worlds import create_world
+    from bndsl.runtime.episodes import run_episode as episode
 
-    world = create_world(world_name, network, world_options or {})
-    until_index = None if until is None else network.behavior_index(until)
-    record = run(network, world, plan=network.plan or ir.Plan(), planning=plan, seed=seed,
-                 max_ticks=max_ticks, until=until_index)
+    record, _ = episode(network, world_name, seed, plan=plan, max_ticks=max_ticks, until=until,
+                        world_options=world_options)
     return record.as_json()
 
 
