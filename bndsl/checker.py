@@ -13,15 +13,19 @@ from __future__ import annotations
 import dataclasses
 
 from bndsl import ast, ir
-from bndsl.diagnostics import Diagnostic, DiagnosticSink, Span, did_you_mean
+from bndsl.diagnostics import Diagnostic, DiagnosticSink, NameIndex, Span, did_you_mean
 from bndsl.expressions import KIND_WORDS, ExpressionChecker, Symbol
 from bndsl.graphs import is_circle, strongly_connected_components
-from bndsl.settings import PARAMS, PLAN, SettingSpec
+from bndsl.settings import MAX_COUNT, MAX_PLAN_NODES, PARAMS, PLAN, SettingSpec, number_text, plan_nodes
 
 RUNTIME_KINDS = frozenset({"input", "const", "sensor"})
 CONSTANT_KINDS = frozenset({"const"})
 TYPE_NAMES = ("real", "bool")
 MAX_ARRAY = 1 << 16
+MAX_NAME = 64
+"""Longest name (BN0105): the network's name becomes C file names and every C identifier's
+prefix, the others C identifiers and string literals, which must stay within what file
+systems (255 bytes) and C compilers (4,095 characters in a literal) accept."""
 
 
 def _names_in(node) -> list[str]:
@@ -55,9 +59,27 @@ class _Checker:
         self.symbols: dict[str, Symbol] = {}
         self.goal_names: dict[str, int] = {}
         self.exprs = ExpressionChecker(self.symbols, self.sink, program.broken_names)
+        self._indices: dict[str, NameIndex] = {}
+
+    def _suggest(self, name: str, key: str, candidates) -> str | None:
+        """A "did you mean" hint for ``name`` among ``candidates()``, indexed once per
+        ``key`` (the lists are read after the symbol table is complete)."""
+        index = self._indices.get(key)
+        if index is None:
+            index = self._indices[key] = NameIndex(candidates())
+        return did_you_mean(name, index)
 
     # -- pass 1: declarations ---------------------------------------------------------
+    def _name_fits(self, name: ast.Name) -> bool:
+        if len(name.id) <= MAX_NAME:
+            return True
+        self.sink.error("BN0105", name.span, f"a name has at most {MAX_NAME} characters; this one has {len(name.id)}")
+        self._quiet(name.id)
+        return False
+
     def _declare(self, name: ast.Name, kind: str, index: int, decl, **extra) -> bool:
+        if not self._name_fits(name):
+            return False
         previous = self.symbols.get(name.id)
         if previous is not None:
             self.sink.error("BN0103", name.span,
@@ -86,6 +108,8 @@ class _Checker:
             if ast.BROKEN_NETWORK not in self.program.broken_names:
                 self.sink.error("BN0101", Span(1, 1, 1, 2), "missing `network NAME` declaration",
                                 hint="start the file with `network my_robot`")
+        for network in networks[:1]:
+            self._name_fits(network.name)
         for extra in networks[1:]:
             self.sink.error("BN0102", extra.span, "a file declares exactly one network",
                             secondary=networks[0].span, secondary_message="first declared here")
@@ -141,6 +165,9 @@ class _Checker:
         behaviors = [self._behavior(d) for d in self.behavior_decls]
         init = self._init(get(ast.InitBlock), params["state"])
         order = self._sensor_order()
+        if networks and not get(ast.BehaviorDecl) and not self.sink.has_errors and self.program.complete:
+            self.sink.error("BN0106", networks[0].name.span, f"network `{networks[0].name.id}` has no behavior",
+                            hint="declare at least one `behavior NAME { … }`: a network selects among its behaviors")
         if self.sink.has_errors or not networks:
             return None
 
@@ -177,7 +204,7 @@ class _Checker:
                     what = f"`{name}` is {KIND_WORDS[symbol.kind]}" if symbol else f"there is no sensor `{name}`"
                     self.sink.error("BN0503", decl.name.span,
                                     f"`goal {name}` without an expression must name a sensor, and {what}",
-                                    hint=did_you_mean(name, [d.name.id for d in self.sensor_decls])
+                                    hint=self._suggest(name, "sensors", lambda: (d.name.id for d in self.sensor_decls))
                                     or f"declare `sensor {name}` or give the goal an expression")
                 continue
             self.goal_names[name] = len(self.goal_decls)
@@ -189,6 +216,7 @@ class _Checker:
         reads = {n: [m for m in _names_in(self.const_decls[n].value) if m in self.const_decls] for n in names}
         for name in names:  # unevaluated: not readable until its value is known
             del self.symbols[name]
+        self.exprs.names_changed()
         failed: set[str] = set()
         for component in strongly_connected_components(names, reads):
             if is_circle(component, reads):
@@ -214,6 +242,7 @@ class _Checker:
                 self._quiet(name)
                 continue
             self.symbols[name] = Symbol("const", 0, decl, type=value.type, value=value.value)
+            self.exprs.names_changed()
 
     def _quiet(self, *names: str) -> None:
         """Names whose declaration is broken: reading them raises no further error."""
@@ -245,6 +274,12 @@ class _Checker:
                     values[name] = value
         if block_name == "plan" and values.get("score") == "default":
             values["score"] = None
+        if block_name == "plan" and plan_nodes(values["breadth"], values["depth"]) > MAX_PLAN_NODES:
+            last = max((seen[n] for n in ("breadth", "depth") if n in seen), key=lambda s: (s.span.line, s.span.col))
+            self.sink.error("BN0402", last.value.span,
+                            f"a search tree of breadth {values['breadth']} and depth {values['depth']} has "
+                            f"{plan_nodes(values['breadth'], values['depth']):,} nodes; at most {MAX_PLAN_NODES:,}",
+                            hint="lower `depth` or `breadth`")
         return values
 
     def _setting_value(self, setting: ast.Setting, spec: SettingSpec):
@@ -273,7 +308,7 @@ class _Checker:
             self.sink.error("BN0403", node.span, f"`{spec.name}` must be {spec.range_text()}")
             return None
         if not spec.accepts(value.value):
-            self.sink.error("BN0402", node.span, f"`{spec.name}` must be {spec.range_text()}, not {value.value:g}")
+            self.sink.error("BN0402", node.span, f"`{spec.name}` must be {spec.range_text()}, not {number_text(value.value)}")
             return None
         return int(value.value) if spec.kind == "integer" else float(value.value)
 
@@ -327,11 +362,12 @@ class _Checker:
             symbol = self.symbols.get(name.id)
             if symbol is None:
                 if name.id not in self.program.broken_names:
-                    candidates = [n for n, s in self.symbols.items()
-                                  if s.kind == "sensor" or (clause.kind != "pre" and s.kind == "goal")]
-                    candidates += list(self.goal_names) if clause.kind != "pre" else []
+                    def candidates(pre=clause.kind == "pre"):
+                        names = [n for n, s in self.symbols.items() if s.kind == "sensor" or (not pre and s.kind == "goal")]
+                        return names + (list(self.goal_names) if not pre else [])
+                    key = "pre" if clause.kind == "pre" else "effects"
                     self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
-                                    hint=did_you_mean(name.id, candidates))
+                                    hint=self._suggest(name.id, key, candidates))
                 continue
             if clause.kind == "pre" and symbol.kind != "sensor":
                 self.sink.error("BN0301", name.span,
@@ -392,9 +428,10 @@ class _Checker:
                 if symbol is None and target.id in self.program.broken_names:
                     pass
                 elif symbol is None:
-                    outputs = [d.name.id for d in self.output_decls]
+                    outputs = lambda: (d.name.id for d in self.output_decls)  # noqa: E731
                     self.sink.error("BN0303", target.span, f"`{target.id}` is not an output",
-                                    hint=did_you_mean(target.id, outputs) or "declare it with `output NAME : real = 0`")
+                                    hint=self._suggest(target.id, "outputs", outputs)
+                                    or "declare it with `output NAME : real = 0`")
                 else:
                     self.sink.error("BN0303", target.span,
                                     f"`{target.id}` is {KIND_WORDS[symbol.kind]}; a `do` block assigns outputs only",
@@ -427,8 +464,9 @@ class _Checker:
             symbol = self.symbols.get(name.id)
             if symbol is None:
                 if name.id not in self.program.broken_names:
-                    states = [d.name.id for d in self.sensor_decls if d.expr is None]
-                    self.sink.error("BN0104", name.span, f"unknown name `{name.id}`", hint=did_you_mean(name.id, states))
+                    states = lambda: (d.name.id for d in self.sensor_decls if d.expr is None)  # noqa: E731
+                    self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
+                                    hint=self._suggest(name.id, "states", states))
                 continue
             if symbol.kind != "sensor" or self.sensor_decls[symbol.index].expr is not None:
                 what = KIND_WORDS[symbol.kind] if symbol.kind != "sensor" else "a sensor computed from the inputs"
@@ -442,8 +480,9 @@ class _Checker:
                                 hint=f"write `{name.id} * N` for a count")
                 continue
             seen[name.id] = entry
-            if entry.count < 1:
-                self.sink.error("BN0502", entry.span, f"the count of `{name.id}` must be at least 1")
+            if not 1 <= entry.count <= MAX_COUNT:
+                self.sink.error("BN0502", entry.span,
+                                f"the count of `{name.id}` must be between 1 and {MAX_COUNT:,}")
                 continue
             if entry.count > 1 and state == "strips":
                 self.sink.error("BN0505", entry.span,

@@ -4,7 +4,9 @@ One `ExpressionChecker` per program holds the symbol table.  A sub-expression wi
 error is reported once and becomes ``None`` (a poison value), and every enclosing
 expression that meets ``None`` stays quiet, so one mistake gives one diagnostic.
 Constants are folded with the same IEEE-754 rules as the runtime (`fold_binary`), so
-``battery_max / 2`` is a number in the IR and ``x / 0`` is reported here.
+``battery_max / 2`` is a number in the IR and ``x / 0`` is reported here.  A folded
+constant is always finite (BN0214 otherwise): no engine, code generator or setting ever
+meets an infinity or a NaN written in the program.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from bndsl import ast, ir
-from bndsl.diagnostics import DiagnosticSink, did_you_mean
+from bndsl.diagnostics import DiagnosticSink, NameIndex, did_you_mean
 
 #: Symbol kinds as they read in messages.
 KIND_WORDS = {
@@ -90,6 +92,19 @@ class ExpressionChecker:
         self.quiet_names = quiet_names
         self.read_sensors: set[int] = set()
         self.read_inputs: set[int] = set()
+        self._indices: dict[frozenset[str], NameIndex] = {}
+
+    def names_changed(self) -> None:
+        """The symbol table changed: the "did you mean" indices are out of date."""
+        self._indices.clear()
+
+    def _readable(self) -> NameIndex:
+        """The names the current context may read, indexed once per set of kinds."""
+        index = self._indices.get(self._allowed)
+        if index is None:
+            index = NameIndex(n for n, s in self.symbols.items() if s.kind in self._allowed)
+            self._indices[self._allowed] = index
+        return index
 
     # -- entry points ----------------------------------------------------------------
     def check(self, expr: ast.Expr, allowed: frozenset[str], on_sensor: Callable[[int], None] | None = None):
@@ -134,9 +149,8 @@ class ExpressionChecker:
                 if name.id in ir.BUILTINS:
                     self.sink.error("BN0206", name.span, f"`{name.id}` is a function: call it as `{name.id}(…)`")
                 else:
-                    readable = [n for n, s in self.symbols.items() if s.kind in self._allowed]
                     self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
-                                    hint=did_you_mean(name.id, readable))
+                                    hint=did_you_mean(name.id, self._readable()))
             return None
         if symbol.kind not in self._allowed:
             if symbol.kind in ("input", "sensor"):
@@ -232,7 +246,7 @@ class ExpressionChecker:
             return None
         if isinstance(left, ir.Const) and isinstance(right, ir.Const):
             value = fold_binary(op, left.value, right.value)
-            return _bool(value) if result == ir.BOOL_T else _real(value)
+            return _bool(value) if result == ir.BOOL_T else self._finite(value, node)
         return ir.Binary(op, left, right, result)
 
     def visit_IfElse(self, node: ast.IfElse):
@@ -279,8 +293,15 @@ class ExpressionChecker:
             values = [a.value for a in args]
             folded = {"min": _nan_min, "max": _nan_max, "sum": _sum, "abs": lambda v: abs(v[0]),
                       "any": any, "all": all}[func](values)
-            return _bool(folded) if element == ir.BOOL_T else _real(folded)
+            return _bool(folded) if element == ir.BOOL_T else self._finite(folded, node)
         return ir.Call(func, tuple(args), element)
+
+    def _finite(self, value: float, node: ast.Expr):
+        if math.isfinite(value):
+            return _real(value)
+        self.sink.error("BN0214", node.span, f"this constant expression is {value} in double arithmetic",
+                        hint="a constant must stay within ±1.8e308")
+        return None
 
     def _visit_argument(self, node: ast.Expr):
         """An argument may be a whole array (the only place arrays are values)."""

@@ -20,7 +20,7 @@ from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from bndsl import ast
-from bndsl.diagnostics import Diagnostic, DiagnosticSink, Span, edit_distance
+from bndsl.diagnostics import Diagnostic, DiagnosticSink, Span, edit_distance, normalized
 
 TOP_LEVEL_KEYWORDS = (
     "network", "params", "plan", "input", "output", "const", "sensor", "goal", "behavior", "init",
@@ -59,6 +59,14 @@ def _parse_text(text: str, line_offset: int) -> list:
         return parser.parse(text)
     finally:
         builder.extents = {}
+
+
+def _integer(token: Token) -> int:
+    """An integer literal's value; one of more than 18 digits stands for 10**18, beyond
+    every bound the checker applies (Python refuses to convert numbers of thousands of
+    digits, and none is meaningful here)."""
+    digits = str(token).lstrip("0") or "0"
+    return int(digits) if len(digits) <= 18 else 10**18
 
 
 class _Builder(Transformer):
@@ -156,7 +164,7 @@ class _Builder(Transformer):
         return ast.InputDecl(self._name(name), size, self._name(type_name), self._s(*children), size_span)
 
     def dimension(self, children):
-        return int(children[0]), self._s(children[0])
+        return _integer(children[0]), self._s(children[0])
 
     def output_decl(self, children):
         _, name, type_name, default = children
@@ -176,7 +184,7 @@ class _Builder(Transformer):
 
     def init_entry(self, children):
         name, _, count = children
-        return ast.InitEntry(self._name(name), 1 if count is None else int(count), self._s(*children))
+        return ast.InitEntry(self._name(name), 1 if count is None else _integer(count), self._s(*children))
 
     def behavior_decl(self, children):
         return ast.BehaviorDecl(self._name(children[1]), tuple(children[2:-1]), self._s(*children))
@@ -251,7 +259,22 @@ def _end_of_last_token(text: str) -> tuple[int, int]:
     return 1, 1
 
 
-_LEADING_WORDS = re.compile(r"[ \t]*([A-Za-z_][A-Za-z0-9_]*)(?:[ \t]+([A-Za-z_][A-Za-z0-9_]*))?")
+_STRAY = r"[^A-Za-z0-9_\n=<>!+\-*/:,;{}\[\]()#.]"
+"""A character that separates words without being part of the language: blanks, and the
+control or non-ASCII characters the lexer rejects (BN0002), which must not hide the words
+around them from recovery."""
+_NAME = r"[A-Za-z_][A-Za-z0-9_]*"
+_LEADING_WORDS = re.compile(rf"{_STRAY}*({_NAME})(?:{_STRAY}+({_NAME}))?")
+_MORE_NAMES = re.compile(rf"{_STRAY}*,{_STRAY}*({_NAME})")
+
+
+def _listed_after(line: str, end: int) -> list[str]:
+    """The names of a comma list that continues at ``end`` (``sensor a, b``)."""
+    names = []
+    while match := _MORE_NAMES.match(line, end):
+        names.append(match.group(1))
+        end = match.end()
+    return names
 
 
 def misspelt_keyword(word: str) -> str | None:
@@ -266,35 +289,44 @@ def misspelt_keyword(word: str) -> str | None:
     return None
 
 
-def _declarations(source: str) -> list[tuple[int, str, str | None]]:
-    """Cut ``source`` where a top-level declaration starts: ``(line offset, text, name)``.
+def _declared(line: str) -> tuple[bool, frozenset[str]]:
+    """Whether ``line`` starts a declaration, and the names it seems to declare.
 
-    A piece starts at every line whose first word is a top-level keyword, or looks like a
+    A declaration starts with a top-level keyword, or with a word that looks like a
     misspelt one followed by a name (``Sensor far = …``; elsewhere a line never starts with
-    two names).  ``name`` is the name the piece declares, if it can be seen.
+    two names).  It declares the name after the keyword and any names listed after that
+    one with commas (``sensor a, b`` is a syntax error that still names both).
     """
-    pieces: list[tuple[int, str, str | None]] = []
+    match = _LEADING_WORDS.match(line)
+    if not match:
+        return False, frozenset()
+    first, second = match.group(1), match.group(2)
+    keyword = first if first in TOP_LEVEL_KEYWORDS else (misspelt_keyword(first) if second is not None else None)
+    if keyword is None:
+        return False, frozenset()
+    if keyword == "network":
+        return True, frozenset({ast.BROKEN_NETWORK})
+    if second is None:
+        return True, frozenset()
+    return True, frozenset([second, *_listed_after(line, match.end())])
+
+
+def _declarations(source: str) -> list[tuple[int, str, frozenset[str]]]:
+    """Cut ``source`` where a top-level declaration starts (`_declared`):
+    ``(line offset, text, names the piece declares)``."""
+    pieces: list[tuple[int, str, frozenset[str]]] = []
     current: list[str] = []
     start = 0
-    name: str | None = None
+    names: frozenset[str] = frozenset()
     for number, line in enumerate(source.split("\n")):
-        match = _LEADING_WORDS.match(line)
-        starts = False
-        declared = None
-        if match:
-            first, second = match.group(1), match.group(2)
-            if first in TOP_LEVEL_KEYWORDS:
-                starts, declared = True, (second if first != "network" else ast.BROKEN_NETWORK)
-            elif second is not None and misspelt_keyword(first):
-                starts = True
-                declared = second if misspelt_keyword(first) != "network" else ast.BROKEN_NETWORK
+        starts, declared = _declared(line)
         if starts and current:
-            pieces.append((start, "\n".join(current), name))
+            pieces.append((start, "\n".join(current), names))
             current, start = [], number
         if starts or not pieces and not current:
-            name = declared
+            names = declared
         current.append(line)
-    pieces.append((start, "\n".join(current), name))
+    pieces.append((start, "\n".join(current), names))
     return pieces
 
 
@@ -379,24 +411,21 @@ def _split_at_failing_line(error: UnexpectedInput, text: str, offset: int):
     return parsed, (offset + line - 1, rest, _declared_by_line(lines[line - 1]))
 
 
-def _declared_by_line(line: str) -> str | None:
-    """The name a (broken) declaration line seems to declare: the word after a keyword or
-    keyword-like first word, else the first word."""
+def _declared_by_line(line: str) -> frozenset[str]:
+    """The names a (broken) declaration line seems to declare: those of `_declared`, else
+    the line's first word (a declaration whose keyword is missing)."""
+    starts, names = _declared(line)
+    if starts:
+        return names
     match = _LEADING_WORDS.match(line)
-    if not match:
-        return None
-    first, second = match.group(1), match.group(2)
-    if first == "network" or misspelt_keyword(first) == "network":
-        return ast.BROKEN_NETWORK
-    if second is not None and (first in TOP_LEVEL_KEYWORDS or misspelt_keyword(first)):
-        return second
-    return first
+    return frozenset({match.group(1)}) if match else frozenset()
 
 
 def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Diagnostic]]:
     """Parse ``source``.  Returns the program (every declaration that parsed) and the syntax
     diagnostics; ``program.broken_names`` lists the names of declarations that failed."""
     sink = DiagnosticSink()
+    source = normalized(source)
     try:
         items = _parse_text(source, 0)
     except UnexpectedInput:
@@ -409,7 +438,7 @@ def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Dia
     broken: set[str] = set()
     pending = list(reversed(_declarations(source)))
     while pending:
-        offset, text, name = pending.pop()
+        offset, text, names = pending.pop()
         try:
             items.extend(_parse_text(text, offset))
         except UnexpectedInput as error:
@@ -420,7 +449,6 @@ def parse(source: str, filename: str = "<input>") -> tuple[ast.Program, list[Dia
                 pending.append(rest)
                 continue
             _syntax_diagnostic(error, text, offset, sink)
-            if name is not None:
-                broken.add(name)
+            broken.update(names)
     items = _limit_nesting(items, sink, broken)
     return ast.Program(tuple(items), frozenset(broken), complete=False), sink.items

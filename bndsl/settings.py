@@ -3,13 +3,47 @@
 Kept as data so that the checker, `spec/language.md` and the sweep tooling agree on one
 list.  A setting is a number (optionally integral), a boolean, a word from a fixed set,
 or — for the plan's ``score`` only — an expression over the inputs.
+
+The numeric bounds are what keeps every accepted network finite in every engine
+(spec/semantics.md, "Limits"): with the gains at most `MAX_GAIN` and γ at least
+`MIN_GAMMA`, no spreading term can exceed about 1e25 times the number of behaviors, so no
+engine ever meets an infinity or a NaN in the activations, whatever its order of
+operations.  `max_rounds` and the plan's tree size are bounded by what the C backend holds
+in its integer types and what a tick can afford.
 """
 
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass
 
 from bndsl import rules
+
+MAX_GAIN = 1e6
+"""Upper bound of φ, γ, δ and π."""
+
+MIN_GAMMA = 1e-6
+"""Lower bound of γ, the divisor of the internal links' φ/γ and δ/γ."""
+
+MAX_ROUNDS = 10_000
+"""Upper bound of `max_rounds`: a tick in which nothing can run costs this many rounds."""
+
+MAX_PLAN_NODES = 2**63 - 1
+"""Largest behavior search tree (its nodes at that breadth and depth, root included): the
+generated planner states the bound as a C integer constant, and C99's widest integer
+(`long long`) holds at most this."""
+
+MAX_COUNT = 1_000_000
+"""Largest count `init` (or an input) may give a state proposition: adds over two
+thousand million ticks still fit a 32-bit C `int`."""
+
+
+def number_text(value: float) -> str:
+    """A number as messages show it: ``20``, ``0.9``, ``1e6``, ``1e-300``."""
+    if value == int(value) and abs(value) < 1e5:
+        return str(int(value))
+    return re.sub(r"e([+-])0*(\d)", lambda m: f"e{'-' if m[1] == '-' else ''}{m[2]}", f"{value:g}")
 
 
 @dataclass(frozen=True)
@@ -31,13 +65,15 @@ class SettingSpec:
             return "`true` or `false`"
         parts = []
         if self.low is not None:
-            parts.append(f"{'>' if self.low_open else '>='} {self.low:g}")
+            parts.append(f"{'>' if self.low_open else '>='} {number_text(self.low)}")
         if self.high is not None:
-            parts.append(f"{'<' if self.high_open else '<='} {self.high:g}")
+            parts.append(f"{'<' if self.high_open else '<='} {number_text(self.high)}")
         noun = "an integer" if self.kind == "integer" else "a number"
         return noun + (" " + " and ".join(parts) if parts else "")
 
     def accepts(self, value: float) -> bool:
+        if not math.isfinite(value):
+            return False
         if self.kind == "integer" and value != int(value):
             return False
         if self.low is not None and (value < self.low or (self.low_open and value == self.low)):
@@ -50,14 +86,14 @@ class SettingSpec:
 PARAMS = {
     s.name: s
     for s in (
-        SettingSpec("phi", "number", 20.0, low=0, doc="φ, sensor → behavior gain"),
-        SettingSpec("gamma", "number", 70.0, low=0, low_open=True,
+        SettingSpec("phi", "number", 20.0, low=0, high=MAX_GAIN, doc="φ, sensor → behavior gain"),
+        SettingSpec("gamma", "number", 70.0, low=MIN_GAMMA, high=MAX_GAIN,
                     doc="γ, goal → behavior gain (> 0: φ/γ and δ/γ scale the internal links)"),
-        SettingSpec("delta", "number", 50.0, low=0, doc="δ, conflictor and protected-goal gain"),
+        SettingSpec("delta", "number", 50.0, low=0, high=MAX_GAIN, doc="δ, conflictor and protected-goal gain"),
         SettingSpec("theta", "number", 45.0, low=0, low_open=True, doc="θ, initial activation threshold"),
-        SettingSpec("pi", "number", 20.0, low=0, low_open=True, doc="π, mean activation kept by the normalization"),
+        SettingSpec("pi", "number", 20.0, low=0, low_open=True, high=MAX_GAIN, doc="π, mean activation kept by the normalization"),
         SettingSpec("rule", "word", rules.DEFAULT, words=rules.NAMES, doc="spreading dialect"),
-        SettingSpec("max_rounds", "integer", 100, low=1, doc="spreading rounds per tick before giving up"),
+        SettingSpec("max_rounds", "integer", 100, low=1, high=MAX_ROUNDS, doc="spreading rounds per tick before giving up"),
         SettingSpec("theta_decay", "number", 0.9, low=0, high=1, low_open=True, high_open=True,
                     doc="factor applied to θ after a round without candidates"),
         SettingSpec("reset_theta", "bool", True, doc="θ returns to its initial value after a selection"),
@@ -83,3 +119,8 @@ PLAN = {
                         "expansions per decision, duplicates detected on the world model's state"),
     )
 }
+
+
+def plan_nodes(breadth: int, depth: int) -> int:
+    """The most nodes a search tree of ``breadth`` and ``depth`` can hold (root included)."""
+    return sum(breadth ** level for level in range(depth + 1))

@@ -494,18 +494,21 @@ def test_the_search_tree_under_sanitizers(name: str):
 
 def test_two_networks_live_in_one_program(tmp_path):
     """Every global is prefixed: two generated networks link into one program."""
-    main = ['#include "khepera.h"', '#include "two_handed_robot.h"', "#include <stdio.h>", "int main(void)", "{",
-            "    static khepera_state k;", "    static khepera_inputs ki;", "    static khepera_outputs ko;",
-            "    static two_handed_robot_state r;", "    static two_handed_robot_inputs ri;",
-            "    static two_handed_robot_outputs ro;", "    khepera_init(&k);", "    khepera_init_inputs(&ki);",
-            "    two_handed_robot_init(&r);", "    two_handed_robot_init_inputs(&ri);",
-            '    printf("%d %d\\n", khepera_step(&k, &ki, &ko), two_handed_robot_step(&r, &ri, &ro));',
-            "    return 0;", "}", ""]
-    sources = []
+    sources, prefixes = [], []
     for name in ("khepera", "two_handed_robot"):
         generated = codegen.generate(bndsl.load(ROOT / "examples" / f"{name}.bn"))
         generated.write(tmp_path)
-        sources.append(str(tmp_path / f"{name}.c"))
+        prefixes.append(generated.context.prefix)
+        sources.append(str(tmp_path / f"{generated.context.prefix}.c"))
+    k, r = prefixes
+    assert (k, r) == ("khepera", "two__handed__robot")
+    main = [f'#include "{k}.h"', f'#include "{r}.h"', "#include <stdio.h>", "int main(void)", "{",
+            f"    static {k}_state k;", f"    static {k}_inputs ki;", f"    static {k}_outputs ko;",
+            f"    static {r}_state r;", f"    static {r}_inputs ri;",
+            f"    static {r}_outputs ro;", f"    {k}_init(&k);", f"    {k}_init_inputs(&ki);",
+            f"    {r}_init(&r);", f"    {r}_init_inputs(&ri);",
+            f'    printf("%d %d\\n", {k}_step(&k, &ki, &ko), {r}_step(&r, &ri, &ro));',
+            "    return 0;", "}", ""]
     (tmp_path / "both.c").write_text("\n".join(main))
     binary = tmp_path / "both"
     subprocess.run([c_backend.compiler(), *c_backend.CC_FLAGS, *sources, str(tmp_path / "both.c"), "-lm", "-o",

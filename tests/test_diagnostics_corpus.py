@@ -25,6 +25,7 @@ from pathlib import Path
 import pytest
 
 from bndsl import check_file
+from bndsl.catalogue import CATALOGUE
 from bndsl.cli.main import main
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -180,6 +181,9 @@ def test_spec_diagnostics_is_generated_from_the_corpus() -> None:
     spec = importlib.util.spec_from_file_location("render_spec", CORPUS / "render_spec.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    assert set(module.CATALOGUE) == set(source_codes()), "render_spec.CATALOGUE lacks or has extra codes"
+    assert set(CATALOGUE) == set(source_codes()), "bndsl/catalogue.py lacks or has extra codes"
+    assert set(module.EXAMPLES) <= set(CATALOGUE)
+    for names in module.EXAMPLES.values():
+        assert all((CORPUS / f"{name}.bn").is_file() for name in names), names
     assert SPEC.read_text(encoding="utf-8") == module.render(), (
         "spec/diagnostics.md is stale: run `.venv/bin/python tests/diagnostics/render_spec.py > spec/diagnostics.md`")

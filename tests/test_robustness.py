@@ -32,7 +32,7 @@ EXAMPLES = {path.name: path.read_text(encoding="utf-8") for path in VALID_EXAMPL
 
 HEADER = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<col>\d+): (?P<sev>error|warning)\[BN\d{4}\]: \S.*$")
 NOTE = re.compile(r"^.+?:\d+:\d+: note: .+$")
-SUMMARY = re.compile(r"^.+?: (\d+ errors?, \d+ warnings?|network `\w+` is valid: .+)$")
+SUMMARY = re.compile(r"^.+?: (\d+ errors?, \d+ warnings?|network `\w+` is valid: .+|[\d,]+ more diagnostics? not shown .*)$")
 
 SETTINGS = settings(max_examples=150, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
@@ -217,12 +217,16 @@ def test_ten_thousand_broken_declarations(tmp_path):
     count = 10_000
     path = tmp_path / "broken.bn"
     path.write_text("network many\n" + "sensor s = 1 >\n" * count)
-    status, out, err = bnc_check(path)
+    status, out, err = bnc("check", "--max-errors", "0", str(path))
     assert_clean_report(path, status, out, err, line_count=count + 1)
     lines = [line for line in err.splitlines() if HEADER.match(line)]
     assert len(lines) == count
     assert lines[0].startswith(f"{path}:2:15: error[BN0003]")
     assert lines[-1].startswith(f"{path}:{count + 1}:15: error[BN0003]")
+    status, out, err = bnc_check(path)          # by default the first 50, then a count
+    assert_clean_report(path, status, out, err, line_count=count + 1)
+    assert len([line for line in err.splitlines() if HEADER.match(line)]) == 50
+    assert f"{path}: 9,950 more diagnostics not shown" in err and f"{path}: 10000 errors, 0 warnings" in err
 
 
 @pytest.mark.parametrize("data, code", [

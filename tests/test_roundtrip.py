@@ -36,7 +36,8 @@ from bndsl.exporters import to_dot
 from bndsl.formatter import format_program
 from bndsl.linkgraph import graph_json
 from bndsl.parser import parse
-from bndsl.settings import PARAMS, PLAN, SettingSpec
+from bndsl.diagnostics import source_lines
+from bndsl.settings import MAX_PLAN_NODES, PARAMS, PLAN, SettingSpec, plan_nodes
 
 ROOT = Path(__file__).resolve().parent.parent
 PROGRAM_FILES = sorted((ROOT / "examples").glob("*.bn")) + sorted((ROOT / "spec" / "conformance").rglob("*.bn"))
@@ -205,8 +206,15 @@ def setting_value(draw, spec: SettingSpec, scope: Scope) -> str:
 
 def settings_choice(draw, keyword: str, catalogue: dict[str, SettingSpec], scope: Scope) -> str:
     chosen = draw(st.lists(st.sampled_from(sorted(catalogue)), unique=True, max_size=5))
-    return settings_block(draw, keyword, [f"{name} = {setting_value(draw, catalogue[name], scope)}"
-                                          for name in chosen])
+    values = {name: setting_value(draw, catalogue[name], scope) for name in chosen}
+    if keyword == "plan":        # the tree's size bounds breadth and depth together
+        breadth = int(values.get("breadth", catalogue["breadth"].default))
+        depth = int(values.get("depth", catalogue["depth"].default))
+        while plan_nodes(breadth, depth) > MAX_PLAN_NODES:
+            depth -= 1
+        if "depth" in values or depth != catalogue["depth"].default:
+            values["depth"] = str(depth)
+    return settings_block(draw, keyword, [f"{name} = {value}" for name, value in values.items()])
 
 
 COMMENT_TEXT = st.text(alphabet=string.ascii_letters + string.digits + string.punctuation + " \t", max_size=20)
@@ -329,8 +337,8 @@ def valid_programs(draw) -> str:
 
 
 def comments(source: str) -> list[str]:
-    """Every comment's text, in order (the lexer's view: lines end at "\\n" only)."""
-    return [line[line.index("#"):].rstrip() for line in source.split("\n") if "#" in line]
+    """Every comment's text, in order (the lexer's view: `source_lines`)."""
+    return [line[line.index("#"):].rstrip() for line in source_lines(source) if "#" in line]
 
 
 def comment_fragments(source: str) -> list[str]:
@@ -401,7 +409,7 @@ def test_program_files_exist():
     "network n\ninput v[3] : real\nsensor s = sum(v) - v[1 + 1] / -v[0] >= abs(-(v[2]))\n",
 ])
 def test_tricky_expressions_round_trip(source):
-    assert check_source(source)[0] is not None
+    assert check_source(source + "behavior b { pre s }\n")[0] is not None
     assert_round_trip(source)
 
 

@@ -33,7 +33,7 @@ def test_a_printed_program_traces_like_its_ir(run):
     try:
         checked = bndsl.loads(text, "<generated>")
     except bndsl.CheckFailed as failure:
-        if {d.code for d in failure.diagnostics} == {"BN0207"}:
-            assume(False)               # a divisor that folds to 0 is rejected, by design
+        if {d.code for d in failure.diagnostics} <= {"BN0207", "BN0214"}:
+            assume(False)               # a divisor that folds to 0, a constant that overflows: rejected by design
         raise
     assert trace(checked, records) == trace(network, records), text

@@ -20,7 +20,7 @@ from bndsl import ir, linkplan, rules
 from bndsl.codegen import tables as tbl
 from bndsl.codegen.expressions import ExpressionEmitter
 from bndsl.codegen.layout import Field, Table, index_ctype, struct_size
-from bndsl.codegen.names import Namer, c_string, json_key, member_names, sanitize
+from bndsl.codegen.names import Namer, c_prefix, c_string, json_key, member_names, sanitize
 from bndsl.codegen.numbers import c_bool, c_double
 from bndsl.codegen.plan import PlanContext, build_plan
 from bndsl.linkplan import LinkPlan
@@ -257,7 +257,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     if engine == "unrolled" and not spec.written_out:
         raise ValueError(f"rule `{rule}` has no written-out C loop (engine `unrolled`)")
     links = linkplan.derive(network)
-    prefix = sanitize(network.name)
+    prefix = c_prefix(network.name)
     PREFIX = prefix.upper()
     namer = Namer()
     for fixed in FIXED_MACROS:   # source-derived constants are PREFIX_B_/_S_/_G_…; keep these apart anyway

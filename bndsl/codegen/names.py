@@ -8,6 +8,13 @@ member may be a C keyword or an object-like macro of a header the code includes 
 ``stdin``, ``errno``), and a string may contain quotes, backslashes or ``??`` trigraphs.
 `Namer` makes every global unique in one namespace and every member unique within its
 struct; `c_string` escapes text for a C string literal.
+
+Across networks, globals are kept apart by `c_prefix`: every global of a network is
+``PREFIX_`` followed by a word that starts with a letter, and the prefixes are chosen so
+that no identifier can be read as two different prefixes followed by such words (the
+proof is in `c_prefix`'s docstring).  Two generated networks therefore always link into
+one program, whatever their names, and their files never overwrite each other or the
+driver (`main.c`).
 """
 
 from __future__ import annotations
@@ -45,6 +52,42 @@ def sanitize(name: str) -> str:
     if not text or text[0].isdigit() or text[0] == "_":
         text = "n" + text
     return text
+
+
+_PLAIN = re.compile(r"[a-z][a-z0-9]*(?:_[a-z0-9]+)*")
+
+FILE_STEMS = frozenset({"main"})
+"""Stems of the files the compiler writes besides the network's own (``main.c``)."""
+
+
+def c_prefix(name: str) -> str:
+    """The prefix of every C global, and the stem of the file names, of network ``name``.
+
+    A name of lower-case words joined by single underscores keeps its spelling with each
+    underscore doubled (``khepera`` → ``khepera``, ``blocks_world`` → ``blocks__world``);
+    any other name (upper-case letters, leading, trailing or doubled underscores, a
+    leading digit, a file stem the compiler writes) is spelt as such a plain part, then
+    ``____`` and the hexadecimal UTF-8 bytes of the name (``Robot`` →
+    ``robot____526f626f74``).
+
+    Why it cannot collide: every prefix starts with a letter, has no upper-case letter,
+    does not end in ``_`` and holds underscores only in runs of even length, while an
+    identifier is ``prefix + "_" + word`` with the word starting with a letter.  Reading an
+    identifier from the left, the first run of an odd number of underscores is therefore
+    the separator, so the identifier determines its prefix (upper-casing keeps this, the
+    prefix having no upper-case letter).  Plain prefixes have runs of exactly two; the
+    others have one run of four followed by hexadecimal digits only, which spell the
+    name: so the prefix determines the name.
+    """
+    if not name:
+        raise ValueError("a network needs a name")
+    if _PLAIN.fullmatch(name) and name not in FILE_STEMS:
+        return name.replace("_", "__")
+    words = [w for w in re.split(r"[^a-z0-9]+", name.lower()) if w]
+    while words and words[0][0].isdigit():
+        words.pop(0)
+    plain = "__".join(words)[:32].rstrip("_") or "n"
+    return f"{plain}____{name.encode('utf-8').hex()}"
 
 
 class Namer:

@@ -20,6 +20,7 @@ from bndsl import ir
 from bndsl.codegen.layout import Field, Table, index_ctype, signed_ctype
 from bndsl.codegen.tables import effect_tables
 from bndsl.linkplan import LinkPlan
+from bndsl.settings import plan_nodes
 
 SCORE_LEXICOGRAPHIC, SCORE_PAPER, SCORE_EXPRESSION = 0, 1, 2
 
@@ -41,7 +42,7 @@ class PlanContext:
 
     @property
     def max_nodes(self) -> int:
-        return sum(self.breadth ** level for level in range(self.depth + 1))
+        return plan_nodes(self.breadth, self.depth)
 
     def fields(self) -> list[Field]:
         """The `NAME_planner` struct (its ``level`` and ``inputs`` members are arrays of the

@@ -1,4 +1,4 @@
-"""`bnc check FILE... [--format text|json]`: report every diagnostic; exit 1 on any error.
+"""`bnc check FILE... [--format text|json] [--max-errors N]`: report every diagnostic; exit 1 on any error.
 
 Several files (or a shell glob) are checked one after the other; the exit status is 1 when
 any of them has an error.  With ``--format json`` one file prints one object, several
@@ -12,7 +12,7 @@ import json
 import sys
 
 from bndsl.frontend import check_file
-from bndsl.diagnostics import render_all
+from bndsl.diagnostics import MAX_SHOWN, render_all
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,6 +21,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="text (gcc-style, default) or json (for editors and CI)")
     parser.add_argument("--quiet", "-q", action="store_true", help="print no summary line (default: one per file)")
+    parser.add_argument("--max-errors", type=_count_option, default=MAX_SHOWN, metavar="N",
+                        help=f"print at most N diagnostics, then how many more there are "
+                             f"(default {MAX_SHOWN}; 0 prints all; --format json always lists all)")
     parser.set_defaults(func=run)
 
 
@@ -42,12 +45,22 @@ def run(args: argparse.Namespace) -> int:
             })
             continue
         if diagnostics:
-            print(render_all(diagnostics, path, source), file=sys.stderr)
+            print(render_all(diagnostics, path, source, args.max_errors), file=sys.stderr)
         if not args.quiet:
             print(summary(path, network, errors, warnings), file=sys.stderr if errors else sys.stdout)
     if args.format == "json":
         print(json.dumps(reports[0] if len(reports) == 1 else reports, indent=2))
     return 1 if failed else 0
+
+
+def _count_option(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, not `{text}`")
+    return value
 
 
 def _count(n: int, noun: str) -> str:
