@@ -50,6 +50,13 @@ def test_distinct_names_give_distinct_prefixes(first, second):
         assert c_prefix(first) != c_prefix(second)
 
 
+def test_no_prefix_spells_a_file_the_compiler_writes():
+    from bndsl.codegen import cortex_m
+    for file_name in ("main.c", *cortex_m.FILES):
+        stem = file_name.rsplit(".", 1)[0]
+        assert c_prefix(stem) != stem, file_name
+
+
 def test_common_names_read_as_written():
     assert c_prefix("khepera") == "khepera"
     assert c_prefix("blocks_world") == "blocks__world"

@@ -56,8 +56,10 @@ def sanitize(name: str) -> str:
 
 _PLAIN = re.compile(r"[a-z][a-z0-9]*(?:_[a-z0-9]+)*")
 
-FILE_STEMS = frozenset({"main"})
-"""Stems of the files the compiler writes besides the network's own (``main.c``)."""
+FILE_STEMS = frozenset({"main", "harness"})
+"""Stems of the files the compiler writes besides the network's own that a prefix could
+spell (``main.c``, the Cortex-M ``harness.c``; names with single underscores, such as
+``cortex_m_startup.c``, no prefix can spell)."""
 
 
 def c_prefix(name: str) -> str:
