@@ -193,7 +193,7 @@ class Behavior:
 
 @dataclass(frozen=True)
 class Params:
-    """Spreading parameters (DESIGN.md section 3; `spec/semantics.md`).
+    """Spreading parameters (`spec/design.md` section 3; `spec/semantics.md`).
 
     φ (``phi``) sensor → behavior gain, γ (``gamma``) goal → behavior gain, δ (``delta``)
     conflictor / protected-goal gain, θ (``theta``) initial threshold, π (``pi``) mean

@@ -1,4 +1,4 @@
-"""The static link graph of a network (Maes 1989; DESIGN.md section 3).
+"""The static link graph of a network (Maes 1989; `spec/design.md` section 3).
 
 These are the *potential* links, fixed by the lists alone; which of them carry
 activation at a tick depends on the propositions' truth and is the runtime's business.
@@ -59,7 +59,7 @@ def build_links(network: ir.Network) -> list[Link]:
 
 
 def graph_json(network: ir.Network) -> dict:
-    """The JSON of `bnc graph --format json` (DESIGN.md section 4)."""
+    """The JSON of `bnc graph --format json` (`spec/design.md` section 4)."""
     from dataclasses import asdict
 
     params = asdict(network.params)

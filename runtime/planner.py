@@ -1,4 +1,4 @@
-"""The behavior search tree (Min, Kim & Cho, Figure 2; DESIGN.md section 3).
+"""The behavior search tree (Min, Kim & Cho, Figure 2; `spec/design.md` section 3).
 
 At a decision point the root holds the network's state and the forward model's state.
 Expanding a node runs the network's tick (spreading and the threshold loop, by the

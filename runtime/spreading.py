@@ -11,7 +11,7 @@ Edge lists rather than dense B x B matrices because a network of 10,000 behavior
 about 45,000 pairs but 10^8 matrix entries, and because small networks gain nothing from
 a matrix product over a `bincount` of a handful of edges.
 
-Symbols (DESIGN.md section 3; `spec/semantics.md` is the full statement):
+Symbols (`spec/design.md` section 3; `spec/semantics.md` is the full statement):
 φ (phi) gain from a true precondition, γ (gamma) gain from a goal, δ (delta) loss from a
 conflictor or a goal the behavior would undo, a the activation vector of the previous
 round.  The pairs and divisors come from the link plan (`bndsl.linkplan`), the kinds of

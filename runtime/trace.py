@@ -1,4 +1,4 @@
-"""Trace records: the per-tick JSON Lines of `bnc step` (DESIGN.md section 4).
+"""Trace records: the per-tick JSON Lines of `bnc step` (`spec/design.md` section 4).
 
 One record per tick, keys in this order: ``tick``, ``theta``, ``rounds``, ``activation``
 (behavior name -> value after spreading, before the winner's reset), ``executable``

@@ -1,6 +1,6 @@
 """`bnc check`, `bnc graph` and `bnc fmt` as a user and other tools see them.
 
-These pin the contracts of DESIGN.md section 4 (exit statuses 0/1/2, the diagnostic line
+These pin the contracts of `spec/design.md` section 4 (exit statuses 0/1/2, the diagnostic line
 format, the JSON shapes) and the behaviour around them (Graphviz missing or present,
 `fmt --check`).  The CLI runs in-process through `bndsl.cli.main` for speed; argparse's
 usage errors surface there as `SystemExit(2)`, which is what the `bnc` script exits with.

@@ -2,7 +2,7 @@
 
 Table 1 of Min, Kim & Cho is written out here by hand, and the links are computed from it
 by brute force over every ordered pair of behaviors and every proposition, straight from
-the definitions in DESIGN.md section 3, without the project's own link-graph code.
+the definitions in `spec/design.md` section 3, without the project's own link-graph code.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""`bnc step`: the trace contract (DESIGN.md section 4), the schema, and one-line errors."""
+"""`bnc step`: the trace contract (`spec/design.md` section 4), the schema, and one-line errors."""
 
 from __future__ import annotations
 

@@ -5,7 +5,7 @@ table contents and their index types, struct layouts — is made in this module,
 can check the generated program's meaning in Python and the report can size it exactly.
 
 Spreading runs over constant tables rather than unrolled code: the static links of
-DESIGN.md section 3 (which propositions a pair of behaviors shares) are known at compile
+`spec/design.md` section 3 (which propositions a pair of behaviors shares) are known at compile
 time, only their truth changes per tick, so a tick walks small CSR-style tables.  That
 keeps code size linear in the network and the RAM/ROM split explicit.
 """
