@@ -2,17 +2,22 @@
 
 Sensors sit in the top rank, behaviors in the middle, goals at the bottom.  Successor
 and sensor links are dashed, predecessor and goal links solid, conflictors red with a
-tee head, protected-goal links dotted.  Rendering to SVG/PNG shells out to Graphviz's
-``dot`` when it is installed (imported lazily, as lark's ``tree.py`` does for pydot).
+tee head, protected-goal links dotted.  Wide layers wrap into rows as in
+`bndsl.graph_layout`, and a legend cluster names the edge styles.  Rendering to SVG/PNG
+shells out to Graphviz's ``dot`` when it is installed; without it `bndsl.graph_picture`
+draws the same layers with matplotlib.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import shutil
 import subprocess
 
 from bndsl import ir
-from bndsl.linkgraph import build_links
+from bndsl.graph_layout import layered_layout
+from bndsl.linkgraph import build_links, graph_json
 
 _STYLE = {
     "predecessor": 'style=solid color="#1f4e79"',
@@ -24,6 +29,16 @@ _STYLE = {
 }
 
 
+LEGEND = {
+    "predecessor": "predecessor: needs what the target adds",
+    "successor": "successor: adds what the target needs",
+    "conflictor": "conflictor: target deletes its precondition",
+    "sensor": "sensor: a precondition",
+    "goal": "goal: the behavior adds it",
+    "protected_goal": "protected goal: the behavior undoes it",
+}
+
+
 def _quote(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
@@ -31,23 +46,27 @@ def _quote(text: str) -> str:
 def to_dot(network: ir.Network) -> str:
     lines = [
         f"digraph {_quote(network.name)} {{",
-        "  rankdir=TB; newrank=true; nodesep=0.4; ranksep=0.9;",
+        "  rankdir=TB; newrank=true; nodesep=0.4; ranksep=0.9; size=\"22,16\";",
         '  node [fontname="Helvetica" fontsize=11];',
         '  edge [fontname="Helvetica" fontsize=9];',
         f"  label={_quote(f'behavior network {network.name}')}; labelloc=t;",
     ]
-    lines.append('  subgraph cluster_sensors { label="sensors"; style=dotted; rank=same;')
-    for s in network.sensors:
-        lines.append(f"    {_quote('s:' + s.name)} [label={_quote(s.name)} shape=ellipse];")
-    lines.append("  }")
-    lines.append('  subgraph cluster_behaviors { label="behaviors"; style=dotted; rank=same;')
-    for b in network.behaviors:
-        lines.append(f"    {_quote('b:' + b.name)} [label={_quote(b.name)} shape=box style=rounded];")
-    lines.append("  }")
-    lines.append('  subgraph cluster_goals { label="goals"; style=dotted; rank=same;')
-    for g in network.goals:
-        lines.append(f"    {_quote('g:' + g.name)} [label={_quote(g.name)} shape=doubleoctagon];")
-    lines.append("  }")
+    layout = layered_layout(graph_json(network))
+    shapes = {"sensor": "shape=ellipse", "behavior": "shape=box style=rounded", "goal": "shape=doubleoctagon"}
+    for kind, cluster in (("sensor", "sensors"), ("behavior", "behaviors"), ("goal", "goals")):
+        rows: dict[int, list[str]] = {}
+        for place in layout.places:
+            if place.kind == kind:
+                rows.setdefault(place.row, []).append(place.id)
+        lines.append(f'  subgraph cluster_{cluster} {{ label="{cluster}"; style=dotted;')
+        for row in rows.values():
+            # a wide layer wraps into rows (`bndsl.graph_layout`), each its own rank
+            members = " ".join(f"{_quote(node)} [label={_quote(node[2:])} {shapes[kind]}];" for node in row)
+            lines.append(f"    {{ rank=same; {members} }}")
+        firsts = [row[0] for row in rows.values()]
+        for upper, lower in zip(firsts, firsts[1:]):
+            lines.append(f"    {_quote(upper)} -> {_quote(lower)} [style=invis];")
+        lines.append("  }")
     for link in build_links(network):
         if link.type == "sensor":
             source, target = "s:" + link.source, "b:" + link.target
@@ -61,8 +80,35 @@ def to_dot(network: ir.Network) -> str:
             lines.append(f"  {_quote(target)} -> {_quote(source)} [{_STYLE[link.type]} dir=back{label}];")
         else:
             lines.append(f"  {_quote(source)} -> {_quote(target)} [{_STYLE[link.type]}{label}];")
+    lines.extend(_legend())
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def _legend() -> list[str]:
+    """A cluster naming each edge style (the picture explains itself)."""
+    lines = ['  subgraph cluster_legend { label="legend"; style=solid; fontsize=9;',
+             '    node [shape=plaintext fontsize=9 label=""];']
+    for number, (kind, meaning) in enumerate(LEGEND.items()):
+        lines.append(f'    "legend{number}a" -> "legend{number}b" [{_STYLE[kind]} label={_quote(meaning)}];')
+    lines.append("  }")
+    return lines
+
+
+def graph_json_text(network: ir.Network) -> str:
+    """Exactly what `bnc graph --format json` prints; a trace's header holds the same
+    dictionary and the SHA-256 of these bytes (`network_digest`)."""
+    return json.dumps(graph_json(network), indent=2) + "\n"
+
+
+def network_digest(graph_text: str) -> str:
+    """The hex SHA-256 of ``graph_text``'s UTF-8 bytes: ``bnc graph F --format json |
+    sha256sum`` gives the same, so a trace names the very network it ran."""
+    return hashlib.sha256(graph_text.encode("utf-8")).hexdigest()
+
+
+def graphviz_available() -> bool:
+    return shutil.which("dot") is not None
 
 
 def render_dot(dot_source: str, fmt: str, path: str) -> None:

@@ -1,6 +1,14 @@
-"""Trace records: the per-tick JSON Lines of `bnc step` (`spec/design.md` section 4).
+"""Trace records: the JSON Lines of `bnc step`, `bnc run --trace` and `bnc experiment`.
 
-One record per tick, keys in this order: ``tick``, ``theta``, ``rounds``, ``activation``
+A trace describes itself: its first line is a *header* record (`header_record`: the
+checked network as `bnc graph --format json` gives it, with that text's SHA-256, and the
+world's static scene when there is a world), then one *tick* record per tick; a planned
+run adds a *tree* record for every decision (`runtime.trace_tree`) before the tick it
+planned.  Header and tree records carry a ``record`` key naming their kind; a tick record
+has none, so a trace written before headers existed is still a valid trace (with no
+header) and every tick line is exactly what it was.
+
+A tick record's keys, in this order: ``tick``, ``theta``, ``rounds``, ``activation``
 (behavior name -> value after spreading, before the winner's reset), ``executable``
 (names, declaration order), ``selected`` (name or null), ``outputs`` (name -> value).
 `spec/trace.schema.json` is the schema.  Lines are ``json.dumps`` with its default
@@ -22,6 +30,34 @@ from bndsl import ir
 from bndsl.runtime.interpreter import Interpreter, TickResult
 
 TRACE_KEYS = ("tick", "theta", "rounds", "activation", "executable", "selected", "outputs")
+TRACE_FORMAT = "bndsl-trace"
+TRACE_VERSION = 1
+HEADER = "header"
+TREE = "tree"
+
+
+def header_record(network: ir.Network, command: str, run: Mapping[str, Any] | None = None,
+                  scene: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The first record of a trace: what ran (``network`` and its digest), by which
+    ``command`` with which settings (``run``), and the world's static ``scene``."""
+    from bndsl.exporters import graph_json_text, network_digest
+
+    text = graph_json_text(network)
+    return {
+        "record": HEADER,
+        "format": TRACE_FORMAT,
+        "version": TRACE_VERSION,
+        "command": command,
+        "network": json.loads(text),
+        "network_sha256": network_digest(text),
+        "run": dict(run or {}),
+        "scene": None if scene is None else dict(scene),
+    }
+
+
+def record_kind(record: Mapping[str, Any]) -> str:
+    """``header``, ``tree`` or ``tick`` (a record without a ``record`` key)."""
+    return record.get("record", "tick")
 
 
 def json_number(value: float) -> float | str:

@@ -172,7 +172,7 @@ def test_bnc_run_trace_is_byte_identical_for_the_same_seed(tmp_path, capsys):
 
     first = trace("a.jsonl", 4)
     assert first == trace("b.jsonl", 4) != trace("c.jsonl", 5)
-    assert first.count(b"\n") == 150
+    assert first.count(b"\n") == 151      # the header, then one line per tick
     capsys.readouterr()
 
 

@@ -66,8 +66,10 @@ def test_run_until_and_trace_are_byte_identical(capsys, tmp_path):
         traces.append(path.read_bytes())
     assert traces[0] == traces[1]
     lines = [json.loads(line) for line in traces[0].decode().splitlines()]
-    assert list(lines[0]) == ["tick", "theta", "rounds", "activation", "executable", "selected", "outputs"]
-    assert lines[-1]["selected"] == "pick_up_sprayer"
+    assert lines[0]["record"] == "header"
+    ticks = [line for line in lines if "record" not in line]
+    assert list(ticks[0])[:7] == ["tick", "theta", "rounds", "activation", "executable", "selected", "outputs"]
+    assert ticks[-1]["selected"] == "pick_up_sprayer"
 
 
 @pytest.mark.parametrize("argv, status, message", [

@@ -6,11 +6,12 @@ import json
 import math
 from pathlib import Path
 
+import jsonschema
 import pytest
 
 from bndsl.cli.main import main
 from bndsl.runtime import Agent
-from bndsl.runtime.trace import TRACE_KEYS
+from bndsl.runtime.trace import TRACE_KEYS, format_record
 
 ROOT = Path(__file__).resolve().parent.parent
 KHEPERA = ROOT / "spec" / "conformance" / "khepera" / "network.bn"
@@ -26,69 +27,39 @@ def step(tmp_path, capsys, lines, *extra, program=KHEPERA):
     return status, out, err
 
 
-def validate(instance, schema) -> None:
-    """The subset of JSON Schema that spec/trace.schema.json uses."""
-    if "oneOf" in schema:
-        matches = 0
-        for option in schema["oneOf"]:
-            try:
-                validate(instance, option)
-                matches += 1
-            except AssertionError:
-                pass
-        assert matches == 1, (instance, schema)
-        return
-    kind = schema.get("type")
-    checks = {"object": dict, "array": list, "string": str, "null": type(None), "boolean": bool}
-    if kind == "number":
-        assert isinstance(instance, (int, float)) and not isinstance(instance, bool) and math.isfinite(instance)
-    elif kind == "integer":
-        assert isinstance(instance, int) and not isinstance(instance, bool)
-    elif kind is not None:
-        assert isinstance(instance, checks[kind]), (instance, kind)
-    if "minimum" in schema:
-        assert instance >= schema["minimum"]
-    if "enum" in schema:
-        assert instance in schema["enum"]
-    if kind == "object":
-        for key in schema.get("required", ()):
-            assert key in instance
-        props = schema.get("properties", {})
-        for key, value in instance.items():
-            if key in props:
-                validate(value, props[key])
-            else:
-                extra = schema.get("additionalProperties", True)
-                assert extra is not False, key
-                if isinstance(extra, dict):
-                    validate(value, extra)
-    if kind == "array":
-        for item in instance:
-            validate(item, schema.get("items", {}))
+def validate(instance, definition: str = "") -> None:
+    """``instance`` against the trace schema, or one of its definitions (``$defs``)."""
+    schema = SCHEMA if not definition else {**SCHEMA, "$ref": f"#/$defs/{definition}"}
+    jsonschema.Draft202012Validator(schema).validate(instance)
 
 
 def test_trace_lines_follow_the_contract_and_the_schema(tmp_path, capsys):
     status, out, err = step(tmp_path, capsys, [json.dumps(GOOD)] * 3)
     assert status == 0 and err == ""
-    lines = out.splitlines()
+    header, *lines = out.splitlines()
+    assert json.loads(header)["record"] == "header"
+    validate(json.loads(header), "header")
     assert len(lines) == 3
     for number, line in enumerate(lines, start=1):
         record = json.loads(line)
         assert tuple(record) == TRACE_KEYS
         assert record["tick"] == number
-        validate(record, SCHEMA)
+        validate(record, "tick")
 
 
 def test_every_golden_trace_satisfies_the_schema():
     for golden in (ROOT / "spec" / "conformance").glob("*/expected.jsonl"):
         for line in golden.read_text().splitlines():
-            validate(json.loads(line), SCHEMA)
+            validate(json.loads(line))
 
 
 def test_a_non_finite_output_breaks_the_schema_unless_it_is_a_string():
-    with pytest.raises(AssertionError):
-        validate({"x": math.inf}, SCHEMA["properties"]["outputs"])
-    validate({"x": "Infinity"}, SCHEMA["properties"]["outputs"])
+    tick = {"tick": 1, "theta": 1.0, "rounds": 1, "activation": {}, "executable": [], "selected": None}
+    with pytest.raises(jsonschema.ValidationError):
+        validate({**tick, "outputs": {"x": "inf"}}, "tick")
+    with pytest.raises(ValueError):
+        format_record({**tick, "outputs": {"x": math.inf}})     # JSON has no infinity
+    validate({**tick, "outputs": {"x": "Infinity"}}, "tick")
 
 
 def test_rule_option_changes_the_dialect(tmp_path, capsys):
@@ -96,7 +67,7 @@ def test_rule_option_changes_the_dialect(tmp_path, capsys):
     line = json.dumps({"want_paint": 1.0, "want_polish": 0.2})
     _, mkc, _ = step(tmp_path, capsys, [line], program=conflict)
     _, maes, _ = step(tmp_path, capsys, [line], "--rule", "maes89", program=conflict)
-    assert json.loads(mkc)["activation"] != json.loads(maes)["activation"]
+    assert json.loads(mkc.splitlines()[1])["activation"] != json.loads(maes.splitlines()[1])["activation"]
 
 
 def test_pretty_view_shows_every_behavior_and_the_winner(tmp_path, capsys):
@@ -146,7 +117,7 @@ def test_an_invalid_program_reports_its_diagnostics(tmp_path, capsys):
 def test_the_agent_matches_the_trace(tmp_path, capsys):
     _, out, _ = step(tmp_path, capsys, [json.dumps(GOOD)] * 2)
     agent = Agent(KHEPERA)
-    for line in out.splitlines():
+    for line in out.splitlines()[1:]:
         record = json.loads(line)
         result = agent.step(GOOD)
         assert result.selected == record["selected"]

@@ -30,6 +30,7 @@ COMMANDS = (
     "step",
     "experiment",
     "import_",          # `bnc import` (the module name avoids the keyword)
+    "view",
 )
 
 

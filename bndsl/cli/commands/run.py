@@ -46,7 +46,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--verbose", "-v", action="store_true",
                         help="print every selection (tick and behavior) before the summary (default: off)")
     parser.add_argument("--trace", metavar="F", type=output_file,
-                        help="write one JSON line per tick to F (default: no trace)")
+                        help="write the trace to F: a header line (network, world scene), then one JSON line "
+                             "per tick (spec/trace.schema.json; default: no trace)")
+    parser.add_argument("--terms", action="store_true",
+                        help="with --trace or --view: add each tick's Δ1/Δ2/Δ3 by source (for `bnc view`'s inspector)")
+    parser.add_argument("--view", action="store_true",
+                        help="watch the run live in the browser viewer (served on 127.0.0.1; the address is printed)")
+    parser.add_argument("--port", type=int, default=0, help="with --view: the port to serve on (default: a free one)")
     parser.add_argument("--plot", metavar="F", type=output_file,
                         help="plot the run to F (png, svg, pdf; default: no plot)")
     parser.add_argument("--json", action="store_true",
@@ -145,10 +151,10 @@ def run(args: argparse.Namespace) -> int:
     world = open_world(args.file, args.world, network, world_options(args))
     from bndsl.runtime.runner import WorldFailure, run as run_network
     from bndsl.runtime.worlds import WorldError
-    from bndsl.runtime.trace import format_record, trace_record
 
     interpreter = make_interpreter(network, args.backend)
-    trace = _open(args.trace) if args.trace else None
+    plan = plan_settings(network, args)
+    trace, live = _trace(args, network, interpreter, world, plan)
     progress = _progress(args.max_ticks)
     pictures = None
     if args.plot:
@@ -156,42 +162,29 @@ def run(args: argparse.Namespace) -> int:
 
         pictures = RunPictures(network, world)
 
-    pending: list = []
-
-    def flush_trace() -> None:
-        """Write the previous tick's line, now that its action ran: a world with `state()`
-        (a Gymnasium world's step reward) adds it as ``world``."""
-        if pending:
-            record = pending.pop()
-            try:
-                state = world.state()
-            except WorldFailure:          # reported by the run; keep the line without it
-                state = None
-            if state is not None:
-                record["world"] = state
-            trace.write(format_record(record) + "\n")
-
     def on_tick(result) -> None:
         if trace is not None:
-            flush_trace()
-            pending.append(trace_record(interpreter, result))
+            trace.on_tick(result)
         if pictures is not None:
             pictures.tick(result)
         if progress is not None:
             progress.update(1)
 
     try:
-        record = run_network(network, world, interpreter=interpreter, plan=plan_settings(network, args),
+        record = run_network(network, world, interpreter=interpreter, plan=plan,
                              planning=args.plan, seed=args.seed, max_ticks=args.max_ticks, until=until,
-                             on_tick=on_tick)
+                             on_tick=on_tick, on_tree=trace.on_tree if trace is not None and args.plan else None)
         summary = summary_json(network, args, world, record, interpreter)
         if args.plot:
             _plot(args.plot, network, world, record, pictures)
     except (WorldFailure, WorldError) as exc:
         raise world_failed(exc, args.debug) from None
+    except KeyboardInterrupt:
+        if live is not None:
+            live.close()
+        raise
     finally:
         if trace is not None:
-            flush_trace()
             trace.close()
         if progress is not None:
             progress.close()
@@ -199,6 +192,9 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(summary))
     else:
         print(describe(network, record, summary, verbose=args.verbose))
+    if live is not None:
+        sys.stdout.flush()
+        live.serve_until_interrupted()
     return 0
 
 
@@ -249,6 +245,63 @@ def _plot(path: str, network, world, record, pictures) -> None:
         plot_run(path, network, world, record, pictures=pictures)
     except (OSError, ValueError) as exc:
         raise InputError(f"cannot plot to `{path}`: {exc}") from None
+
+
+def _trace(args, network, interpreter, world, plan):
+    """The run's `RunTrace` (to the --trace file, the live viewer, or both) and the live
+    viewer's server (None without --view)."""
+    if not args.trace and not args.view:
+        if args.terms:
+            raise UsageError("--terms needs --trace or --view")
+        return None, None
+    from bndsl.runtime.trace import JsonLinesSink
+    from bndsl.runtime.trace_run import RunTrace
+
+    sinks = []
+    if args.trace:
+        sinks.append(JsonLinesSink(_open(args.trace)))
+    live = None
+    if args.view:
+        from bndsl.runtime.viewer.live import LiveViewer
+
+        try:
+            live = LiveViewer(port=args.port)
+        except OSError as exc:
+            raise InputError(f"--view: cannot serve on 127.0.0.1:{args.port}: {exc.strerror or exc}") from None
+        sinks.append(live)
+        print(f"viewer: {live.url}", file=sys.stderr, flush=True)
+    run = {"world": args.world, "seed": args.seed, "plan": bool(args.plan), "backend": args.backend,
+           "max_ticks": args.max_ticks, "until": args.until, "rule": getattr(interpreter, "rule", None),
+           "world_options": parse_world_options(args.world_option) | ({"layout": args.layout} if args.layout else {})}
+    if args.plan:
+        run["breadth"], run["depth"], run["execute"] = plan.breadth, plan.depth, plan.execute
+    trace = RunTrace(_Tee(sinks), network, interpreter, world, args.world, command="run", run=run,
+                     terms=args.terms, plan=plan if args.plan else None)
+    trace.start()
+    return trace, live
+
+
+class _Tee:
+    """One trace to several sinks; `close` closes the file ones."""
+
+    def __init__(self, sinks):
+        self.sinks = sinks
+
+    def write(self, record) -> None:
+        for sink in self.sinks:
+            sink.write(record)
+
+    def flush(self) -> None:
+        for sink in self.sinks:
+            sink.flush()
+
+    def close(self) -> None:
+        for sink in self.sinks:
+            stream = getattr(sink, "stream", None)
+            if stream is not None:
+                stream.close()
+            elif hasattr(sink, "close"):
+                sink.close()
 
 
 def _open(path: str):

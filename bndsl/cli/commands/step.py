@@ -43,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from bndsl.runtime.backends import BackendUnavailable, backend, check_engine, trace_lines
     from bndsl.runtime.interpreter import Interpreter
-    from bndsl.runtime.trace import PrettySink
+    from bndsl.runtime.trace import PrettySink, format_record, header_record
 
     network, diagnostics, source = check_file(args.file)
     if diagnostics:
@@ -64,6 +64,9 @@ def run(args: argparse.Namespace) -> int:
                 sink.write(record)
             sink.flush()
         else:             # the lines as the backend writes them: the C driver's are not reparsed
+            # after the header, with no backend in it: every backend prints the same bytes
+            header = header_record(network, "step", {"inputs": args.inputs, "rule": interpreter.rule})
+            trace.write(format_record(header) + "\n")
             for line in trace_lines(args.backend)(network, records, args.rule, args.engine):
                 trace.write(line + "\n")
         trace.seek(0)

@@ -1,0 +1,100 @@
+"""The trace of a run in a world: header, tick records with the world's state, trees.
+
+`RunTrace` plugs into the run loop's callbacks (`runner.run`'s ``on_tick`` and
+``on_tree``) and writes to any `trace.TraceSink`.  A run's tick record is `bnc step`'s
+plus, after those keys: ``true`` (the true sensors), ``goals`` (goal activations),
+``world`` (the world's state the network observed, `trace_world`), with planning
+``winner`` (the network's own choice, which the plan may override) and ``decision`` (the
+tree record whose plan chose the behavior), and with ``terms`` the inspector's terms
+(`trace_terms`, off by default: it replays every tick).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from bndsl import ir
+from bndsl.runtime.interpreter import Interpreter, TickResult
+from bndsl.runtime.trace import TraceSink, header_record, trace_record
+from bndsl.runtime.trace_world import world_scene, world_state
+
+
+class RunTrace:
+    """Builds a run's records and hands them to ``sink`` (see the module docstring)."""
+
+    def __init__(self, sink: TraceSink, network: ir.Network, interpreter: Any, world: Any, world_name: str,
+                 *, command: str = "run", run: Mapping[str, Any] | None = None, terms: bool = False,
+                 plan: ir.Plan | None = None):
+        self.sink = sink
+        self.network = network
+        self.interpreter = interpreter
+        self.world = world
+        self.plan = plan
+        self.decision: int | None = None
+        self.sensor_names = tuple(s.name for s in network.sensors)
+        self.goal_names = tuple(g.name for g in network.goals)
+        self.explainer = Interpreter(network, getattr(interpreter, "rule", None)) if terms else None
+        self.before = self.explainer.initial_state() if self.explainer is not None else None
+        self._pending: dict | None = None
+        self.header = header_record(network, command, run, world_scene(world, world_name))
+
+    def start(self) -> None:
+        """Write the header: before the run, so that a run of no tick has one too."""
+        self.sink.write(self.header)
+
+    def on_tree(self, tree) -> None:
+        from bndsl.runtime.trace_tree import tree_record
+
+        self.decision = 0 if self.decision is None else self.decision + 1
+        plan = self.plan or ir.Plan()
+        tick = tree.root.network_state.tick + 1
+        self.sink.write(tree_record(tree, self.interpreter.behavior_names, self.decision, tick,
+                                    plan.breadth, plan.depth))
+
+    def _flush(self) -> None:
+        """Write the tick held back for a world's own ``state()``, now that its action ran
+        (a Gymnasium world's step reward belongs to the step)."""
+        if self._pending is not None:
+            try:
+                state = self.world.state()
+            except Exception:             # the run reports the world's failure; keep the line
+                state = None
+            if state is not None:
+                self._pending["world"] = dict(state)
+            self.sink.write(self._pending)
+            self._pending = None
+
+    def on_tick(self, result: TickResult) -> None:
+        self._flush()
+        record = trace_record(self.interpreter, result)
+        truths = result.truths.tolist()
+        record["true"] = [name for name, true in zip(self.sensor_names, truths) if true]
+        record["goals"] = dict(zip(self.goal_names, (float(g) for g in result.goals.tolist())))
+        own = callable(getattr(getattr(self.world, "world", self.world), "state", None))
+        state = None if own else world_state(self.world)
+        if state is not None:
+            record["world"] = state
+        if self.plan is not None:
+            winner = result.winner
+            record["winner"] = None if winner is None else self.interpreter.behavior_names[winner]
+            record["decision"] = self.decision
+        if self.explainer is not None:
+            from bndsl.runtime.trace_terms import tick_terms
+
+            record["terms"] = tick_terms(self.explainer, self.before, result.truths, result.goals,
+                                         result.rounds, result.selected)
+            self.before = self.explainer.successor(self.before, result, result.selected)
+        if own:
+            self._pending = record
+        else:
+            self.sink.write(record)
+
+    def flush(self) -> None:
+        self.sink.flush()
+
+    def close(self) -> None:
+        self._flush()
+        self.sink.flush()
+        close = getattr(self.sink, "close", None)
+        if close is not None:
+            close()
