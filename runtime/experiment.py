@@ -36,7 +36,7 @@ CONDITION_TITLES = {"network": "network alone", "planning": "with planning"}
 DEFAULT_MAX_TICKS = 20_000
 PICTURED_TRIALS = 1
 """Trials (from the first) whose activations and pictures are kept for the figures."""
-PLOT_ONLY = ("sequence", "activations", "series", "pictures", "timing")
+PLOT_ONLY = ("sequence", "activations", "series", "pictures", "timing", "trace")
 """Per-trial data kept for the figures (and timing), not written to results.json."""
 
 
@@ -55,21 +55,29 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
     """One trial of one condition: the run loop of `bnc run`, with the figures' data for
     the first trials.  The result depends on the arguments only, except ``timing``."""
     from bndsl.runtime.episodes import run_episode
+    from bndsl.runtime.interpreter import Interpreter
     from bndsl.runtime.plots import RunPictures
 
     network = shared.network
-    watched: list[RunPictures] = []
+    watched: list = []
 
     def watch(world):
         if trial >= PICTURED_TRIALS:
             return None
-        watched.append(RunPictures(network, world))
-        return watched[0].tick
+        pictures = RunPictures(network, world)
+        # the first trial's trace (ticks and world states; the episode runner shows no trees)
+        trace = _first_trial_trace(network, Interpreter(network), world, None, shared, arm, seed)
+        watched.append((pictures, trace))
+
+        def tick(result) -> None:
+            pictures.tick(result)
+            trace.on_tick(result)
+        return tick
 
     started = time.perf_counter()
     record, world = run_episode(network, shared.world, seed, plan=bool(arm), max_ticks=shared.max_ticks,
                                 until=shared.until, world_options=dict(shared.world_options), watch=watch)
-    pictures = watched[0] if watched else None
+    pictures, trace = watched[0] if watched else (None, None)
     seconds = time.perf_counter() - started
     names = [b.name for b in network.behaviors]
     planning = record.planning.as_json() if record.planning is not None else None
@@ -94,7 +102,23 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
         "pictures": pictures.finish(record) if pictures is not None else [],
         "timing": {"seconds": seconds, "ms_per_decision": planning["ms_per_decision"] if planning else None,
                    "ticks_per_second": record.ticks / seconds if seconds > 0 else None},
+        "trace": trace.sink.records if trace is not None else None,   # the first trial's, for `bnc view`
     }
+
+
+def _first_trial_trace(network: ir.Network, interpreter, world, plan: ir.Plan, shared: Shared, arm: int, seed: int):
+    """The first trial's trace, kept in memory; the report writes it to
+    ``traces/trial-0-CONDITION.jsonl`` (`runtime.trace_run`)."""
+    from bndsl.runtime.trace import ListSink
+    from bndsl.runtime.trace_run import RunTrace
+
+    run = {"world": shared.world, "seed": seed, "plan": bool(arm), "max_ticks": shared.max_ticks,
+           "until": shared.until, "world_options": dict(shared.world_options), "trial": 0,
+           "condition": CONDITIONS[arm]}
+    trace = RunTrace(ListSink(), network, interpreter, world, shared.world, command="experiment", run=run,
+                     plan=plan)
+    trace.start()
+    return trace
 
 
 @dataclass

@@ -99,10 +99,25 @@ def write_results(result: ExperimentResult, out: str | Path, *, plots: bool = Tr
     timing = [{"trial": t["trial"], "condition": t["condition"], **t["timing"]} for t in result.trials]
     path.write_text(json.dumps(timing, indent=1) + "\n", encoding="utf-8")
     written.append(path)
+    written.extend(_write_traces(result, out))
     if plots and result.trials:
         from bndsl.runtime.plots import plot_experiment
 
         written.extend(plot_experiment(result, out))
+    return written
+
+
+def _write_traces(result: ExperimentResult, out: Path) -> list[Path]:
+    """The traces the trials kept (the first trial's), for `bnc view OUT`."""
+    from bndsl.runtime.trace import format_record
+
+    written = []
+    for trial in result.trials:
+        if trial.get("trace"):
+            (out / "traces").mkdir(exist_ok=True)
+            path = out / "traces" / f"trial-{trial['trial']}-{trial['condition']}.jsonl"
+            path.write_text("".join(format_record(r) + "\n" for r in trial["trace"]), encoding="utf-8")
+            written.append(path)
     return written
 
 

@@ -51,7 +51,7 @@ def draw_arena(ax, layout, *, reach: float | None = 800.0) -> None:
             linestyle="none", label="light")
     if reach:
         ax.add_patch(Circle(layout.light, reach, fill=False, linestyle=":", edgecolor="orange",
-                            label=f"near the light ({reach:g} mm)"))
+                            label=f"light_dist < {reach:g} mm (near_recharge_area)"))
     ax.set_xlim(-10, size + 10)
     ax.set_ylim(-10, size + 10)
     ax.set_aspect("equal")
@@ -63,9 +63,10 @@ def draw_path(ax, xs: Sequence[float], ys: Sequence[float], *, colour: str = "ta
     """A trajectory with its start (circle) and end (cross) marked."""
     if not xs:
         return
-    ax.plot(xs, ys, color=colour, linewidth=1.0, label=label)
-    ax.plot(xs[0], ys[0], marker="o", color=colour, markersize=7)
-    ax.plot(xs[-1], ys[-1], marker="x", color=colour, markersize=9, markeredgewidth=2)
+    ax.plot(xs, ys, color=colour, linewidth=1.0, label=label or "trajectory")
+    ax.plot(xs[0], ys[0], marker="o", color=colour, markersize=7, linestyle="none", label="start")
+    ax.plot(xs[-1], ys[-1], marker="x", color=colour, markersize=9, markeredgewidth=2, linestyle="none", label="end")
+    ax.legend(fontsize=7, loc="lower left", framealpha=0.85)
 
 
 def draw_sequence(ax, behavior_names: Sequence[str], sequence: Sequence[int], *, colour: str = "tab:blue",

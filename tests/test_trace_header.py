@@ -155,3 +155,19 @@ def test_a_run_directory_yields_its_traces(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(TraceError, match="holds no trace"):
         load(tmp_path / "empty")
+
+
+def test_experiment_writes_the_first_trials_traces_and_view_shows_them(tmp_path, capsys):
+    assert main(["experiment", KHEPERA, "--world", "khepera", "--trials", "1", "--seed", "2", "--max-ticks", "40",
+                 "--workers", "0", "--out", str(tmp_path), "--no-plots", "-W", "plan_step=2"]) == 0
+    traces = sorted((tmp_path / "traces").glob("*.jsonl"))
+    assert [p.name for p in traces] == ["trial-0-network.jsonl", "trial-0-planning.jsonl"]
+    for path in traces:
+        lines = records(path)
+        for record in lines:
+            VALIDATOR.validate(record)
+        assert lines[0]["command"] == "experiment" and lines[0]["scene"]["kind"] == "khepera"
+    assert "trace" not in json.loads((tmp_path / "results.json").read_text())["trials"][0]
+    capsys.readouterr()
+    assert main(["view", str(tmp_path), "-o", str(tmp_path / "page.html")]) == 0
+    assert "2 traces" in capsys.readouterr().out

@@ -47,7 +47,7 @@ class PageServer:
                     self.send_header("Cache-Control", "no-store")
                     self.end_headers()
                     try:
-                        owner.events.stream(self.wfile)
+                        owner.events.send_events(self.wfile)
                     except (BrokenPipeError, ConnectionResetError):
                         pass                    # the page was closed: the run goes on
                 else:
@@ -113,7 +113,7 @@ class LiveViewer:
             self.ended = True
             self._changed.notify_all()
 
-    def stream(self, out) -> None:
+    def send_events(self, out) -> None:
         sent = 0
         while True:
             with self._changed:

@@ -257,9 +257,10 @@ def _trace(args, network, interpreter, world, plan):
     from bndsl.runtime.trace import JsonLinesSink
     from bndsl.runtime.trace_run import RunTrace
 
-    sinks = []
+    sinks, files = [], []
     if args.trace:
-        sinks.append(JsonLinesSink(_open(args.trace)))
+        files.append(_open(args.trace))
+        sinks.append(JsonLinesSink(files[-1]))
     live = None
     if args.view:
         from bndsl.runtime.viewer.live import LiveViewer
@@ -275,17 +276,18 @@ def _trace(args, network, interpreter, world, plan):
            "world_options": parse_world_options(args.world_option) | ({"layout": args.layout} if args.layout else {})}
     if args.plan:
         run["breadth"], run["depth"], run["execute"] = plan.breadth, plan.depth, plan.execute
-    trace = RunTrace(_Tee(sinks), network, interpreter, world, args.world, command="run", run=run,
+    trace = RunTrace(_Tee(sinks, files), network, interpreter, world, args.world, command="run", run=run,
                      terms=args.terms, plan=plan if args.plan else None)
     trace.start()
     return trace, live
 
 
 class _Tee:
-    """One trace to several sinks; `close` closes the file ones."""
+    """One trace to several sinks; `close` closes the files (the live viewer stays up)."""
 
-    def __init__(self, sinks):
+    def __init__(self, sinks, files):
         self.sinks = sinks
+        self.files = files
 
     def write(self, record) -> None:
         for sink in self.sinks:
@@ -296,12 +298,8 @@ class _Tee:
             sink.flush()
 
     def close(self) -> None:
-        for sink in self.sinks:
-            stream = getattr(sink, "stream", None)
-            if stream is not None:
-                stream.close()
-            elif hasattr(sink, "close"):
-                sink.close()
+        for stream in self.files:
+            stream.close()
 
 
 def _open(path: str):

@@ -305,8 +305,8 @@
       c.fillStyle = "orange"; c.strokeStyle = "#000"; c.lineWidth = 1;
       star(c, lx, ly, 9);
       world.arena = arena;
-      world.xs = trace.ticks.map((r) => r.world ? r.world.x : NaN);
-      world.ys = trace.ticks.map((r) => r.world ? r.world.y : NaN);
+      world.cache = null;
+      world.xs = null;
       $("world-legend").innerHTML = `<span>■ <span style="color:#777">obstacle</span></span>
         <span><span style="color:#d4b000">■</span> recharge area</span><span><span style="color:orange">★</span> light</span>
         ${scene.near_light ? `<span><span style="color:orange">┈◯</span> light_dist &lt; ${scene.near_light} mm (near_recharge_area)</span>` : ""}
@@ -316,6 +316,27 @@
     } else {
       body.innerHTML = `<div id="props"></div><pre id="world-state" class="muted"></pre>`;
     }
+  }
+
+  const STRIDE = 1000;
+
+  function trajectoryUpTo(block) {
+    /* the arena with the trajectory of ticks 0 .. block * STRIDE, built from the previous block */
+    if (!world.cache) world.cache = [world.arena];
+    for (let k = world.cache.length; k <= block; k++) {
+      const img = document.createElement("canvas");
+      img.width = world.arena.width; img.height = world.arena.height;
+      const c = img.getContext("2d");
+      c.drawImage(world.cache[k - 1], 0, 0);
+      c.strokeStyle = "#1f77b4"; c.lineWidth = 1; c.beginPath();
+      for (let j = (k - 1) * STRIDE; j <= k * STRIDE; j++) {
+        const [x, y] = world.map(world.xs[j], world.ys[j]);
+        if (j === (k - 1) * STRIDE) c.moveTo(x, y); else c.lineTo(x, y);
+      }
+      c.stroke();
+      world.cache.push(img);
+    }
+    return world.cache[block];
   }
 
   function star(c, x, y, r) {
@@ -330,14 +351,22 @@
   function renderWorld(trace, i) {
     const rec = trace.ticks[i];
     if (!rec) return;
+    if (world.kind === "khepera" && (!world.xs || world.xs.length !== trace.ticks.length)) {
+      world.xs = trace.ticks.map((r) => r.world ? r.world.x : NaN);    // (live runs grow)
+      world.ys = trace.ticks.map((r) => r.world ? r.world.y : NaN);
+      if (!DATA.live) trajectoryUpTo(Math.floor((world.xs.length - 1) / STRIDE));   // once, at load
+    }
     const scene = trace.header.scene;
     if (world.kind === "khepera" && rec.world) {
       const canvas = $("world-canvas"), c = canvas.getContext("2d");
-      c.drawImage(world.arena, 0, 0);
+      // the trajectory up to the last multiple of STRIDE ticks comes from a cached
+      // picture, so a frame draws at most STRIDE segments whatever the cursor
+      const base = Math.floor(i / STRIDE);
+      c.drawImage(trajectoryUpTo(base), 0, 0);
       c.strokeStyle = "#1f77b4"; c.lineWidth = 1; c.beginPath();
-      for (let j = 0; j <= i; j++) {
+      for (let j = base * STRIDE; j <= i; j++) {
         const [x, y] = world.map(world.xs[j], world.ys[j]);
-        if (j === 0) c.moveTo(x, y); else c.lineTo(x, y);
+        if (j === base * STRIDE) c.moveTo(x, y); else c.lineTo(x, y);
       }
       c.stroke();
       const st = rec.world, [x, y] = world.map(st.x, st.y), k = world.k;
@@ -350,7 +379,7 @@
         const reading = Math.max(0, Math.min(scene.ir_max, st.ir[s] || 0));
         const length = reading > 0 ? scene.ir_range * Math.sqrt(1 - reading / scene.ir_max) : scene.ir_range;
         const [x0, y0] = world.map(px, py), [x1, y1] = world.map(px + dx * length, py + dy * length);
-        c.globalAlpha = reading > 0 ? 1 : 0.25;
+        c.globalAlpha = 0.25 + 0.75 * Math.min(1, reading / 300);   // faint: nothing near
         c.beginPath(); c.moveTo(x0, y0); c.lineTo(x1, y1); c.stroke();
       });
       c.globalAlpha = 1;
@@ -425,19 +454,24 @@
       host.innerHTML = `<p class="muted">${trace.trees.size ? "no decision yet" : "no planning in this run"}</p>`;
       return;
     }
-    // leaves get consecutive columns, parents sit over their children
+    // leaves get consecutive columns, parents sit over their children; a big tree shows
+    // the chosen path with its siblings, each sibling's subtree folded into a count
+    const size = (node) => 1 + (node.children || []).reduce((sum, c) => sum + size(c), 0);
+    const fold = tree.nodes > 40;
     const placed = [];
     let column = 0, deepest = 0;
     (function place(node, depth) {
       deepest = Math.max(deepest, depth);
-      const kids = (node.children || []).map((c) => place(c, depth + 1));
-      const pruned = (node.pruned || []).map((p) => {
+      const open = !fold || node.chosen || node.behavior === null;
+      const kids = open ? (node.children || []).map((c) => place(c, depth + 1)) : [];
+      const pruned = (open ? node.pruned || [] : []).map((p) => {
         const item = { node: { behavior: p.behavior, activation: p.activation, stop: "pruned" }, depth: depth + 1, x: column++, kids: [], pruned: true };
         placed.push(item); deepest = Math.max(deepest, depth + 1); return item;
       });
       const all = kids.concat(pruned);
       const x = all.length ? (all[0].x + all[all.length - 1].x) / 2 : column++;
-      const item = { node, depth, x, kids: all };
+      const hidden = open ? 0 : size(node) - 1;
+      const item = { node, depth, x, kids: all, hidden };
       placed.push(item);
       return item;
     })(tree.root, 0);
@@ -458,11 +492,13 @@
       t1.textContent = n.behavior === null ? "root (tick " + tree.tick + ")" : n.behavior;
       const t2 = svg("text", { "text-anchor": "middle", y: 10, fill: "#555" }, g);
       t2.textContent = n.behavior === null ? `${tree.nodes} nodes` :
-        `a=${fixed(n.activation, 1)}${n.stop ? " · " + (n.stop === "transposition" ? "duplicate" : n.stop) : ""}`;
+        `a=${fixed(n.activation, 1)}${n.stop ? " · " + (n.stop === "transposition" ? "duplicate" : n.stop) : ""}` +
+        (it.hidden ? ` · +${it.hidden}` : "");
     }
     host.innerHTML = `<p class="muted" id="tree-caption">decision ${tree.decision} at tick ${tree.tick}: ` +
       `${tree.nodes} nodes, breadth ${tree.breadth}, depth ${tree.depth}, plan ${tree.sequence.join(" → ") || "(empty)"}. ` +
-      `Blue: chosen path · dashed: duplicate state (not expanded) · dotted grey: pruned (beyond breadth).</p>`;
+      `Blue: chosen path · dashed: duplicate state (not expanded) · dotted grey: pruned (beyond breadth)` +
+      (fold ? " · +N: nodes folded below an alternative" : "") + ".</p>";
     host.appendChild(root);
   }
 
@@ -472,7 +508,7 @@
     const trace = view.trace;
     if (!trace) return;
     const n = trace.ticks.length;
-    view.cursor = Math.max(0, Math.min(n - 1, i | 0));
+    view.cursor = Math.max(0, Math.floor(Math.min(n - 1, i)));
     view.follow = view.cursor === n - 1;
     render();
   }
@@ -484,11 +520,9 @@
     const i = view.cursor;
     $("scrubber").value = String(i);
     $("tick-label").textContent = `tick ${trace.ticks[i].tick} / ${trace.ticks[trace.ticks.length - 1].tick}`;
-    renderGraph(trace, i);
-    renderCharts(trace, i);
-    renderWorld(trace, i);
-    renderInspector(trace, i);
-    renderTree(trace, i);
+    const parts = [renderGraph, renderCharts, renderWorld, renderInspector, renderTree];
+    const spent = parts.map((draw) => { const t0 = performance.now(); draw(trace, i); return performance.now() - t0; });
+    view.partTimes = spent;
     view.frameTimes.push(performance.now() - started);
     if (view.frameTimes.length > 1000) view.frameTimes.shift();
   }
@@ -612,14 +646,17 @@
     cursor: () => view.cursor,
     ticks: () => (view.trace ? view.trace.ticks.length : 0),
     setCursor,
-    scrubTimes(count) {
-      const t = view.trace, times = [];
+    scrubTimes(count, jump) {
+      /* ms per cursor move: ``count`` moves across the whole trace (as dragging the
+         scrubber does), or by ``jump`` ticks modulo the length; per panel too */
+      const t = view.trace, times = [], parts = [0, 0, 0, 0, 0];
       for (let k = 0; k < count; k++) {
         const started = performance.now();
-        setCursor(Math.floor((k * 7919) % t.ticks.length));
+        setCursor(jump ? (k * jump) % t.ticks.length : Math.floor(k * (t.ticks.length - 1) / Math.max(1, count - 1)));
         times.push(performance.now() - started);
+        view.partTimes.forEach((v, p) => { parts[p] += v / count; });
       }
-      return times;
+      return { times, parts: { graph: parts[0], charts: parts[1], world: parts[2], inspector: parts[3], tree: parts[4] } };
     },
   };
   document.body.dataset.ready = "1";
