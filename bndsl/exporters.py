@@ -61,10 +61,11 @@ def to_dot(network: ir.Network) -> str:
         lines.append(f'  subgraph cluster_{cluster} {{ label="{cluster}"; style=dotted;')
         for row in rows.values():
             # a wide layer wraps into rows (`bndsl.graph_layout`), each its own rank
-            members = " ".join(f"{_quote(node)} [label={_quote(node[2:])} {shapes[kind]}];" for node in row)
-            lines.append(f"    {{ rank=same; {members} }}")
+            lines.append("    { rank=same;")
+            lines.extend(f"      {_quote(node)} [label={_quote(node[2:])} {shapes[kind]}];" for node in row)
+            lines.append("    }")
         firsts = [row[0] for row in rows.values()]
-        for upper, lower in zip(firsts, firsts[1:]):
+        for upper, lower in zip(firsts, firsts[1:]):     # stacks the rows; not a link
             lines.append(f"    {_quote(upper)} -> {_quote(lower)} [style=invis];")
         lines.append("  }")
     for link in build_links(network):

@@ -12,7 +12,8 @@ worlds shipped here are described from outside when they have no such methods:
 - symbolic (`symbolic.SymbolicWorld`): the state propositions and their initial counts;
   per tick every state proposition's count.
 - anything else: ``{"kind": "opaque", "world": NAME}``; the viewer then shows the true
-  propositions that every tick record holds.
+  propositions that every tick record holds, and a world's own ``state()`` as JSON (or, when
+  it has a ``text`` string, an ASCII rendering, as that text).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ def world_scene(world: Any, name: str) -> dict[str, Any]:
     hook = getattr(world, "scene", None)
     scene = hook() if callable(hook) else None      # a `worlds.BoundWorld` answers None for the world
     if scene is not None:
-        return dict(scene)
+        return {"kind": "custom", **dict(scene)}
     simulator = getattr(world, "simulator", None)
     if simulator is not None and hasattr(simulator, "layout"):
         return khepera_scene(simulator, getattr(world, "network", None))

@@ -324,6 +324,7 @@ def test_graph_dot_is_valid_looking(capsys, valid_file):
     nodes = set(re.findall(r'^\s*"([sbg]:\w+)" \[label=', out, re.MULTILINE))
     assert nodes == {"s:far", "s:near", "b:drive", "b:stop", "g:close"}
     edges = re.findall(r'^\s*"([sbg]:\w+)" -> "([sbg]:\w+)" \[(.*)\];$', out, re.MULTILINE)
+    edges = [edge for edge in edges if "style=invis" not in edge[2]]     # row stacking, not links
     assert len(edges) == len(VALID_LINKS)
     for source, target, attributes in edges:
         assert source in nodes and target in nodes
@@ -335,12 +336,24 @@ def test_graph_dot_is_valid_looking(capsys, valid_file):
 
 
 @pytest.mark.parametrize("fmt", ["svg", "png"])
-def test_graph_render_without_graphviz_is_one_clear_line(capsys, monkeypatch, valid_file, tmp_path, fmt):
+def test_graph_render_without_graphviz_draws_with_matplotlib(capsys, monkeypatch, valid_file, tmp_path, fmt):
     import bndsl.exporters
 
     monkeypatch.setattr(bndsl.exporters.shutil, "which", lambda name, *a, **k: None)
     target = tmp_path / f"graph.{fmt}"
     status, out, err = run(capsys, "graph", str(valid_file), "--format", fmt, "-o", str(target))
+    assert (status, out, err) == (0, "", "")
+    assert target.read_bytes().startswith(b"\x89PNG" if fmt == "png" else b"<?xml")
+
+
+@pytest.mark.parametrize("fmt", ["svg", "png"])
+def test_graph_render_asking_for_graphviz_without_it_is_one_clear_line(capsys, monkeypatch, valid_file, tmp_path, fmt):
+    import bndsl.exporters
+
+    monkeypatch.setattr(bndsl.exporters.shutil, "which", lambda name, *a, **k: None)
+    target = tmp_path / f"graph.{fmt}"
+    status, out, err = run(capsys, "graph", str(valid_file), "--format", fmt, "-o", str(target),
+                           "--renderer", "graphviz")
     assert status == 1 and out == ""
     lines = err.splitlines()
     assert len(lines) == 1, err

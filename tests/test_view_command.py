@@ -113,3 +113,11 @@ def test_view_serves_the_page_on_localhost(khepera_trace, monkeypatch, capsys):
     out = capsys.readouterr().out
     assert served["url"].startswith("http://127.0.0.1:") and served["url"] in out
     assert 'id="bn-data"' in served["html"]
+
+
+def test_a_symbolic_frame_lists_the_propositions(tmp_path, capsys):
+    trace, svg = tmp_path / "robot.jsonl", tmp_path / "robot.svg"
+    assert main(["run", ROBOT, "--world", "symbolic", "--trace", str(trace)]) == 0
+    assert main(["view", str(trace), "--frame", "2", "-o", str(svg)]) == 0
+    text = svg.read_text()
+    assert "state propositions" in text and "hand_is_empty" in text and "tick 2, selected" in text

@@ -39,11 +39,8 @@ def run_demo(out: Path, trials: int = 4) -> int:
     bnc(["graph", khepera, "--format", "json", "-o", str(out / "khepera_graph.json")])
     bnc(["graph", khepera, "--format", "dot", "-o", str(out / "khepera_graph.dot")])
     print(f"wrote {out / 'khepera_graph.json'} and {out / 'khepera_graph.dot'}")
-    if shutil.which("dot"):
-        bnc(["graph", khepera, "--format", "svg", "-o", str(out / "khepera_graph.svg")])
-        print(f"wrote {out / 'khepera_graph.svg'}")
-    else:
-        print("(Graphviz `dot` is not installed: skipping the SVG rendering)")
+    bnc(["graph", khepera, "--format", "svg", "-o", str(out / "khepera_graph.svg")])
+    print(f"wrote {out / 'khepera_graph.svg'} ({'Graphviz' if shutil.which('dot') else 'matplotlib: no Graphviz here'})")
 
     step("bnc run --world symbolic: selections to reach every goal, without and with planning")
     print(f"{'example':<20} {'network':>8} {'planning':>9} {'optimum':>8}")

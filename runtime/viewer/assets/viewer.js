@@ -403,7 +403,8 @@
       if (props) props.innerHTML = (rec.true || []).map((n) => `<span class="true">${n}</span>`).join("") ||
         (rec.true ? "<span>(no sensor true)</span>" : "<span class=muted>this trace has no world state</span>");
       const ws = $("world-state");
-      if (ws) ws.textContent = rec.world ? JSON.stringify(rec.world, null, 1) : "";
+      // a world's own state(): its ``text`` (an ASCII rendering) as it is, anything else as JSON
+      if (ws) ws.textContent = !rec.world ? "" : typeof rec.world.text === "string" ? rec.world.text : JSON.stringify(rec.world, null, 1);
     }
   }
 
