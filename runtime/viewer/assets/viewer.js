@@ -166,10 +166,25 @@
         item.g.classList.toggle("true", truths.has(n.name));
       }
     }
+    // with --terms the links between behaviors are drawn by what they carried (Δ3, all rounds)
+    let carried = null, most = 0;
+    if (rec.terms) {
+      carried = new Map();
+      for (const [target, t] of Object.entries(rec.terms.behaviors))
+        for (const d of t.delta3) {
+          carried.set(`${d.type}|${d.from}|${target}`, Math.abs(d.all_rounds));
+          most = Math.max(most, Math.abs(d.all_rounds));
+        }
+    }
     for (const l of graph.links) {
       const kind = l.link.type;
       let active = false, strength = 0;
-      if (truths) {
+      const between = kind === "predecessor" || kind === "successor" || kind === "conflictor";
+      if (carried && between) {
+        const amount = carried.get(`${kind}|${l.link.from}|${l.link.to}`) || 0;
+        active = amount > 0;
+        strength = most > 0 ? amount / most : 0;
+      } else if (truths) {
         const via = truths.has(l.link.via);
         if (kind === "sensor") active = via;
         else if (kind === "goal" || kind === "protected_goal") active = !rec.goals || (rec.goals[l.link.from] || 0) > 0;
