@@ -37,12 +37,12 @@ def quiet(argv: list[str]) -> float:
 def main(argv: list[str]) -> int:
     ticks = 4000 if "--quick" in argv else 20000
     work = Path(tempfile.mkdtemp(prefix="bench-viewer-"))
-    run = [KHEPERA, "--world", "khepera", "-W", "battery=999", "--seed", "1", "--max-ticks", str(ticks)]
+    run = [KHEPERA, "--world", "khepera", "-W", "battery=999", "--seed", "1", "--max-ticks", str(min(ticks, 4000))]
     quiet(["run", *run[:-1], "50"])                    # imports and caches, not timed
     plain = quiet(["run", *run])
     traced = quiet(["run", *run, "--trace", str(work / "t.jsonl")])
     termed = quiet(["run", *run, "--trace", str(work / "terms.jsonl"), "--terms"])
-    print(f"{ticks} Khepera ticks: no trace {plain:.2f} s; --trace x{traced / plain:.2f}; "
+    print(f"{min(ticks, 4000)} Khepera ticks: no trace {plain:.2f} s; --trace x{traced / plain:.2f}; "
           f"--trace --terms x{termed / plain:.2f}")
     chromium = shutil.which("chromium")
     try:
@@ -52,6 +52,10 @@ def main(argv: list[str]) -> int:
     if chromium is None:
         print("scrubbing: skipped (needs Chromium and Playwright: apt-get install -y chromium)")
         return 0
+    sys.path.insert(0, str(ROOT / "tests"))
+    from long_trace import write_long_trace     # the test's trace: a long wander, past the livelock stop
+
+    write_long_trace(work / "t.jsonl", ticks)
     quiet(["view", str(work / "t.jsonl"), "-o", str(work / "page.html")])
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=chromium, args=FLAGS)

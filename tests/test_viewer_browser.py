@@ -21,6 +21,7 @@ from pathlib import Path
 import pytest
 
 from bndsl.cli.main import main
+from long_trace import write_long_trace
 
 ROOT = Path(__file__).resolve().parent.parent
 KHEPERA = str(ROOT / "examples" / "khepera.bn")
@@ -156,9 +157,7 @@ def test_khepera_planned_trace_steps_with_the_keyboard(planned_khepera, open_pag
 def test_scrubbing_a_20000_tick_khepera_trace(open_page, tmp_path, capsys):
     """Reports the per-frame cost of scrubbing (timing claims are reported, not asserted)."""
     path = tmp_path / "long.jsonl"
-    assert main(["run", KHEPERA, "--world", "khepera", "-W", "battery=999", "--seed", "1", "--max-ticks", "20000",
-                 "--trace", str(path), "--json"]) == 0
-    capsys.readouterr()
+    write_long_trace(path, 20000)
     ticks = ticks_of(path)
     assert len(ticks) == 20000
     page = open_page(write_page(path, tmp_path))
