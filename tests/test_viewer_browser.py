@@ -203,7 +203,7 @@ def test_an_old_header_less_trace_loads(open_page, tmp_path):
 
 def test_live_mode_receives_ticks_from_a_running_bnc_run(browser, open_page, tmp_path):
     trace, plain = tmp_path / "live.jsonl", tmp_path / "plain.jsonl"
-    command = [sys.executable, "-m", "bndsl.cli.main", "run", KHEPERA, "--world", "khepera", "--plan",
+    command = [sys.executable, "-m", "bndsl", "run", KHEPERA, "--world", "khepera", "--plan",
                "--seed", "5", "--max-ticks", "120"]
     process = subprocess.Popen(command + ["--view", "--trace", str(trace)], stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True)
