@@ -103,6 +103,8 @@ def test_plot_has_frames_and_trace_has_step_rewards(capsys, tmp_path):
     assert status == 0, err
     assert plot.stat().st_size > 20_000
     lines = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert lines[0]["record"] == "header"
+    lines = [line for line in lines if "record" not in line]        # the tick lines
     assert [line["world"]["env_steps"] for line in lines] == sorted(line["world"]["env_steps"] for line in lines)
     assert lines[-1]["world"]["reward"] > 0 and all(line["world"]["reward"] == 0 for line in lines[:-1])
     assert lines[-1]["world"]["return"] == lines[-1]["world"]["reward"]
