@@ -55,7 +55,7 @@ def test_a_noisy_run_is_the_same_through_either_door():
 
 def test_the_door_falls_back_to_pymunk_when_the_private_module_cannot_serve(monkeypatch):
     monkeypatch.setattr(door.pymunk, "version", "8.0.0")
-    assert "8.0.0" in door._private_module()
+    assert "8.0.0" in door.DirectChipmunk.connect()
     monkeypatch.setattr(door, "direct_unavailable", "pymunk._chipmunk cannot be imported (test)")
     world = KheperaWorld("paper", noise=NO_NOISE)
     assert type(world.physics) is door.PlainPymunk

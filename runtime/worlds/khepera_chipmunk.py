@@ -187,29 +187,6 @@ class PlainPymunk:
         return None if hit is None else hit.alpha
 
 
-def _private_module():
-    """(ffi, lib) of pymunk's compiled Chipmunk, or the reason it cannot serve."""
-    if not pymunk.version.startswith(DIRECT_FOR_MAJOR + "."):
-        return f"pymunk {pymunk.version} is not the {DIRECT_FOR_MAJOR}.x its direct calls reproduce"
-    try:
-        from pymunk._chipmunk import ffi, lib
-    except ImportError as exc:
-        return f"pymunk._chipmunk cannot be imported ({exc})"
-    missing = [name for name in DirectChipmunk.FUNCTIONS if not hasattr(lib, name)]
-    if missing:
-        return f"pymunk._chipmunk lacks {', '.join(missing)}"
-    try:
-        ffi.new("cpPointQueryInfo *")
-        ffi.new("cpSegmentQueryInfo *")
-    except Exception as exc:  # noqa: BLE001 - cffi raises its own error types
-        return f"pymunk._chipmunk's types differ ({exc})"
-    probe = pymunk.Space()
-    if not all(hasattr(thing, handle) for thing, handle in
-               ((probe, "_space"), (probe.static_body, "_body"), (pymunk.Circle(probe.static_body, 1.0), "_shape"))):
-        return "pymunk's objects no longer expose their Chipmunk handles"
-    return ffi, lib
-
-
 class DirectChipmunk(PlainPymunk):
     """`PlainPymunk`'s operations as direct calls into pymunk's compiled Chipmunk library:
     the C calls that the pymunk code of the same method makes, in the same order.  The
@@ -225,6 +202,29 @@ class DirectChipmunk(PlainPymunk):
         "cpShapePointQuery", "cpSpaceAddConstraint", "cpSpaceAddShape", "cpSpacePointQuery",
         "cpSpaceRemoveConstraint", "cpSpaceRemoveShape", "cpSpaceSegmentQueryFirst", "cpSpaceStep",
     )
+
+    @staticmethod
+    def connect() -> tuple | str:
+        """(ffi, lib) of pymunk's compiled Chipmunk, or the reason it cannot serve."""
+        if not pymunk.version.startswith(DIRECT_FOR_MAJOR + "."):
+            return f"pymunk {pymunk.version} is not the {DIRECT_FOR_MAJOR}.x its direct calls reproduce"
+        try:
+            from pymunk._chipmunk import ffi, lib
+        except ImportError as exc:
+            return f"pymunk._chipmunk cannot be imported ({exc})"
+        missing = [name for name in DirectChipmunk.FUNCTIONS if not hasattr(lib, name)]
+        if missing:
+            return f"pymunk._chipmunk lacks {', '.join(missing)}"
+        try:
+            ffi.new("cpPointQueryInfo *")
+            ffi.new("cpSegmentQueryInfo *")
+        except Exception as exc:  # noqa: BLE001 - cffi raises its own error types
+            return f"pymunk._chipmunk's types differ ({exc})"
+        probe = pymunk.Space()
+        if not all(hasattr(thing, handle) for thing, handle in
+                   ((probe, "_space"), (probe.static_body, "_body"), (pymunk.Circle(probe.static_body, 1.0), "_shape"))):
+            return "pymunk's objects no longer expose their Chipmunk handles"
+        return ffi, lib
 
     def __init__(self, *args, ffi, lib) -> None:
         super().__init__(*args)
@@ -324,7 +324,7 @@ class DirectChipmunk(PlainPymunk):
         return self._segment.alpha
 
 
-_PRIVATE = _private_module()
+_PRIVATE = DirectChipmunk.connect()
 direct_unavailable: str | None = _PRIVATE if isinstance(_PRIVATE, str) else None
 """Why `open_physics` falls back to `PlainPymunk` (None: the direct calls are in use)."""
 PHYSICS = ("auto", "chipmunk", "pymunk")
