@@ -174,5 +174,7 @@ def check_backends(text: str, directory: Path, ticks: int = 5) -> bool:
                              "-o", str(out / "driver")], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     driven = subprocess.run([str(out / "driver"), str(inputs)], capture_output=True, text=True)
-    assert driven.returncode == 0 and driven.stdout == python_trace, driven.stderr
+    # `bnc step` opens with the trace's header record; the driver prints the tick lines only.
+    ticks_only = "".join(python_trace.splitlines(keepends=True)[1:])
+    assert driven.returncode == 0 and driven.stdout == ticks_only, driven.stderr
     return True
