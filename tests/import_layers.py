@@ -14,6 +14,8 @@ import ast
 from dataclasses import dataclass
 from pathlib import Path
 
+from bndsl.graphs import strongly_connected_components
+
 LAYERS = ("language", "runtime", "cli", "facade")
 FACADE = frozenset({"bndsl", "bndsl.__main__"})
 
@@ -96,45 +98,6 @@ def violations(roots: dict[str, Path]) -> list[Violation]:
 
 
 def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
-    """Strongly connected components of more than one module (Tarjan, iterative)."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    on_stack: set[str] = set()
-    stack: list[str] = []
-    components: list[list[str]] = []
-    counter = 0
-    for root in sorted(graph):
-        if root in index:
-            continue
-        work = [(root, iter(sorted(graph[root])))]
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on_stack.add(root)
-        while work:
-            node, children = work[-1]
-            child = next(children, None)
-            if child is None:
-                work.pop()
-                if work:
-                    parent = work[-1][0]
-                    low[parent] = min(low[parent], low[node])
-                if low[node] == index[node]:
-                    component = []
-                    while True:
-                        member = stack.pop()
-                        on_stack.discard(member)
-                        component.append(member)
-                        if member == node:
-                            break
-                    if len(component) > 1:
-                        components.append(sorted(component))
-            elif child not in index:
-                index[child] = low[child] = counter
-                counter += 1
-                stack.append(child)
-                on_stack.add(child)
-                work.append((child, iter(sorted(graph.get(child, ())))))
-            elif child in on_stack:
-                low[node] = min(low[node], index[child])
-    return components
+    """Strongly connected components of more than one module (the checker's Tarjan)."""
+    components = strongly_connected_components(sorted(graph), {name: sorted(targets) for name, targets in graph.items()})
+    return [sorted(component) for component in components if len(component) > 1]
