@@ -55,29 +55,22 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
     """One trial of one condition: the run loop of `bnc run`, with the figures' data for
     the first trials.  The result depends on the arguments only, except ``timing``."""
     from bndsl.runtime.episodes import run_episode
-    from bndsl.runtime.interpreter import Interpreter
     from bndsl.runtime.plots import RunPictures
 
     network = shared.network
-    watched: list = []
+    watched: list[_FirstTrial] = []
 
-    def watch(world):
+    def watch(world, interpreter, plan):
         if trial >= PICTURED_TRIALS:
             return None
-        pictures = RunPictures(network, world)
-        # the first trial's trace (ticks and world states; the episode runner shows no trees)
-        trace = _first_trial_trace(network, Interpreter(network), world, None, shared, arm, seed)
-        watched.append((pictures, trace))
-
-        def tick(result) -> None:
-            pictures.tick(result)
-            trace.on_tick(result)
-        return tick
+        watched.append(_FirstTrial(RunPictures(network, world),
+                                   _first_trial_trace(network, interpreter, world, plan, shared, arm, seed)))
+        return watched[-1]
 
     started = time.perf_counter()
     record, world = run_episode(network, shared.world, seed, plan=bool(arm), max_ticks=shared.max_ticks,
                                 until=shared.until, world_options=dict(shared.world_options), watch=watch)
-    pictures, trace = watched[0] if watched else (None, None)
+    pictures, trace = (watched[0].pictures, watched[0].trace) if watched else (None, None)
     seconds = time.perf_counter() - started
     names = [b.name for b in network.behaviors]
     planning = record.planning.as_json() if record.planning is not None else None
@@ -106,15 +99,30 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
     }
 
 
-def _first_trial_trace(network: ir.Network, interpreter, world, plan: ir.Plan, shared: Shared, arm: int, seed: int):
-    """The first trial's trace, kept in memory; the report writes it to
-    ``traces/trial-0-CONDITION.jsonl`` (`runtime.trace_run`)."""
-    from bndsl.runtime.trace import ListSink
-    from bndsl.runtime.trace_run import RunTrace
+class _FirstTrial:
+    """The first trial's watcher: its figures' data and its trace."""
 
-    run = {"world": shared.world, "seed": seed, "plan": bool(arm), "max_ticks": shared.max_ticks,
-           "until": shared.until, "world_options": dict(shared.world_options), "trial": 0,
-           "condition": CONDITIONS[arm]}
+    def __init__(self, pictures, trace):
+        self.pictures = pictures
+        self.trace = trace
+
+    def on_tick(self, result) -> None:
+        self.pictures.tick(result)
+        self.trace.on_tick(result)
+
+    def on_tree(self, tree) -> None:
+        self.trace.on_tree(tree)
+
+
+def _first_trial_trace(network: ir.Network, interpreter, world, plan: ir.Plan | None, shared: Shared, arm: int,
+                       seed: int):
+    """The first trial's trace, kept in memory, as `bnc run --trace` writes it (trees
+    included when it plans); the report writes it to ``traces/trial-0-CONDITION.jsonl``."""
+    from bndsl.runtime.trace import ListSink
+    from bndsl.runtime.trace_run import RunTrace, run_settings
+
+    run = run_settings(shared.world, seed, plan, shared.max_ticks, shared.until, dict(shared.world_options),
+                       backend="py", rule=interpreter.rule, trial=0, condition=CONDITIONS[arm])
     trace = RunTrace(ListSink(), network, interpreter, world, shared.world, command="experiment", run=run,
                      plan=plan)
     trace.start()

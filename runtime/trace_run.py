@@ -19,6 +19,17 @@ from bndsl.runtime.trace import TraceSink, header_record, trace_record
 from bndsl.runtime.trace_world import world_scene, world_state
 
 
+def run_settings(world: str, seed: int, plan: ir.Plan | None, max_ticks: int, until: str | None,
+                 world_options: Mapping[str, str], **more: Any) -> dict[str, Any]:
+    """The header's ``run``: how the run was made, the plan's settings when it planned,
+    then the command's ``more`` (backend, rule; an experiment's trial and condition)."""
+    run: dict[str, Any] = {"world": world, "seed": seed, "plan": plan is not None, "max_ticks": max_ticks,
+                           "until": until, "world_options": dict(world_options)}
+    if plan is not None:
+        run.update(breadth=plan.breadth, depth=plan.depth, execute=plan.execute)
+    return run | more
+
+
 class RunTrace:
     """Builds a run's records and hands them to ``sink`` (see the module docstring)."""
 

@@ -1,13 +1,17 @@
-"""The search tree of one planning decision as a trace record (the paper's Figure 2).
+"""The search tree of one planning decision as JSON (the paper's Figure 2).
 
-Written once per decision, before the tick record of the tick it planned; the tick
-records that follow the plan name it by ``decision``, so a plan executed over many ticks
-is stored once.  Each node holds its behavior and the activation that ranked it, its depth,
-the goals achieved there, whether it lies on the chosen path, why it is a leaf (``depth``,
-``goals``, ``dead_end``, or ``transposition``: a duplicate of an earlier node, not
-expanded) and, for an expanded node, ``pruned``: the executable behaviors it did not
-expand because only the ``breadth`` most active are.  No wall-clock time is stored, so
-the same run writes the same bytes.
+One serialisation for both places a tree is shown: `bnc plan --format json` (`plan_json`)
+and the tree records of a trace (`tree_record`), written once per decision before the tick
+record of the tick it planned; the tick records that follow the plan name it by
+``decision``, so a plan executed over many ticks is stored once.
+
+Each node holds its behavior and the activation that ranked it, its depth, the goals
+achieved there, whether it lies on the chosen path (the root always does), why it is a leaf
+(``depth``, ``goals``, ``dead_end``, or ``transposition``: a duplicate of an earlier node,
+not expanded) with the leaf's ``score``, and in a trace, for an expanded node, ``pruned``:
+the executable behaviors it did not expand because only the ``breadth`` most active are.
+A trace stores no wall-clock time, so the same run writes the same bytes; `bnc plan` adds
+the build's milliseconds (``ms``).
 """
 
 from __future__ import annotations
@@ -17,23 +21,31 @@ from typing import Any
 import numpy as np
 
 from bndsl.runtime.planner import SearchNode, SearchTree
+from bndsl.runtime.trace import json_number
 
 
-def tree_record(tree: SearchTree, behavior_names: tuple[str, ...], decision: int, tick: int,
-                breadth: int, depth: int) -> dict[str, Any]:
-    chosen = {id(node) for node in tree.best.path()}
+def tree_root_json(tree: SearchTree, behavior_names: tuple[str, ...] | list[str], *,
+                   trace: bool) -> dict[str, Any]:
+    """The nodes from the root down.  For a ``trace`` each expanded node lists the
+    executable behaviors beyond the breadth, and a non-finite score is a string
+    (`trace.json_number`: trace lines are strict JSON)."""
+    number = json_number if trace else (lambda value: value)
+    chosen = {id(node) for node in tree.best.path()} | {id(tree.root)}
 
     def node_json(node: SearchNode) -> dict[str, Any]:
         item: dict[str, Any] = {
             "behavior": None if node.behavior is None else behavior_names[node.behavior],
-            "activation": node.activation,
             "depth": node.depth,
+            "activation": node.activation,
             "goals_achieved": node.achieved,
             "chosen": id(node) in chosen,
         }
         if node.stop is not None:
             item["stop"] = node.stop
-        if node.tick is not None:
+            if node.score is not None:
+                score = node.score
+                item["score"] = [number(v) for v in score] if isinstance(score, tuple) else number(score)
+        if trace and node.tick is not None:
             kept = {child.behavior for child in node.children}
             item["pruned"] = [
                 {"behavior": behavior_names[b], "activation": float(node.tick.activation[b])}
@@ -42,16 +54,42 @@ def tree_record(tree: SearchTree, behavior_names: tuple[str, ...], decision: int
             item["children"] = [node_json(child) for child in node.children]
         return item
 
+    return node_json(tree.root)
+
+
+def tree_counts(tree: SearchTree, breadth: int, depth: int) -> dict[str, Any]:
+    """The settings the tree was built with and its size."""
     return {
-        "record": "tree",
-        "decision": decision,
-        "tick": tick,
         "breadth": breadth,
         "depth": depth,
         "score": tree.score_mode,
         "nodes": tree.nodes,
         "expanded": tree.expanded,
+        "leaves": tree.leaves,
         "transposition_hits": tree.transposition_hits,
+    }
+
+
+def plan_json(network_name: str, tree: SearchTree, behavior_names: tuple[str, ...] | list[str],
+              breadth: int, depth: int) -> dict[str, Any]:
+    """What `bnc plan --format json` prints."""
+    return {
+        "network": network_name,
+        **tree_counts(tree, breadth, depth),
+        "ms": round(tree.seconds * 1000, 3),
         "sequence": [behavior_names[b] for b in tree.sequence],
-        "root": node_json(tree.root),
+        "tree": tree_root_json(tree, behavior_names, trace=False),
+    }
+
+
+def tree_record(tree: SearchTree, behavior_names: tuple[str, ...] | list[str], decision: int, tick: int,
+                breadth: int, depth: int) -> dict[str, Any]:
+    """The trace record of decision number ``decision``, planned at ``tick``."""
+    return {
+        "record": "tree",
+        "decision": decision,
+        "tick": tick,
+        **tree_counts(tree, breadth, depth),
+        "sequence": [behavior_names[b] for b in tree.sequence],
+        "root": tree_root_json(tree, behavior_names, trace=True),
     }

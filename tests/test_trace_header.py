@@ -157,17 +157,33 @@ def test_a_run_directory_yields_its_traces(tmp_path):
         load(tmp_path / "empty")
 
 
-def test_experiment_writes_the_first_trials_traces_and_view_shows_them(tmp_path, capsys):
-    assert main(["experiment", KHEPERA, "--world", "khepera", "--trials", "1", "--seed", "2", "--max-ticks", "40",
-                 "--workers", "0", "--out", str(tmp_path), "--no-plots", "-W", "plan_step=2"]) == 0
-    traces = sorted((tmp_path / "traces").glob("*.jsonl"))
+def test_experiment_writes_the_first_trials_traces_as_bnc_run_does(tmp_path, capsys):
+    """The trial's traces are `bnc run --trace`'s lines for the same seed, trees included:
+    one writer behind both (the episode runner passes the run loop's tree hook on)."""
+    from bndsl.runtime.execution import task_seed
+
+    out = tmp_path / "out"
+    options = ["--world", "khepera", "--max-ticks", "40", "-W", "plan_step=2"]
+    assert main(["experiment", KHEPERA, *options, "--trials", "1", "--seed", "2", "--workers", "0",
+                 "--out", str(out), "--no-plots"]) == 0
+    traces = sorted((out / "traces").glob("*.jsonl"))
     assert [p.name for p in traces] == ["trial-0-network.jsonl", "trial-0-planning.jsonl"]
-    for path in traces:
+    for path, plan in zip(traces, ([], ["--plan"])):
         lines = records(path)
         for record in lines:
             VALIDATOR.validate(record)
-        assert lines[0]["command"] == "experiment" and lines[0]["scene"]["kind"] == "khepera"
-    assert "trace" not in json.loads((tmp_path / "results.json").read_text())["trials"][0]
+        header = lines[0]
+        assert header["command"] == "experiment" and header["scene"]["kind"] == "khepera"
+        assert header["run"]["condition"] == ("planning" if plan else "network") and header["run"]["plan"] == bool(plan)
+        run = tmp_path / f"run{len(plan)}.jsonl"
+        assert main(["run", KHEPERA, *options, *plan, "--seed", str(task_seed(2, 0)), "--until", "recharge_battery",
+                     "--trace", str(run)]) == 0
+        assert path.read_text().splitlines()[1:] == run.read_text().splitlines()[1:]
+    planned = records(traces[1])
+    trees = [r for r in planned if r.get("record") == "tree"]
+    assert trees and all("decision" in r and "winner" in r for r in planned[1:] if "record" not in r)
+    assert {r["decision"] for r in planned[1:] if "record" not in r} == {t["decision"] for t in trees}
+    assert "trace" not in json.loads((out / "results.json").read_text())["trials"][0]
     capsys.readouterr()
-    assert main(["view", str(tmp_path), "-o", str(tmp_path / "page.html")]) == 0
+    assert main(["view", str(out), "-o", str(tmp_path / "page.html")]) == 0
     assert "2 traces" in capsys.readouterr().out

@@ -26,6 +26,7 @@ from bndsl.cli.commands.run import add_plan_overrides, plan_settings, world_opti
 from bndsl.runtime.inputs import MAX_COUNT, parse_line, read_lines
 from bndsl.runtime.interpreter import InputValueError, Interpreter
 from bndsl.runtime.planner import Planner, SearchNode, SearchTree
+from bndsl.runtime.trace_tree import plan_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -85,7 +86,9 @@ def run(args: argparse.Namespace) -> int:
         _draw(args.output, network, planner, tree)
         return 0
     if args.format == "json":
-        text = json.dumps(tree_json(network, planner, tree), indent=2) + "\n"
+        p = planner.plan_settings
+        document = plan_json(network.name, tree, [b.name for b in network.behaviors], p.breadth, p.depth)
+        text = json.dumps(document, indent=2) + "\n"
     elif args.format == "dot":
         text = tree_dot(network, planner, tree)
     else:
@@ -265,39 +268,3 @@ def tree_dot(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
     visit(tree.root)
     out.append("}")
     return "\n".join(out) + "\n"
-
-
-def tree_json(network: ir.Network, planner: Planner, tree: SearchTree) -> dict[str, Any]:
-    chosen = _chosen(tree)
-    names = [b.name for b in network.behaviors]
-
-    def node_json(node: SearchNode) -> dict[str, Any]:
-        item: dict[str, Any] = {
-            "behavior": None if node.behavior is None else names[node.behavior],
-            "depth": node.depth,
-            "activation": node.activation,
-            "goals_achieved": node.achieved,
-            "chosen": id(node) in chosen,
-        }
-        if node.stop is not None:
-            item["stop"] = node.stop
-            if node.score is not None:
-                item["score"] = list(node.score) if isinstance(node.score, tuple) else node.score
-        if node.children:
-            item["children"] = [node_json(child) for child in node.children]
-        return item
-
-    p = planner.plan_settings
-    return {
-        "network": network.name,
-        "breadth": p.breadth,
-        "depth": p.depth,
-        "score": tree.score_mode,
-        "nodes": tree.nodes,
-        "expanded": tree.expanded,
-        "leaves": tree.leaves,
-        "transposition_hits": tree.transposition_hits,
-        "ms": round(tree.seconds * 1000, 3),
-        "sequence": [names[b] for b in tree.sequence],
-        "tree": node_json(tree.root),
-    }

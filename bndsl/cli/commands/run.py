@@ -255,7 +255,7 @@ def _trace(args, network, interpreter, world, plan):
             raise UsageError("--terms needs --trace or --view")
         return None, None
     from bndsl.runtime.trace import JsonLinesSink
-    from bndsl.runtime.trace_run import RunTrace
+    from bndsl.runtime.trace_run import RunTrace, run_settings
 
     sinks, files = [], []
     if args.trace:
@@ -271,11 +271,8 @@ def _trace(args, network, interpreter, world, plan):
             raise InputError(f"--view: cannot serve on 127.0.0.1:{args.port}: {exc.strerror or exc}") from None
         sinks.append(live)
         print(f"viewer: {live.url}", file=sys.stderr, flush=True)
-    run = {"world": args.world, "seed": args.seed, "plan": bool(args.plan), "backend": args.backend,
-           "max_ticks": args.max_ticks, "until": args.until, "rule": getattr(interpreter, "rule", None),
-           "world_options": parse_world_options(args.world_option) | ({"layout": args.layout} if args.layout else {})}
-    if args.plan:
-        run["breadth"], run["depth"], run["execute"] = plan.breadth, plan.depth, plan.execute
+    run = run_settings(args.world, args.seed, plan if args.plan else None, args.max_ticks, args.until,
+                       world_options(args), backend=args.backend, rule=getattr(interpreter, "rule", None))
     trace = RunTrace(_Tee(sinks, files), network, interpreter, world, args.world, command="run", run=run,
                      terms=args.terms, plan=plan if args.plan else None)
     trace.start()
