@@ -143,6 +143,7 @@ class GoalDecl:
     name: Name
     expr: Expr | None
     span: Span = _span()
+    permanent: bool = False
 
 
 @dataclass(frozen=True)

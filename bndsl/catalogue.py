@@ -251,6 +251,12 @@ CATALOGUE: dict[str, CodeInfo] = {
         'With `params { state = strips }` an add sets a proposition true and a delete sets it '
         'false, so a proposition has no count above 1 and `init` gives none.',
         'List the proposition without `* N`, or keep counting with `state = counts`.'),
+    "BN0506": CodeInfo(
+        "error", 'permanent goal with an expression',
+        '`goal NAME permanent` keeps a goal naming a sensor feeding activation after the '
+        'sensor is true (Maes\'s permanent goals).  A goal with `= EXPR` has a graded '
+        'activation of its own, which `permanent` would override.',
+        'Write `goal NAME permanent` for a sensor, or drop `permanent`.'),
     "BN1001": CodeInfo(
         "warning", 'goal that no behavior adds',
         'Nothing can achieve the goal, so it spreads activation to no behavior.',

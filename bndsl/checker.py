@@ -207,6 +207,12 @@ class _Checker:
                                     hint=self._suggest(name, "sensors", lambda: (d.name.id for d in self.sensor_decls))
                                     or f"declare `sensor {name}` or give the goal an expression")
                 continue
+            if decl.permanent and decl.expr is not None:
+                self.sink.error("BN0506", decl.name.span,
+                                f"goal `{name}` has an expression and is `permanent`",
+                                hint="only a goal naming a sensor is permanent; "
+                                     "an expression goal grades its own activation")
+                continue
             self.goal_names[name] = len(self.goal_decls)
             self.goal_decls.append(decl)
 
@@ -331,7 +337,7 @@ class _Checker:
 
     def _goal(self, decl: ast.GoalDecl) -> ir.Goal:
         if decl.expr is None:
-            return ir.Goal(decl.name.id, None, self.symbols[decl.name.id].index)
+            return ir.Goal(decl.name.id, None, self.symbols[decl.name.id].index, decl.permanent)
         expr = self.exprs.check(decl.expr, RUNTIME_KINDS)
         return ir.Goal(decl.name.id, expr if expr is not None else ir.Const(0.0, ir.REAL_T), None)
 

@@ -313,8 +313,15 @@ class _Writer:
             return self.group([(i, self.expression(f"const {i.name.id.ljust(wide)} = ", i.value)) for i in items], "")
         keyword = "sensor" if isinstance(first, ast.SensorDecl) else "goal"
         wide = max((len(i.name.id) for i in items if i.expr is not None), default=0)
-        return self.group([(i, self.expression(f"{keyword} {i.name.id.ljust(wide)} = ", i.expr)
-                            if i.expr is not None else [f"{keyword} {i.name.id}"]) for i in items], "")
+
+        def lines(decl) -> list[str]:
+            text = (self.expression(f"{keyword} {decl.name.id.ljust(wide)} = ", decl.expr)
+                    if decl.expr is not None else [f"{keyword} {decl.name.id}"])
+            if isinstance(decl, ast.GoalDecl) and decl.permanent:
+                text[-1] += " permanent"
+            return text
+
+        return self.group([(i, lines(i)) for i in items], "")
 
     def item(self, item) -> list[str]:
         if isinstance(item, ast.NetworkDecl):

@@ -162,11 +162,16 @@ class Sensor:
 class Goal:
     """A goal.  Its activation is ``expr`` clipped to [0, 1] (bool as 1/0, nan as 0), or,
     when ``sensor`` is set (``goal NAME`` naming a sensor), 1 while that sensor is false
-    and 0 once it is true.  Exactly one of ``expr`` and ``sensor`` is set."""
+    and 0 once it is true.  Exactly one of ``expr`` and ``sensor`` is set.
+
+    A ``permanent`` goal (Maes's permanent goals; only a goal naming a sensor) keeps its
+    activation 1 as a *drive* after it is achieved: it goes on feeding the behaviors that
+    add it, while its value (0 once achieved) still says whether it is achieved."""
 
     name: str
     expr: Expr | None
     sensor: int | None
+    permanent: bool = False
 
 
 @dataclass(frozen=True)

@@ -80,7 +80,8 @@ def graph_json(network: ir.Network) -> dict:
             for i, s in enumerate(network.sensors)
         ],
         "goals": [
-            {"name": g.name, "sensor": network.sensors[g.sensor].name if g.sensor is not None else None}
+            {"name": g.name, "sensor": network.sensors[g.sensor].name if g.sensor is not None else None,
+             **({"permanent": True} if g.permanent else {})}
             for g in network.goals
         ],
         "behaviors": [

@@ -68,6 +68,9 @@ class LinkPlan:
     """#a(b): sensors and goals, a goal naming a listed sensor counted once."""
     del_size: tuple[float, ...]
     """#d(b), likewise."""
+    permanent_goals: tuple[int, ...] = ()
+    """The permanent goals, ascending: the terms that spread a goal's want read 1 for
+    them, achieved or not; protection (maes89) still reads 1 − G."""
 
     @property
     def goal_behaviors(self) -> tuple[int, ...]:
@@ -160,4 +163,5 @@ def derive(network: ir.Network) -> LinkPlan:
         pre_size=tuple(float(len(row)) for row in pre),
         add_size=tuple(list_size(s, g) for s, g in zip(add_sensors, add_goals)),
         del_size=tuple(list_size(s, g) for s, g in zip(del_sensors, del_goals)),
+        permanent_goals=tuple(j for j, g in enumerate(network.goals) if g.permanent),
     )

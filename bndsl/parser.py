@@ -26,6 +26,10 @@ TOP_LEVEL_KEYWORDS = (
     "network", "params", "plan", "input", "output", "const", "sensor", "goal", "behavior", "init",
 )
 
+#: Every reserved word of the grammar (a name cannot be one of them).
+KEYWORDS = TOP_LEVEL_KEYWORDS + (
+    "pre", "add", "del", "do", "if", "then", "else", "and", "or", "not", "true", "false", "permanent")
+
 #: How each terminal reads in an error message.
 TOKEN_DESCRIPTIONS = {
     "NAME": "a name", "INT": "an integer", "NUMBER": "a number",
@@ -34,8 +38,7 @@ TOKEN_DESCRIPTIONS = {
     "_ASSIGN": "`=`", "_COLON": "`:`", "_COMMA": "`,`", "_SEP": "`;`",
     "_LBRACE": "`{`", "RBRACE": "`}`", "_LBRACKET": "`[`", "_RBRACKET": "`]`",
     "LPAR": "`(`", "RPAR": "`)`", "$END": "end of file",
-    **{kw.upper(): f"`{kw}`" for kw in TOP_LEVEL_KEYWORDS + (
-        "pre", "add", "del", "do", "if", "then", "else", "and", "or", "not", "true", "false")},
+    **{kw.upper(): f"`{kw}`" for kw in KEYWORDS},
 }
 
 
@@ -177,7 +180,7 @@ class _Builder(Transformer):
         return ast.SensorDecl(self._name(children[1]), children[2], self._s(*children))
 
     def goal_decl(self, children):
-        return ast.GoalDecl(self._name(children[1]), children[2], self._s(*children))
+        return ast.GoalDecl(self._name(children[1]), children[2], self._s(*children), children[3] is not None)
 
     def init_block(self, children):
         return ast.InitBlock(tuple(children[1:-1]), self._s(*children))

@@ -13,11 +13,11 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from bndsl import parser
 from bndsl.grounding import MAX_OPERATORS, Atom, Task, ground
 from bndsl.pddl_reader import PddlError, parse_domain, parse_problem, read_file
 
-KEYWORDS = frozenset("network params plan input output const sensor goal behavior init pre add del do "
-                     "if then else and or not true false".split())
+KEYWORDS = frozenset(parser.KEYWORDS)
 
 PLAN_SETTINGS = (("breadth", "16"), ("budget", "50000"))
 """The `plan` block written for every imported network."""

@@ -68,16 +68,21 @@ def compile_drive(topology: Topology) -> Callable[[list, list], list]:
     """``drive(state_drive, goals) -> list``: Δ1 + Δ2 per behavior, as generated code, with
     the same additions in the same order as `Topology.goal_drive` (entry order)."""
     B = topology.n_behaviors
+    permanent = set(topology.permanent_goals)
+
+    def want(g: int) -> str:   # a permanent goal's drive is 1 (`Topology.wanted`)
+        return "1.0" if g in permanent else f"g[{g}]"
+
     terms: list[list[str]] = [[] for _ in range(B)]
     if topology.spec.goal_loss == "wanted":
         for b, g, w in zip(topology.goal_b.tolist(), topology.goal_g.tolist(), topology.goal_w.tolist()):
-            terms[b].append(f"{w!r} * g[{g}]")
+            terms[b].append(f"{w!r} * {want(g)}")
         parts = [" + ".join(t) if t else "0.0" for t in terms]
     else:
         gains: list[list[str]] = [[] for _ in range(B)]
         losses: list[list[str]] = [[] for _ in range(B)]
         for b, g, w in zip(topology.addg_b.tolist(), topology.addg_g.tolist(), topology.addg_w.tolist()):
-            gains[b].append(f"{w!r} * g[{g}]")
+            gains[b].append(f"{w!r} * {want(g)}")
         for b, g, w in zip(topology.delg_b.tolist(), topology.delg_g.tolist(), topology.delg_w.tolist()):
             losses[b].append(f"{w!r} * (1.0 - g[{g}])")
         parts = [f"({' + '.join(gains[b]) or '0.0'}) - ({' + '.join(losses[b]) or '0.0'})" for b in range(B)]

@@ -87,6 +87,7 @@ class Topology:
         self.n_behaviors = B = plan.n_behaviors
         self.n_sensors = plan.n_sensors
         self.n_goals = plan.n_goals
+        self.permanent_goals = plan.permanent_goals
         self.pre_b, self.pre_s = map(_array, linkplan.entries(plan.pre))
         self.addg_b, self.addg_g = map(_array, linkplan.entries(plan.add_goals))
         self.delg_b, self.delg_g = map(_array, linkplan.entries(plan.del_goals))
@@ -177,17 +178,27 @@ class Topology:
 
     # --- per tick and per round -----------------------------------------------------------
 
+    def wanted(self, goals: np.ndarray) -> np.ndarray:
+        """The goals' drive (`linkplan.wanted`): G, with 1 for each permanent goal."""
+        if not self.permanent_goals:
+            return goals
+        want = np.array(goals, dtype=np.float64)
+        want[list(self.permanent_goals)] = 1.0
+        return want
+
     def goal_drive(self, goals: np.ndarray) -> np.ndarray:
         """Δ2: gain from the goals a behavior adds, loss for the goals it deletes.
 
-        mkc: γ·G(g) per added goal, −δ·G(g) per deleted goal (a goal still wanted
-        pushes away behaviors that would undo it).  maes89: γ·G(g)/#A(g)/#a(b) per added
+        mkc: γ·W(g) per added goal, −δ·W(g) per deleted goal (a goal still wanted
+        pushes away behaviors that would undo it).  maes89: γ·W(g)/#A(g)/#a(b) per added
         goal, −δ·(1 − G(g))/#U(g)/#d(b) per deleted goal (achieved goals are protected).
+        W is the goal's drive (`wanted`): G, or 1 for a permanent goal.
         """
         B = self.n_behaviors
+        want = self.wanted(goals)
         if self.spec.goal_loss == "wanted":
-            return _sum_by(self.goal_b, self.goal_w * goals[self.goal_g], B)
-        gain = _sum_by(self.addg_b, self.addg_w * goals[self.addg_g], B)
+            return _sum_by(self.goal_b, self.goal_w * want[self.goal_g], B)
+        gain = _sum_by(self.addg_b, self.addg_w * want[self.addg_g], B)
         loss = _sum_by(self.delg_b, self.delg_w * (1.0 - goals[self.delg_g]), B)
         return gain - loss
 

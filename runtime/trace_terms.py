@@ -126,11 +126,12 @@ def _delta2(interpreter: Interpreter, goals: np.ndarray, behavior: int) -> dict[
     topology = interpreter.topology
     names = interpreter.goal_names
     result: dict[str, float] = {}
-    if topology.rule == "mkc":
-        entries = [(int(g), float(w) * float(goals[g]))
+    want = topology.wanted(goals)
+    if topology.spec.goal_loss == "wanted":
+        entries = [(int(g), float(w) * float(want[g]))
                    for b, g, w in zip(topology.goal_b, topology.goal_g, topology.goal_w) if b == behavior]
     else:
-        entries = [(int(g), float(w) * float(goals[g]))
+        entries = [(int(g), float(w) * float(want[g]))
                    for b, g, w in zip(topology.addg_b, topology.addg_g, topology.addg_w) if b == behavior]
         entries += [(int(g), -float(w) * (1.0 - float(goals[g])))
                     for b, g, w in zip(topology.delg_b, topology.delg_g, topology.delg_w) if b == behavior]

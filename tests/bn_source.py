@@ -75,7 +75,7 @@ def source(network: ir.Network) -> str:
             lines.append(f"goal {name} = {expr(g.expr, network)}")
         else:
             name = network.sensors[g.sensor].name
-            lines.append(f"goal {name}")
+            lines.append(f"goal {name}" + (" permanent" if g.permanent else ""))
         goal_names.append(name)
     if len(set(goal_names)) != len(goal_names):
         raise NotPrintable("two goals name the same sensor")

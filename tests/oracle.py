@@ -168,6 +168,10 @@ class Oracle:
         return values, truths, goals
 
     # -- the Δ terms -------------------------------------------------------------------
+    def wanted(self, goals: list[float]) -> list[float]:
+        """What a goal spreads to the behaviors that add it: G, or 1 for a permanent goal."""
+        return [1.0 if g.permanent else v for g, v in zip(self.net.goals, goals)]
+
     def terms(self, a: list[float], truths: list[bool], goals: list[float]):
         if self.rule == "mkc":
             return self._terms_mkc(a, truths, goals)
@@ -183,7 +187,8 @@ class Oracle:
         d1, d2, d3 = [], [], []
         for b in bs:
             d1.append(phi * sum(1.0 for s in set(b.pre) if truths[s]))
-            d2.append(gamma * sum(goals[g] for g in set(b.add_goals)) - delta * sum(goals[g] for g in set(b.del_goals)))
+            want = self.wanted(goals)
+            d2.append(gamma * sum(want[g] for g in set(b.add_goals)) - delta * sum(want[g] for g in set(b.del_goals)))
         for bi, b in enumerate(bs):
             total = 0.0
             for ci, c in enumerate(bs):
@@ -214,7 +219,7 @@ class Oracle:
         d1, d2, d3 = [], [], []
         for b in bs:
             d1.append(sum(phi / need(s) / len(set(b.pre)) for s in set(b.pre) if truths[s]))
-            gain = sum(gamma * goals[g] / gadds(g) / self._list_size(b, "add") for g in set(b.add_goals))
+            gain = sum(gamma * self.wanted(goals)[g] / gadds(g) / self._list_size(b, "add") for g in set(b.add_goals))
             loss = sum(delta * (1.0 - goals[g]) / gdels(g) / self._list_size(b, "del") for g in set(b.del_goals))
             d2.append(gain - loss)
 

@@ -94,7 +94,7 @@ def networks(draw, max_behaviors: int = 7, max_sensors: int = 7, rule: str | Non
         if draw(st.booleans()):
             goals.append(ir.Goal(f"g{j}", draw(st.one_of(real_exprs(), bool_exprs_flat())), None))
         else:
-            goals.append(ir.Goal(f"g{j}", None, draw(st.integers(0, n_sensors - 1))))
+            goals.append(ir.Goal(f"g{j}", None, draw(st.integers(0, n_sensors - 1)), draw(st.booleans())))
     sensor_goals = {}
     for j, g in enumerate(goals):
         if g.sensor is not None:

@@ -86,7 +86,14 @@ class Context:
     helpers: set[str]
     init_counts: list[tuple[str, int]]
     plan: PlanContext | None = None
+    permanent_goals: tuple[int, ...] = ()
     extra: dict = field(default_factory=dict)
+
+    @property
+    def want_array(self) -> str:
+        """The state array the terms spreading a goal's want read: `want` (filled by
+        `NAME_prepare`, 1 for a permanent goal) when there are permanent goals, else `goal`."""
+        return "want" if self.permanent_goals else "goal"
 
     @property
     def all_tables(self) -> list[Table]:
@@ -152,7 +159,7 @@ def _ctype(base: str) -> str:
 
 
 def _state_fields(rule: Rule, nb: int, ns: int, ng: int, n_enable: int, n_conflict: int,
-                  pair_type: str) -> list[Field]:
+                  pair_type: str, permanent: bool) -> list[Field]:
     """The members of `NAME_state`, in order (the header prints them, the report sizes them)."""
     state_fields = [
         Field("double", "activation", nb, "a: after the last round, or after the commit's reset"),
@@ -161,6 +168,7 @@ def _state_fields(rule: Rule, nb: int, ns: int, ng: int, n_enable: int, n_confli
         Field("double", "theta_compared", None, "the threshold the last round was compared with"),
         Field("double", "theta_after", None, "the threshold after the last spread's loop"),
         Field("double", "goal", ng, "goal activations of the last perception"),
+        *([Field("double", "want", ng, "the goals' drive: goal, or 1 for a permanent goal")] if permanent else []),
         Field("double", "drive", nb, "delta1 + delta2 of this tick"),
         Field("double", "internal", nb, "scratch: delta3 of the round being computed"),
     ]
@@ -231,7 +239,7 @@ def drive_rows(plan: LinkPlan, prefix: str) -> dict:
     for k in range(plan.n_behaviors):
         text = "0.0"
         for term in ([f"{PU}_GAMMA * g[{j}]" for j in plan.add_goals[k]]
-                     + [f"(-{PU}_DELTA) * g[{j}]" for j in plan.del_goals[k]]):
+                     + [f"(-{PU}_DELTA) * g[{j}]" for j in plan.del_goals[k]]):   # g: the goals' want
             text = f"({text} + {term})"
         behaviors.append((k, plan.pre[k], text))
     enable = [(k, p.shared, p.other) for k, p in enumerate(plan.enabling)]
@@ -313,7 +321,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     nb, ns, ng = len(behaviors), len(sensors), len(goals)
     n_enable, n_conflict = len(links.enabling), len(links.conflicting)
     pair_type = index_ctype(max(n_enable, n_conflict, 1))
-    state_fields = _state_fields(spec, nb, ns, ng, n_enable, n_conflict, pair_type)
+    state_fields = _state_fields(spec, nb, ns, ng, n_enable, n_conflict, pair_type, bool(links.permanent_goals))
     unrolled = engine == "unrolled" or (engine is None and spec.written_out and nb <= UNROLL_BEHAVIORS
                                         and n_enable + n_conflict <= UNROLL_PAIRS)
     if unrolled:   # the written-out drive spells the lists out; the loop still indexes the pairs
@@ -331,6 +339,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    actions=actions, params=params, rule=rule, spread_template=spec.c_template, tables=tables,
                    state_fields=state_fields, input_fields=input_fields, output_fields=output_fields,
                    helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
+                   permanent_goals=links.permanent_goals,
                    extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
                           "unrolled": unrolled, "local_perception": ns <= LOCAL_SENSORS,
                           "shared_reductions": shared, "trees": emitter.trees,

@@ -71,6 +71,7 @@ EXAMPLES: dict[str, tuple[str, ...]] = {
     "BN0503": ("059_goal_on_non_sensor", "060_goal_on_input"),
     "BN0504": ("061_init_listed_twice",),
     "BN0505": ("150_strips_init_count",),
+    "BN0506": ("160_permanent_goal_expression",),
     "BN1001": ("063_goal_nobody_adds",),
     "BN1002": ("064_behavior_adds_nothing",),
     "BN1003": ("065_sensor_nobody_reads",),
