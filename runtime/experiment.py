@@ -71,6 +71,8 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
     record, world = run_episode(network, shared.world, seed, plan=bool(arm), max_ticks=shared.max_ticks,
                                 until=shared.until, world_options=dict(shared.world_options), watch=watch)
     pictures, trace = (watched[0].pictures, watched[0].trace) if watched else (None, None)
+    if trace is not None:
+        trace.close()              # the header of a run of no tick, a world's own last state
     seconds = time.perf_counter() - started
     names = [b.name for b in network.behaviors]
     planning = record.planning.as_json() if record.planning is not None else None
@@ -125,7 +127,6 @@ def _first_trial_trace(network: ir.Network, interpreter, world, plan: ir.Plan | 
                        backend="py", rule=interpreter.rule, trial=0, condition=CONDITIONS[arm])
     trace = RunTrace(ListSink(), network, interpreter, world, shared.world, command="experiment", run=run,
                      plan=plan)
-    trace.start()
     return trace
 
 

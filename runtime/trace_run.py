@@ -47,15 +47,22 @@ class RunTrace:
         self.explainer = Interpreter(network, getattr(interpreter, "rule", None)) if terms else None
         self.before = self.explainer.initial_state() if self.explainer is not None else None
         self._pending: dict | None = None
-        self.header = header_record(network, command, run, world_scene(world, world_name))
+        self._header = (command, run, world_name)
+        self.header: dict[str, Any] | None = None
 
-    def start(self) -> None:
-        """Write the header: before the run, so that a run of no tick has one too."""
-        self.sink.write(self.header)
+    def _start(self) -> None:
+        """Write the header once the run has begun (its first tree or tick, or its end):
+        the scene is then the world as reset for this run (a MiniGrid layout depends on the
+        seed), and the objects a scene lists where they start."""
+        if self.header is None:
+            command, run, world_name = self._header
+            self.header = header_record(self.network, command, run, world_scene(self.world, world_name))
+            self.sink.write(self.header)
 
     def on_tree(self, tree) -> None:
         from bndsl.runtime.trace_tree import tree_record
 
+        self._start()
         self.decision = 0 if self.decision is None else self.decision + 1
         plan = self.plan or ir.Plan()
         tick = tree.root.network_state.tick + 1
@@ -76,6 +83,7 @@ class RunTrace:
             self._pending = None
 
     def on_tick(self, result: TickResult) -> None:
+        self._start()
         self._flush()
         record = trace_record(self.interpreter, result)
         truths = result.truths.tolist()
@@ -104,6 +112,7 @@ class RunTrace:
         self.sink.flush()
 
     def close(self) -> None:
+        self._start()
         self._flush()
         self.sink.flush()
         close = getattr(self.sink, "close", None)

@@ -14,6 +14,9 @@ worlds shipped here are described from outside when they have no such methods:
 - anything else: ``{"kind": "opaque", "world": NAME}``; the viewer then shows the true
   propositions that every tick record holds, and a world's own ``state()`` as JSON (or, when
   it has a ``text`` string, an ASCII rendering, as that text).
+
+A world's own scene with a ``grid`` (spec/worlds.md section 5; the MiniGrid hosts) is drawn
+as a grid of cells with its objects and the agent.
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ def write_long_trace(path: Path, ticks: int) -> None:
     with open(path, "w", encoding="utf-8") as stream:
         trace = RunTrace(JsonLinesSink(stream), network, interpreter, world, "khepera",
                          run={"world": "khepera", "seed": 1, "plan": False, "max_ticks": ticks})
-        trace.start()
         record = run(network, world, interpreter=interpreter, seed=1, max_ticks=ticks, on_tick=trace.on_tick,
                      detect_livelock=False)
+        trace.close()
     assert record.ticks == ticks, record.stop

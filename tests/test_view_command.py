@@ -121,3 +121,26 @@ def test_a_symbolic_frame_lists_the_propositions(tmp_path, capsys):
     assert main(["view", str(trace), "--frame", "2", "-o", str(svg)]) == 0
     text = svg.read_text()
     assert "state propositions" in text and "hand_is_empty" in text and "tick 2, selected" in text
+
+
+def test_a_minigrid_trace_carries_the_grid_and_its_frame_draws_it(tmp_path, capsys):
+    """The header's grid is the layout the seed reset (walls, the key and the locked door
+    where they start), each tick's state the agent and the objects after its skill."""
+    import jsonschema
+
+    trace, svg = tmp_path / "unlock.jsonl", tmp_path / "unlock.svg"
+    program = str(ROOT / "examples" / "minigrid" / "unlock.bn")
+    assert main(["run", program, "--world", "gym:MiniGrid-Unlock-v0", "--seed", "1", "--trace", str(trace)]) == 0
+    records = [json.loads(line) for line in trace.read_text().splitlines()]
+    validator = jsonschema.Draft202012Validator(json.loads((ROOT / "spec" / "trace.schema.json").read_text()))
+    for record in records:
+        validator.validate(record)
+    grid = records[0]["scene"]["grid"]
+    walls = {(c["x"], c["y"]) for c in grid["cells"] if c["type"] == "wall"}
+    assert {(x, 0) for x in range(grid["width"])} <= walls and len(walls) > 2 * grid["width"]
+    assert sorted(o["type"] for o in grid["objects"]) == ["door", "key"] and len(grid["agent"]) == 3
+    ticks = records[1:]
+    assert ticks[-1]["world"]["objects"][0]["state"] == "open" and ticks[-1]["world"]["carrying"] == "purple key"
+    assert main(["view", str(trace), "--frame", "3", "-o", str(svg)]) == 0
+    x, y, _ = ticks[2]["world"]["agent"]
+    assert f"agent x {x}, y {y}, facing" in svg.read_text()

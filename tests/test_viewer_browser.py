@@ -27,6 +27,7 @@ ROOT = Path(__file__).resolve().parent.parent
 KHEPERA = str(ROOT / "examples" / "khepera.bn")
 ROBOT = str(ROOT / "examples" / "two_handed_robot.bn")
 GOLDEN = ROOT / "spec" / "conformance" / "khepera" / "expected.jsonl"
+DOORKEY = str(ROOT / "examples" / "minigrid" / "doorkey.bn")
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
          "--disable-component-update", "--disable-sync", "--no-first-run"]
@@ -189,6 +190,42 @@ def test_symbolic_planned_trace_shows_counts_and_trees(open_page, tmp_path, caps
         assert true == {name for name, count in record["world"]["counts"].items() if count > 0}
         page.keyboard.press("ArrowRight")
     assert page.locator("#graph-svg .node.behavior").count() == 10
+    not_blank(page.screenshot())
+
+
+def test_a_minigrid_experiment_shows_the_grid_and_the_plan_trees(open_page, tmp_path, capsys):
+    """An experiment's planned first trial: the grid (agent, what it carries, the door) and
+    the tree of each tick's decision, read back against the trace."""
+    out = tmp_path / "out"
+    assert main(["experiment", DOORKEY, "--world", "gym:MiniGrid-DoorKey-5x5-v0", "--trials", "1",
+                 "--workers", "0", "--out", str(out), "--no-plots"]) == 0
+    capsys.readouterr()
+    records = [json.loads(line) for line in (out / "traces" / "trial-0-planning.jsonl").read_text().splitlines()]
+    ticks = [r for r in records if "record" not in r]
+    trees = {r["decision"]: r for r in records if r.get("record") == "tree"}
+    assert trees and ticks[-1]["world"]["reward"] > 0
+    page = open_page(write_page(out, tmp_path))
+    page.select_option("#trace-select", index=1)          # the traces in name order: network, planning
+    cell = int(page.get_attribute("#grid-canvas", "data-cell"))
+
+    def pixel(x: float, y: float) -> list[int]:
+        return page.evaluate(f"Array.from(document.getElementById('grid-canvas').getContext('2d')"
+                             f".getImageData({int(x * cell)}, {int(y * cell)}, 1, 1).data.slice(0, 3))")
+
+    for record in ticks:
+        x, y, _ = record["world"]["agent"]
+        assert text(page, "#insp-selected") == record["selected"]
+        assert text(page, "#grid-agent").startswith(f"x {x}, y {y}, facing")
+        assert text(page, "#grid-carrying") == (record["world"]["carrying"] or "nothing")
+        red, green, blue = pixel(x + 0.5, y + 0.5)                  # the agent, drawn in its cell
+        assert red > 180 and green < 90 and blue < 90
+        door = next(o for o in record["world"]["objects"] if o["type"] == "door")
+        if [door["x"], door["y"]] != [x, y]:
+            assert (min(pixel(door["x"] + 0.5, door["y"] + 0.5)) > 240) == (door["state"] == "open")
+        tree = trees[record["decision"]]
+        assert text(page, "#tree-caption").startswith(f"decision {tree['decision']} at tick {tree['tick']}:")
+        assert page.locator("#tree-body svg .tnode.chosen").count() == len(tree["sequence"]) + 1
+        page.keyboard.press("ArrowRight")
     not_blank(page.screenshot())
 
 

@@ -3,7 +3,8 @@
 `bnc view TRACE --frame N -o F.png|svg` draws what the page shows at tick N (the link
 graph coloured by activation with the selected behavior ringed and the true sensors
 filled; the Khepera arena with the trajectory so far, the robot, its heading and IR rays,
-or the state propositions of a symbolic world) so a CI job can attach it to a report
+a grid world's cells, objects and agent (MiniGrid), or the state propositions of a
+symbolic world) so a CI job can attach it to a report
 without a browser.
 """
 
@@ -31,7 +32,8 @@ def render_frame(trace: LoadedTrace, index: int, path: str, fmt: str) -> None:
     layout = layered_layout(graph)
     scene = header.get("scene") or None
     width, height, scale = figure_size(layout, legend_rows=5)
-    world_panel = scene is not None and scene.get("kind") in ("khepera", "symbolic") or "true" in record
+    grid = scene is not None and isinstance(scene.get("grid"), dict)
+    world_panel = grid or scene is not None and scene.get("kind") in ("khepera", "symbolic") or "true" in record
     figure = plt.figure(figsize=(width + (6.0 if world_panel else 0.0), max(height, 6.5 if world_panel else 0)))
     share = width / (width + (6.0 if world_panel else 0.0))
     ax = figure.add_axes((0.01, 0.22, share - 0.02, 0.7))
@@ -42,7 +44,9 @@ def render_frame(trace: LoadedTrace, index: int, path: str, fmt: str) -> None:
                  f"{record['selected'] or '(none)'}, θ = {theta:.4f}, {record['rounds']} rounds", fontsize=10)
     if world_panel:
         world_ax = figure.add_axes((share + 0.01, 0.1, 1.0 - share - 0.02, 0.8))
-        if scene is not None and scene.get("kind") == "khepera":
+        if grid:
+            draw_grid(world_ax, scene, ticks, index)
+        elif scene is not None and scene.get("kind") == "khepera":
             draw_khepera(world_ax, scene, ticks, index)
         else:
             draw_propositions(world_ax, record)
@@ -92,6 +96,70 @@ def draw_khepera(ax, scene: Mapping[str, Any], ticks: list[dict[str, Any]], inde
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.04), ncol=3, frameon=False)
     ax.set_xticks([])
     ax.set_yticks([])
+
+
+HEADINGS = ("east", "south", "west", "north")
+
+
+def draw_grid(ax, scene: Mapping[str, Any], ticks: list[dict[str, Any]], index: int) -> None:
+    """A grid world (spec/worlds.md: a scene's ``grid``) at tick ``index``: fixed cells,
+    the objects, the agent's cells so far and the agent, facing its way; rows grow down."""
+    from matplotlib.patches import Circle, Polygon, Rectangle
+
+    grid = scene["grid"]
+    width, height = grid["width"], grid["height"]
+    state = ticks[index].get("world") or {}
+    for cell in grid["cells"]:
+        colour = {"wall": "dimgray", "lava": "darkorange"}.get(cell["type"], cell.get("color") or "gray")
+        ax.add_patch(Rectangle((cell["x"], cell["y"]), 1, 1, color=colour,
+                               alpha=0.35 if cell["type"] == "floor" else 1.0))
+        if cell["type"] == "goal":
+            ax.text(cell["x"] + 0.5, cell["y"] + 0.5, "G", color="white", ha="center", va="center", fontsize=9)
+    for item in state.get("objects", grid.get("objects", [])):
+        x, y, colour = item["x"], item["y"], item.get("color") or "gray"
+        if item["type"] == "door":
+            door_state = item.get("state")
+            if door_state == "locked":
+                ax.add_patch(Rectangle((x + 0.03, y + 0.03), 0.94, 0.94, color=colour))
+            elif door_state == "closed":
+                ax.add_patch(Rectangle((x + 0.06, y + 0.06), 0.88, 0.88, fill=False, edgecolor=colour, linewidth=2))
+            else:
+                ax.add_patch(Rectangle((x + 0.03, y + 0.03), 0.94, 0.15, fill=False, edgecolor=colour, linewidth=2))
+        elif item["type"] == "key":
+            ax.add_patch(Circle((x + 0.5, y + 0.32), 0.16, fill=False, edgecolor=colour, linewidth=2))
+            ax.add_patch(Rectangle((x + 0.45, y + 0.45), 0.1, 0.4, color=colour))
+        elif item["type"] == "ball":
+            ax.add_patch(Circle((x + 0.5, y + 0.5), 0.32, color=colour))
+        else:
+            ax.add_patch(Rectangle((x + 0.15, y + 0.15), 0.7, 0.7, fill=False, edgecolor=colour, linewidth=2))
+            ax.text(x + 0.5, y + 0.5, item["type"], ha="center", va="center", fontsize=6)
+    path = [grid["agent"]] if grid.get("agent") else []
+    path += [t["world"]["agent"] for t in ticks[:index + 1] if "agent" in (t.get("world") or {})]
+    if path:
+        ax.plot([p[0] + 0.5 for p in path], [p[1] + 0.5 for p in path], color="tab:red", linestyle=":",
+                linewidth=1.2, label="the agent's cells so far (one point per tick)")
+    agent = state.get("agent") or grid.get("agent")
+    if agent is not None:
+        x, y, direction = agent
+        dx, dy = ((1, 0), (0, 1), (-1, 0), (0, -1))[direction % 4]
+        cx, cy, r = x + 0.5, y + 0.5, 0.38
+        tip = (cx + dx * r, cy + dy * r)
+        left = (cx - dx * r * 0.8 - dy * r * 0.75, cy - dy * r * 0.8 + dx * r * 0.75)
+        right = (cx - dx * r * 0.8 + dy * r * 0.75, cy - dy * r * 0.8 - dx * r * 0.75)
+        ax.add_patch(Polygon([tip, left, right], closed=True, facecolor="tab:red", edgecolor="black",
+                             label="agent, facing"))
+        carrying = state.get("carrying")
+        ax.set_title(f"agent x {x}, y {y}, facing {HEADINGS[direction % 4]}; carrying {carrying or 'nothing'}",
+                     fontsize=9)
+    ax.set_xlim(0, width)
+    ax.set_ylim(height, 0)
+    ax.set_aspect("equal")
+    ax.set_xticks(range(width + 1), minor=True)
+    ax.set_yticks(range(height + 1), minor=True)
+    ax.set_axisbelow(True)
+    ax.grid(which="minor", color="#e2e2e2", linewidth=0.6)
+    ax.tick_params(which="both", length=0, labelbottom=False, labelleft=False)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=2, frameon=False)
 
 
 def draw_propositions(ax, record: Mapping[str, Any]) -> None:

@@ -30,6 +30,8 @@ from typing import Any, Callable
 import minigrid  # noqa: F401  (registers the MiniGrid environments with Gymnasium)
 from minigrid.core.world_object import Door, Goal, Key
 
+from bndsl.runtime.worlds.minigrid_scene import agent, grid_objects, grid_scene
+
 LEFT, RIGHT, FORWARD, PICKUP, DROP, TOGGLE = range(6)
 DIRECTIONS = ((1, 0), (0, 1), (-1, 0), (0, -1))
 SKILLS = {1: "go_to_key", 2: "pick_up", 3: "go_to_door", 4: "open_door", 5: "go_to_goal", 6: "drop",
@@ -192,13 +194,14 @@ class MiniGridHost:
 
     def scene(self, env) -> dict[str, Any]:
         game = env.unwrapped
-        return {"width": game.grid.width, "height": game.grid.height, "mission": game.mission}
+        return {"width": game.grid.width, "height": game.grid.height, "mission": game.mission,
+                "grid": grid_scene(game)}
 
     def state(self, env) -> dict[str, Any]:
         game = env.unwrapped
         carrying = game.carrying
-        return {"agent": [int(game.agent_pos[0]), int(game.agent_pos[1]), int(game.agent_dir)],
-                "carrying": None if carrying is None else f"{carrying.color} {carrying.type}"}
+        return {"agent": agent(game), "carrying": None if carrying is None else f"{carrying.color} {carrying.type}",
+                "objects": grid_objects(game)}
 
     def optimum(self, env) -> int | None:
         return shortest_solution(env.unwrapped, self.success, self.target(env), self.door_at, self.drops)

@@ -275,7 +275,6 @@ def _trace(args, network, interpreter, world, plan):
                        world_options(args), backend=args.backend, rule=getattr(interpreter, "rule", None))
     trace = RunTrace(_Tee(sinks, files), network, interpreter, world, args.world, command="run", run=run,
                      terms=args.terms, plan=plan if args.plan else None)
-    trace.start()
     return trace, live
 
 

@@ -288,8 +288,9 @@
   function buildWorld(trace) {
     const scene = trace.header.scene;
     const body = $("world-body");
-    world.kind = scene ? scene.kind : null;
-    $("world-title").textContent = "world" + (scene ? `: ${scene.kind}${scene.layout ? " (" + scene.layout + ")" : ""}` : "");
+    world.kind = scene ? (scene.grid ? "grid" : scene.kind) : null;
+    $("world-title").textContent = "world" + (scene ? `: ${scene.env_id || scene.kind}${scene.layout ? " (" + scene.layout + ")" : ""}` +
+      (scene.mission ? ` · “${scene.mission}”` : "") : "");
     $("world-legend").innerHTML = "";
     if (world.kind === "khepera") {
       body.innerHTML = `<canvas id="world-canvas" width="520" height="520"></canvas>
@@ -326,11 +327,99 @@
         <span><span style="color:#d4b000">■</span> recharge area</span><span><span style="color:orange">★</span> light</span>
         ${scene.near_light ? `<span><span style="color:orange">┈◯</span> light_dist &lt; ${scene.near_light} mm (near_recharge_area)</span>` : ""}
         <span><span style="color:#1f77b4">—</span> trajectory so far</span><span><span style="color:#d62728">—</span> IR rays (length: reading)</span>`;
+    } else if (world.kind === "grid") {
+      buildGrid(scene);
     } else if (world.kind === "symbolic") {
       body.innerHTML = `<div id="props"></div><p class="muted">state propositions: counts at the tick (yellow: true)</p>`;
     } else {
       body.innerHTML = `<div id="props"></div><pre id="world-state" class="muted"></pre>`;
     }
+  }
+
+  /* ---- a grid world (spec/worlds.md: a scene's ``grid``, e.g. MiniGrid) ------------- */
+
+  const HEADINGS = ["east (+x)", "south (+y)", "west (−x)", "north (−y)"];
+
+  function buildGrid(scene) {
+    const g = scene.grid;
+    const cell = Math.max(8, Math.floor(Math.min(520 / g.width, 420 / g.height)));
+    $("world-body").innerHTML = `<canvas id="grid-canvas" width="${g.width * cell}" height="${g.height * cell}"
+      data-cell="${cell}"></canvas><dl class="readout" id="grid-readout"></dl><div id="props"></div>`;
+    const img = document.createElement("canvas");
+    img.width = g.width * cell; img.height = g.height * cell;
+    const c = img.getContext("2d");
+    c.fillStyle = "#fafafa"; c.fillRect(0, 0, img.width, img.height);
+    c.strokeStyle = "#e2e2e2"; c.lineWidth = 1;
+    for (let x = 0; x <= g.width; x++) { c.beginPath(); c.moveTo(x * cell + 0.5, 0); c.lineTo(x * cell + 0.5, img.height); c.stroke(); }
+    for (let y = 0; y <= g.height; y++) { c.beginPath(); c.moveTo(0, y * cell + 0.5); c.lineTo(img.width, y * cell + 0.5); c.stroke(); }
+    for (const it of g.cells) {
+      c.fillStyle = it.type === "wall" ? "#6b6b6b" : it.type === "lava" ? "#ff8c00" : it.color || "#999";
+      c.globalAlpha = it.type === "floor" ? 0.35 : 1;
+      c.fillRect(it.x * cell, it.y * cell, cell, cell);
+      c.globalAlpha = 1;
+      if (it.type === "goal") { c.fillStyle = "#fff"; c.font = `${Math.floor(cell / 2)}px sans-serif`;
+        c.textAlign = "center"; c.textBaseline = "middle"; c.fillText("G", (it.x + 0.5) * cell, (it.y + 0.5) * cell); }
+    }
+    world.grid = { cell, image: img, scene: g };
+    $("world-legend").innerHTML = `<span>■ <span style="color:#6b6b6b">wall</span></span>
+      <span><span style="color:green">■</span> goal</span><span>▮ door (filled: locked, outline: closed, open: a thin frame)</span>
+      <span>⚷ key</span><span>● ball</span><span>⊠ box</span><span><span style="color:#d62728">▶</span> agent, facing</span>
+      <span><span style="color:#d62728">┈</span> its cells so far (one point per tick)</span>`;
+  }
+
+  function drawGridObject(c, o, cell) {
+    const x = o.x * cell, y = o.y * cell, m = cell / 2;
+    c.fillStyle = o.color || "#999"; c.strokeStyle = o.color || "#999"; c.lineWidth = Math.max(2, cell / 12);
+    if (o.type === "door") {
+      if (o.state === "locked") { c.fillRect(x + 1, y + 1, cell - 2, cell - 2); c.strokeStyle = "#000"; c.lineWidth = 1;
+        c.strokeRect(x + cell * 0.7, y + m - 2, cell * 0.15, 4); }
+      else if (o.state === "closed") { c.strokeRect(x + 2, y + 2, cell - 4, cell - 4);
+        c.beginPath(); c.moveTo(x + cell * 0.75, y + m); c.lineTo(x + cell * 0.9, y + m); c.stroke(); }
+      else { c.strokeRect(x + 1, y + 1, cell - 2, cell * 0.15); }
+    } else if (o.type === "key") {
+      c.beginPath(); c.arc(x + m, y + cell * 0.32, cell * 0.16, 0, 2 * Math.PI); c.stroke();
+      c.fillRect(x + m - cell * 0.05, y + cell * 0.45, cell * 0.1, cell * 0.4);
+      c.fillRect(x + m, y + cell * 0.7, cell * 0.18, cell * 0.08);
+    } else if (o.type === "ball") {
+      c.beginPath(); c.arc(x + m, y + m, cell * 0.32, 0, 2 * Math.PI); c.fill();
+    } else if (o.type === "box") {
+      c.strokeRect(x + cell * 0.15, y + cell * 0.15, cell * 0.7, cell * 0.7);
+      c.beginPath(); c.moveTo(x + cell * 0.15, y + m); c.lineTo(x + cell * 0.85, y + m); c.stroke();
+    } else {
+      c.globalAlpha = 0.6; c.fillRect(x + 3, y + 3, cell - 6, cell - 6); c.globalAlpha = 1;
+    }
+  }
+
+  function renderGrid(trace, i, rec) {
+    const { cell, image, scene } = world.grid;
+    const canvas = $("grid-canvas"), c = canvas.getContext("2d");
+    c.drawImage(image, 0, 0);
+    const state = rec.world || {};
+    for (const o of state.objects || scene.objects || []) drawGridObject(c, o, cell);
+    // the agent's cells tick by tick (a skill may walk many cells in one tick)
+    c.strokeStyle = "#d62728"; c.lineWidth = 1.5; c.setLineDash([3, 3]); c.beginPath();
+    const start = scene.agent;
+    if (start) c.moveTo((start[0] + 0.5) * cell, (start[1] + 0.5) * cell);
+    for (let j = 0; j <= i; j++) {
+      const a = trace.ticks[j].world && trace.ticks[j].world.agent;
+      if (a) c.lineTo((a[0] + 0.5) * cell, (a[1] + 0.5) * cell);
+    }
+    c.stroke(); c.setLineDash([]);
+    const a = state.agent || start;
+    if (a) {
+      const cx = (a[0] + 0.5) * cell, cy = (a[1] + 0.5) * cell, r = cell * 0.38;
+      const angle = [0, Math.PI / 2, Math.PI, -Math.PI / 2][a[2]] || 0;
+      c.save(); c.translate(cx, cy); c.rotate(angle);
+      c.fillStyle = "#d62728"; c.strokeStyle = "#000"; c.lineWidth = 1;
+      c.beginPath(); c.moveTo(r, 0); c.lineTo(-r * 0.8, -r * 0.75); c.lineTo(-r * 0.8, r * 0.75); c.closePath();
+      c.fill(); c.stroke(); c.restore();
+    }
+    const rows = [["agent", "grid-agent", a ? `x ${a[0]}, y ${a[1]}, facing ${HEADINGS[a[2]] || a[2]}` : "(unknown)"],
+                  ["carrying", "grid-carrying", state.carrying === undefined ? "–" : state.carrying || "nothing"]];
+    for (const key of ["env_steps", "reward", "return"])
+      if (state[key] !== undefined) rows.push([key.replace("_", " "), "grid-" + key, fixed(state[key], key === "env_steps" ? 0 : 4)]);
+    $("grid-readout").innerHTML = rows.map(([k, id, v]) => `<dt>${k}</dt><dd id="${id}">${v}</dd>`).join("");
+    $("props").innerHTML = (rec.true || []).map((n) => `<span class="true">${n}</span>`).join("") || "<span>(no sensor true)</span>";
   }
 
   const STRIDE = 1000;
@@ -409,6 +498,8 @@
         `<dt>battery</dt><dd id="insp-battery">${fixed(st.battery, 3)}</dd>` +
         `<dt>light distance</dt><dd>${fixed(st.light_dist, 1)} mm${st.in_area ? " · in the recharge area" : ""}</dd>` +
         `<dt>IR</dt><dd>${st.ir.map((v) => fixed(v, 0)).join(" ")}</dd>`;
+    } else if (world.kind === "grid") {
+      renderGrid(trace, i, rec);
     } else if (world.kind === "symbolic" && rec.world) {
       const counts = rec.world.counts || {};
       $("props").innerHTML = Object.keys(counts).map((name) =>
@@ -504,6 +595,9 @@
       const cls = "tnode" + (n.chosen ? " chosen" : "") + (n.stop === "transposition" ? " transposition" : "") + (it.pruned ? " pruned" : "");
       const g = svg("g", { class: cls, transform: `translate(${x},${y})` }, root);
       svg("rect", { x: -dx / 2 + 3, y: -11, width: dx - 6, height: 24, rx: 3 }, g);
+      svg("title", {}, g).textContent = `${n.behavior === null ? "root" : n.behavior}: activation ${fixed(n.activation, 4)}` +
+        (n.goals_achieved !== undefined ? `, ${n.goals_achieved} goals achieved` : "") + (n.stop ? `, leaf (${n.stop})` : "") +
+        (n.score !== undefined ? `, score ${[].concat(n.score).map((v) => fixed(v, 3)).join(", ")}` : "");
       const t1 = svg("text", { "text-anchor": "middle", y: -1 }, g);
       t1.textContent = n.behavior === null ? "root (tick " + tree.tick + ")" : n.behavior;
       const t2 = svg("text", { "text-anchor": "middle", y: 10, fill: "#555" }, g);
