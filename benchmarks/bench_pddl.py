@@ -9,6 +9,8 @@ as an independent check (on the domains without equality and negative preconditi
 which it does not read: `strips_only`).  A planned run whose trees use more than two
 minutes of CPU is cut off (`cut`).  Times are CPU time of this process per decision (one tree built)
 and in total; the machine is shared, so wall time would mostly measure the others.
+`ticks` counts the network ticks the searches ran besides each decision's real tick: the
+search ticks a node only where more behaviors are executable than the breadth keeps.
 
     python benchmarks/bench_pddl.py [--quick]     # --quick: instances of up to 50 operators
 """
@@ -103,7 +105,7 @@ def measure(instance, domain: Path, problem: Path, max_operators: int | None = N
         "alone_behavior": alone_pattern(alone),
         "planned": planned.selections if planned is not None and planned.achieved else None,
         "cut": planned is None,
-        "decisions": len(trees), "expanded": sum(t.expanded for t in trees),
+        "decisions": len(trees), "expanded": sum(t.expanded for t in trees), "ticks": sum(t.ticks for t in trees),
         "ms_per_decision": 1000 * sum(cpu) / len(cpu) if cpu else 0.0,
         "ms_total": 1000 * sum(cpu),
     }
@@ -129,13 +131,13 @@ def show(value) -> str:
 
 def table(rows: list[dict]) -> str:
     lines = ["| instance | ops | optimum (BFS) | pyperplan BFS | network alone | with planning | decisions "
-             "| expanded | CPU ms / decision | CPU ms total |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| expanded | ticks | CPU ms / decision | CPU ms total |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         alone = show(r["alone"]) if r["alone"] is not None else f"fails ({r['alone_behavior']})"
         planned = show(r["planned"]) if r["planned"] is not None else ("cut" if r["cut"] else "fails")
         lines.append(f"| {r['name']} | {r['operators']} | {show(r['optimum'])} | {show(r['pyperplan'])} | {alone} "
-                     f"| {planned} | {r['decisions']} | {r['expanded']} | {r['ms_per_decision']:.1f} "
+                     f"| {planned} | {r['decisions']} | {r['expanded']} | {r['ticks']} | {r['ms_per_decision']:.1f} "
                      f"| {r['ms_total']:.0f} |")
     return "\n".join(lines)
 

@@ -58,30 +58,44 @@ class SearchNode:
     the goal activations there (``evaluation`` keeps the converted inputs, counts, sensor
     truths and goals, computed once per node and reused by its tick and its score).
     ``tick`` is this node's own `Spread` once expanded.
+
+    The best-first search (`runtime.search`) runs a node's tick only where the ranking
+    decides something, so its nodes may leave ``network_state``, ``observation`` and the
+    activation unset: ``resolve`` (the search's) then computes the parent's tick on the
+    first read of ``activation``.
     """
 
     parent: SearchNode | None
     behavior: int | None
     depth: int
-    network_state: State
+    network_state: State | None
     model_state: Any
-    observation: Observation
-    activation: float
-    goals: tuple[float, ...]
+    observation: Observation | None
+    known_activation: float | None
+    goals: tuple[float, ...] = ()
     evaluation: tuple | None = field(default=None, repr=False)
     tick: Any = None
     children: list[SearchNode] = field(default_factory=list)
     stop: str | None = None
-    """Why this node is a leaf: depth, dead_end, goals, or transposition."""
+    """Why this node is a leaf: depth, dead_end, goals, transposition or frontier."""
     score: Any = None
     twin: SearchNode | None = None
     """For a transposition leaf, the earlier node with the same state and depth."""
-
-    achieved: int = field(init=False)
-    """How many goals are achieved (activation 0) here."""
+    achieved: int = -1
+    """How many goals are achieved (activation 0) here (counted from ``goals`` unless given)."""
+    resolve: Any = field(default=None, repr=False)
+    """The function giving a node's tick, for a node whose activation is read later."""
 
     def __post_init__(self) -> None:
-        self.achieved = self.goals.count(0.0)
+        if self.achieved < 0:
+            self.achieved = self.goals.count(0.0)
+
+    @property
+    def activation(self) -> float:
+        """a_ij: this node's behavior's activation in its parent's tick (0 at the root)."""
+        if self.known_activation is None:
+            self.known_activation = float(self.resolve(self.parent).activation[self.behavior])
+        return self.known_activation
 
     def path(self) -> list[SearchNode]:
         """The nodes from the root's first child down to this one."""
@@ -109,6 +123,9 @@ class SearchTree:
     score_mode: str
     nodes: int = 0
     expanded: int = 0
+    ticks: int = 0
+    """Network ticks the build ran (the best-first search runs fewer than it expands; the
+    decision's real tick, reused at the root, is not counted)."""
     leaves: int = 0
     transposition_hits: int = 0
     seconds: float = 0.0
@@ -328,6 +345,7 @@ class Planner:
                 grow(self._child(node, behavior))
 
         grow(root, root_tick)
+        tree.ticks = tree.expanded - (root_tick is not None and root.tick is root_tick)
         tree.seconds = time.perf_counter() - started
         tree.cpu_seconds = time.process_time() - cpu_started
         return tree

@@ -97,6 +97,17 @@ def test_plan_text_marks_the_chosen_path(capsys):
     assert lines[-1] == "chosen: first -> second -> third"
 
 
+def test_plan_header_names_what_ends_the_search(capsys, tmp_path):
+    from test_search import instance
+
+    instance(tmp_path, 3, 4, 2000)          # writes d.pddl and p.pddl
+    assert bnc(capsys, "import", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "-o", str(tmp_path / "p.bn"))[0] == 0
+    status, out, _ = bnc(capsys, "plan", str(tmp_path / "p.bn"))
+    assert status == 0
+    header = out.splitlines()[0]
+    assert header.startswith("p: best first, budget 50000 expansions, breadth 16; ") and "depth" not in header
+
+
 def test_plan_json_and_dot_show_the_same_tree(capsys):
     status, out, _ = bnc(capsys, "plan", ROBOT, "--format", "json", "--depth", "3")
     tree = json.loads(out)

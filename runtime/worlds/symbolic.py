@@ -19,6 +19,7 @@ from typing import Any, Hashable, Mapping
 from bndsl import ir
 from bndsl.runtime.forward_model import Controller, ForwardModel, Observation, Outputs
 from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.strips import StripsProblem
 from bndsl.runtime.worlds import World
 
 Counts = tuple[int, ...]
@@ -52,6 +53,43 @@ class SymbolicModel(ForwardModel):
         return state
 
 
+class StripsModel(ForwardModel):
+    """The symbolic model of a STRIPS network (`runtime.strips`): a state is the bitset of
+    true propositions.  It predicts exactly what `SymbolicModel` predicts (its observation
+    holds the same 0/1 counts), and ``strips`` lets the best-first search read states
+    without observing them."""
+
+    predicts_inputs = False
+
+    def __init__(self, strips: StripsProblem, counts: Counts):
+        self.strips = strips
+        self.start = strips.bits(counts)
+
+    def initial(self) -> int:
+        return self.start
+
+    def predict(self, state: int, behavior: int, controller: Controller | None) -> int:
+        return self.strips.successor(state, behavior)
+
+    def observe(self, state: int) -> Observation:
+        return Observation({}, self.strips.counts(state))
+
+    def key(self, state: int) -> Hashable:
+        return state
+
+
+def symbolic_model(interpreter: Interpreter, counts: Counts, inputs: Mapping[str, Any] | None = None,
+                   strips: StripsProblem | None = None) -> SymbolicModel | StripsModel:
+    """The forward model of a symbolic world in ``counts``: the bitset model when the
+    network is a STRIPS problem (``strips``, if already derived) and no count exceeds 1,
+    else the counting model."""
+    if not inputs and all(c <= 1 for c in counts):
+        strips = strips or StripsProblem.of(interpreter.network)
+        if strips is not None:
+            return StripsModel(strips, counts)
+    return SymbolicModel(interpreter, counts, inputs)
+
+
 class SymbolicWorld(World):
     """`bnc run --world symbolic`: the counts, changed by the selected behavior's effects.
 
@@ -67,6 +105,7 @@ class SymbolicWorld(World):
         self.network = network
         self.interpreter = Interpreter(network)
         self.counts: Counts = tuple(network.init)
+        self.strips = StripsProblem.of(network)
 
     def reset(self, seed: int) -> None:
         self.counts = tuple(self.network.init)
@@ -78,8 +117,8 @@ class SymbolicWorld(World):
         if selected is not None:
             self.counts = tuple(self.interpreter.apply_effects(self.counts, selected).tolist())
 
-    def forward_model(self) -> SymbolicModel:
-        return SymbolicModel(self.interpreter, self.counts)
+    def forward_model(self) -> SymbolicModel | StripsModel:
+        return symbolic_model(self.interpreter, self.counts, strips=self.strips)
 
     def summary(self) -> dict:
         true = [s.name for s, c in zip(self.network.sensors, self.counts) if s.is_state and c > 0]

@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
         network = load_or_report(args.file)
     except ProgramInvalid:
         return 1
-    from bndsl.runtime.worlds.symbolic import SymbolicModel
+    from bndsl.runtime.worlds.symbolic import symbolic_model
 
     interpreter = Interpreter(network)
     if args.world is not None:
@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
             interpreter.convert_inputs(inputs)
         except InputValueError as exc:
             raise InputError(f"--inputs: {exc}") from None
-        model = SymbolicModel(interpreter, counts, inputs)
+        model = symbolic_model(interpreter, counts, inputs)
     planner = Planner(interpreter, model, plan_settings(network, args))
     tree = planner.build(interpreter.initial_state())
     if args.output is not None and Path(args.output).suffix.lower() in PICTURE_SUFFIXES:
@@ -200,7 +200,11 @@ def _score_text(score: Any) -> str:
 
 def _header(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
     p = planner.plan_settings
-    return (f"{network.name}: breadth {p.breadth}, depth {p.depth}, score {tree.score_mode}; "
+    if p.budget > 0:        # best first: the budget and the goals end the search, no depth or leaf score
+        governs = f"best first, budget {p.budget} expansions, breadth {p.breadth}"
+    else:
+        governs = f"breadth {p.breadth}, depth {p.depth}, score {tree.score_mode}"
+    return (f"{network.name}: {governs}; "
             f"{tree.nodes} nodes, {tree.expanded} expanded, {tree.leaves} leaves, "
             f"{tree.transposition_hits} transpositions, {tree.seconds * 1000:.2f} ms")
 
