@@ -44,6 +44,7 @@ import numpy as np
 
 from bndsl.runtime.interpreter import State
 from bndsl.runtime.selection import rank
+from bndsl.runtime.strips import StripsProblem
 
 # `bndsl.runtime.planner` calls this module from `Planner.build` and hands itself in: the
 # planner's node and tree types are only named here, never imported (no import cycle).
@@ -61,23 +62,26 @@ class _Facts:
     """What the search reads of a model state without the network's tick: the executable
     behaviors, the goals achieved and the initial bound.  From bits when the model is a
     STRIPS problem (`runtime.strips`), else from the observation through the interpreter
-    (its sensor truths and goals, and the links of that truth pattern for executability)."""
+    (its sensor truths and goals, and `Topology.executable` on those truths); a STRIPS
+    network searched through the counting model gets the same landmark bound from the
+    observed counts, so both models build the same tree."""
 
     def __init__(self, planner: "Planner"):
         self.planner = planner
         self.strips = getattr(planner.model, "strips", None)
+        self.landmarks = self.strips or StripsProblem.of(planner.network)
         self.divisor = goal_bound_divisor(planner)
         self.goals = len(planner.network.goals)
 
     def read(self, node: "SearchNode") -> list[int]:
-        """``node``'s executable behaviors in declaration order; sets ``node.achieved``
-        (and keeps the evaluation on a node without bits)."""
+        """``node``'s executable behaviors in declaration order (keeping the evaluation on
+        a node without bits)."""
         if self.strips is not None:
             return self.strips.executable(node.model_state)
         planner = self.planner
         if node.evaluation is None:
             node.evaluation = planner._evaluate(planner.model.observe(node.model_state))
-        return np.flatnonzero(planner.interpreter.links(node.evaluation[2])[0].executable).tolist()
+        return np.flatnonzero(planner.interpreter.topology.executable(node.evaluation[2])).tolist()
 
     def achieved(self, model_state: Any) -> tuple[int, tuple | None]:
         """The goals achieved in ``model_state`` and the evaluation it took (None from bits)."""
@@ -87,10 +91,12 @@ class _Facts:
         evaluation = planner._evaluate(planner.model.observe(model_state))
         return evaluation[3].tolist().count(0.0), evaluation
 
-    def bound(self, model_state: Any, achieved: int) -> float:
+    def bound(self, model_state: Any, achieved: int, evaluation: tuple | None) -> float:
         base = math.ceil((self.goals - achieved) / self.divisor) if self.divisor else 0
         if self.strips is not None:
             return max(base, self.strips.bound(model_state))
+        if self.landmarks is not None and evaluation is not None:
+            return max(base, self.landmarks.bound(self.landmarks.bits(evaluation[1].tolist())))
         return base
 
 
@@ -142,11 +148,11 @@ def best_first(planner: "Planner", network_state: State, model_state: Any | None
     root_key = model.key(root.model_state)
     generated: dict[Hashable, int] = {} if root_key is None else {root_key: 0}
 
-    def bound(model_state: Any, achieved: int, key: Hashable | None) -> float:
-        base = facts.bound(model_state, achieved)
+    def bound(model_state: Any, achieved: int, evaluation: tuple | None, key: Hashable | None) -> float:
+        base = facts.bound(model_state, achieved, evaluation)
         return max(base, learned.get(key, 0)) if key is not None else base
 
-    root_h = bound(root.model_state, root.achieved, root_key)
+    root_h = bound(root.model_state, root.achieved, root.evaluation, root_key)
     frontier: list[tuple[float, float, int, "SearchNode", Hashable | None]] = [(root_h, root_h, 0, root, root_key)]
     order = 0
     expanded: list[tuple[int, Hashable | None]] = []
@@ -194,7 +200,7 @@ def best_first(planner: "Planner", network_state: State, model_state: Any | None
                                achieved=achieved, resolve=resolve)
             node.children.append(child)
             tree.nodes += 1
-            child_h = bound(predicted, achieved, child_key)
+            child_h = bound(predicted, achieved, evaluation, child_key)
             order += 1
             heapq.heappush(frontier, (depth + child_h, child_h, order, child, child_key))
         # An expanded node's evaluation has served its children; a later tick re-observes it.

@@ -131,3 +131,16 @@ def test_lazy_ticks_are_the_ticks_replayed_from_the_root(tmp_path):
             stack.append((child, interpreter.successor(state, tick, child.behavior)))
         checked += 1
     assert ranked_by_own_tick >= 10 and checked == min(60, tree.nodes)
+
+
+def test_the_best_first_tree_is_the_same_on_bits_and_on_counts(tmp_path):
+    """The bitset model is the fast door to the same search: the counting model of the
+    same STRIPS network (observed, evaluated by the interpreter) builds the same tree."""
+    for n, seed in ((4, 7), (5, 3)):
+        _, _, _, network = instance(tmp_path, n, seed, 2000)
+        interpreter = Interpreter(network)
+        trees = [Planner(interpreter, model, network.plan).build(interpreter.initial_state())
+                 for model in (SymbolicModel(interpreter, network.init), symbolic_model(interpreter, network.init))]
+        counted, bits = ((t.sequence, t.nodes, t.expanded, t.transposition_hits, t.leaves) for t in trees)
+        assert counted == bits and trees[1].best.stop == "goals"
+        assert [n.activation for n in trees[0].best.path()] == [n.activation for n in trees[1].best.path()]
