@@ -38,15 +38,17 @@ class AgentStep:
 
 
 class Agent:
-    """A behavior network with its state: ``Agent(path_or_network, rule=None)``."""
+    """A behavior network with its state: ``Agent(path_or_network, rule=None, engine=None,
+    backend="py")`` (``backend="c"`` runs its ticks in the compiled network)."""
 
-    def __init__(self, network: ir.Network | str | Path, rule: str | None = None, engine: str | None = None):
+    def __init__(self, network: ir.Network | str | Path, rule: str | None = None, engine: str | None = None,
+                 backend: str = "py"):
         if not isinstance(network, ir.Network):
             from bndsl import frontend
 
             network = frontend.load(network)
         self.network = network
-        self.interpreter = Interpreter(network, rule, engine=engine)
+        self.interpreter = Interpreter(network, rule, engine=engine, backend=backend)
         self.state: State = self.interpreter.initial_state()
 
     @classmethod

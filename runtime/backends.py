@@ -12,7 +12,8 @@ can be run by name whatever the network.  A backend module may define
 not exist yet, or whose `available()` is false, is reported as unavailable and the
 conformance runner skips it.
 
-To add a backend: add its entry and its engines here.
+To add a backend: add its entry here, and its engines and tick backend in
+`runtime.tick_backend`.
 """
 
 from __future__ import annotations
@@ -20,35 +21,17 @@ from __future__ import annotations
 import importlib
 from typing import Any, Callable, Iterable, Iterator, Mapping
 
-from bndsl import ir, rules
+from bndsl.runtime.tick_backend import ENGINE_NAMES, ENGINES, check_engine
+
+__all__ = ["BACKENDS", "ENGINES", "ENGINE_NAMES", "BackendUnavailable", "backend", "check_engine",
+           "trace_lines", "unavailable_reason"]
 
 BACKENDS: dict[str, str] = {
     "py": "bndsl.runtime.trace:run_trace",
     "c": "bndsl.runtime.c_backend:run_trace",
 }
 
-ENGINES: dict[str, tuple[str, ...]] = {
-    "py": ("numpy", "compiled"),
-    "c": ("general", "unrolled"),
-}
-"""Each backend's engine variants: the numpy loop and the generated Python kernels; the C
-list-walking loop and the written-out loop of small networks (mkc only)."""
-
-ENGINE_NAMES: tuple[str, ...] = tuple(name for names in ENGINES.values() for name in names)
-
 TraceRunner = Callable[..., Iterator[dict[str, Any]]]
-
-
-def check_engine(backend_name: str, engine: str | None, rule: str | None) -> None:
-    """ValueError when ``engine`` is not a variant of backend ``backend_name`` for
-    ``rule`` (the written-out C loop exists only for rules that have one)."""
-    if engine is None:
-        return
-    if engine not in ENGINES.get(backend_name, ()):
-        raise ValueError(f"engine `{engine}` is not one of backend `{backend_name}` "
-                         f"(expected one of {', '.join(ENGINES.get(backend_name, ()))})")
-    if engine == "unrolled" and not rules.get(rule).written_out:
-        raise ValueError(f"engine `unrolled` does not exist for rule `{rules.get(rule).name}`")
 
 
 class BackendUnavailable(Exception):

@@ -5,8 +5,9 @@ Two ways in, both over the sources `bndsl.codegen` writes:
 - `run_trace` (the ``"c"`` entry of `runtime.backends`, behind `bnc step --backend c` and
   the conformance runner): builds the `--main` driver as an executable, feeds it the input
   records as JSON Lines and parses the trace lines it prints.
-- `CInterpreter`: the network compiled to a shared library and loaded with ctypes behind the
-  interpreter's interface, so `bnc run --backend c` and the planner drive compiled code.
+- `CBackend`: the network compiled to a shared library and loaded with ctypes, the ``c``
+  tick backend (`runtime.tick_backend`) of the one interpreter, so `bnc run --backend c`
+  and the planner, its forward model's `do` blocks included, drive compiled code.
 
 Builds are cached by the SHA-256 of the sources and the compiler command, in
 ``$BNDSL_CACHE`` (default ``~/.cache/bndsl/c``), so a network is compiled once per machine
@@ -29,7 +30,7 @@ from typing import Any, Iterable, Iterator, Mapping, Sequence
 import numpy as np
 
 from bndsl import codegen, ir
-from bndsl.runtime.interpreter import Interpreter, Spread
+from bndsl.runtime.tick import Spread, State
 
 CC_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2")
 
@@ -242,10 +243,11 @@ class CompiledNetwork:
         self.n_sensors = len(network.sensors)
         self.n_goals = len(network.goals)
         self.n_input_values = sum(i.type.size or 1 for i in network.inputs)
+        self.array_inputs = tuple(i.type.size is not None for i in network.inputs)
 
     def raw(self, name: str, restype, argtypes: list) -> Any:
         """A second handle on ``NAME_name`` taking plain pointers: the per-tick calls of
-        `CInterpreter` pass cached addresses, and ndpointer's argument checks cost more than
+        `CBackend` pass cached addresses, and ndpointer's argument checks cost more than
         a tick of compiled code."""
         function = self.lib[f"{self.prefix}_{name}"]   # a new function object, not the one above
         function.restype, function.argtypes = restype, argtypes
@@ -257,16 +259,7 @@ class CompiledNetwork:
 
     def flat_inputs(self, values: Sequence[Any]) -> np.ndarray:
         """Converted input values (declaration order, tuples for arrays) as one double each."""
-        flat = np.empty(self.n_input_values)
-        k = 0
-        for value in values:
-            if isinstance(value, (tuple, list)):
-                flat[k:k + len(value)] = [float(v) for v in value]
-                k += len(value)
-            else:
-                flat[k] = float(value)
-                k += 1
-        return flat
+        return np.array(flatten(values, self.array_inputs), dtype=np.float64).reshape(self.n_input_values)
 
     def load_inputs(self, buffer: ctypes.Array, values: Sequence[Any]) -> None:
         self.inputs_from_doubles(buffer, self.flat_inputs(values))
@@ -275,25 +268,24 @@ class CompiledNetwork:
 _INT_MAX = int(np.iinfo(np.intc).max)
 
 
-class CInterpreter(Interpreter):
-    """The interpreter's interface with the tick computed by the compiled network.
-
-    Input checking, states, commits and effects stay in Python (they are the same few
-    lines for every backend); `spread` (sensors, goals, the threshold loop), the
-    propositions and the outputs run in C.  Behind `bnc run --backend c`.
+class CBackend:
+    """The ``c`` tick backend (`runtime.tick_backend`): perception, the threshold loop and
+    the `do` blocks computed by the network compiled to a shared library.  Behind `bnc run
+    --backend c`, planning included: the planner's controllers run the compiled `do` code.
 
     Per call the work is copying into and out of numpy buffers allocated once, whose
     addresses are passed to the library as plain pointers; the compiled state remembers
     which inputs and counts it was last perceived from, so the outputs of the tick just
-    spread (`outputs_for`) need no second load and perception.
+    spread need no second load and perception.
     """
 
-    backend = "c"
+    name = "c"
 
-    def __init__(self, network: ir.Network, rule: str | None = None, engine: str | None = None):
-        super().__init__(network, rule)
-        self.compiled = c = CompiledNetwork(network, self.rule, engine=engine)
+    def __init__(self, network: ir.Network, rule: str, topology: Any = None, engine: str | None = None):
+        self.network = network
+        self.compiled = c = CompiledNetwork(network, rule, engine=engine)
         self.engine = "unrolled" if c.generated.context.extra["unrolled"] else "general"
+        self._theta = float(network.params.theta)
         self._work, self._inputs, self._outputs = c.buffer("state"), c.buffer("inputs"), c.buffer("outputs")
         c.init(self._work)
         self._activation = np.zeros(c.n_behaviors)
@@ -309,6 +301,7 @@ class CInterpreter(Interpreter):
         self._goal_input = np.zeros(c.n_goals)
         self._zeros = np.zeros(c.n_behaviors)
         self._perceived: tuple | None = None   # (values, counts) the compiled state was perceived from
+        self._output_kinds = tuple((o.name, o.type.base == ir.BOOL) for o in network.outputs)
 
         def address(thing) -> ctypes.c_void_p:
             return ctypes.c_void_p(thing.ctypes.data if isinstance(thing, np.ndarray) else ctypes.addressof(thing))
@@ -327,8 +320,10 @@ class CInterpreter(Interpreter):
         self._c_perceive = c.raw("perceive", None, [vp, vp])
         self._c_outputs_of = c.raw("outputs_of", None, [vp, vp, c_int, vp])
         self._c_outputs_to_doubles = c.raw("outputs_to_doubles", None, [vp, vp])
-        self._array_inputs = tuple(i.type.size is not None for i in network.inputs)
+        self._array_inputs = c.array_inputs
         self._scalar_inputs = not any(self._array_inputs)
+
+    # --- restore: a State and inputs into the compiled buffers ------------------------------
 
     def _put_counts(self, counts) -> None:
         # the C side floors at 0; np.clip's Python wrapper costs more than a tick
@@ -339,15 +334,9 @@ class CInterpreter(Interpreter):
             if values:
                 self._values[:len(values)] = values
             return
-        flat = []
-        for value, is_array in zip(values, self._array_inputs):
-            if is_array:
-                flat.extend(value)
-            else:
-                flat.append(value)
-        self._values[:len(flat)] = flat
+        self._values[:self.compiled.n_input_values] = flatten(values, self._array_inputs)
 
-    def _load(self, activation, theta: float, counts, tick: int, values) -> None:
+    def _restore(self, activation, theta: float, counts, tick: int, values) -> None:
         """State and inputs into the compiled buffers (``activation`` None: zeros)."""
         p = self._p
         if activation is None:
@@ -361,36 +350,36 @@ class CInterpreter(Interpreter):
             self._put_values(values)
             self._c_inputs_from_doubles(p["inputs"], p["values"])
 
-    def _read(self) -> None:
+    # --- save: the compiled state out into a Spread ------------------------------------------
+
+    def _save(self, state: State, winner: int, truths: np.ndarray | None, goals: np.ndarray | None,
+              counts, values) -> Spread:
+        """The tick just spread from ``state``; ``truths`` and ``goals`` None: the compiled
+        perception's."""
         p = self._p
         self._c_read_state(p["work"], p["activation"], p["goals"], p["executable"], p["sensors"], p["info"])
+        if truths is None:
+            truths, goals = self._sensors.astype(bool), self._goals.copy()
+        return Spread(state.tick + 1, float(self._info[0]), float(self._info[1]), int(self._info[2]),
+                      self._activation.copy(), self._executable.astype(bool), None if winner < 0 else winner,
+                      truths, goals, counts, values)
 
-    def spread(self, state, inputs, counts=None):
-        values, overrides = self.convert_inputs(inputs)
-        tick_counts = np.array(state.counts if counts is None else counts, dtype=np.int64)   # the tick's own
-        for index, count in overrides.items():
-            tick_counts[index] = count
-        self._load(state.activation, float(state.theta), tick_counts, int(state.tick), values)
+    # --- the protocol ------------------------------------------------------------------------
+
+    def spread(self, state: State, values: tuple, counts: np.ndarray) -> Spread:
+        self._restore(state.activation, float(state.theta), counts, int(state.tick), values)
         winner = self._c_spread(self._p["work"], self._p["inputs"])
-        self._perceived = (values, tick_counts)
-        self._read()
-        theta, theta_after, rounds = float(self._info[0]), float(self._info[1]), int(self._info[2])
-        return Spread(state.tick + 1, theta, theta_after, rounds, self._activation.copy(),
-                      self._executable.astype(bool), None if winner < 0 else winner,
-                      self._sensors.astype(bool), self._goals.copy(), tick_counts, values)
+        self._perceived = (values, counts)
+        return self._save(state, winner, None, None, counts, values)
 
-    def spread_evaluated(self, state, truths, goals, counts=None, values=()):
-        self._load(state.activation, float(state.theta), state.counts if counts is None else counts,
-                   int(state.tick), None)
+    def spread_evaluated(self, state: State, truths: np.ndarray, goals: np.ndarray,
+                         counts: np.ndarray, values: tuple) -> Spread:
+        self._restore(state.activation, float(state.theta), counts, int(state.tick), None)
         self._truths[:] = truths
         self._goal_input[:] = goals
         winner = self._c_spread_evaluated(self._p["work"], self._p["truths"], self._p["goal_input"])
         self._perceived = None
-        self._read()
-        return Spread(state.tick + 1, float(self._info[0]), float(self._info[1]), int(self._info[2]),
-                      self._activation.copy(), self._executable.astype(bool), None if winner < 0 else winner,
-                      np.asarray(truths, dtype=bool), np.asarray(goals, dtype=np.float64),
-                      state.counts if counts is None else counts, values)
+        return self._save(state, winner, truths, goals, counts, values)
 
     def _perceive(self, values, counts) -> None:
         """The compiled state perceived from ``values`` and ``counts`` (skipped when it
@@ -398,28 +387,33 @@ class CInterpreter(Interpreter):
         last = self._perceived
         if last is not None and last[0] is values and last[1] is counts:
             return
-        self._load(None, float(self.params.theta), counts, 0, values)
+        self._restore(None, self._theta, counts, 0, values)
         self._c_perceive(self._p["work"], self._p["inputs"])
         self._perceived = None
 
-    def evaluate(self, values, counts):
+    def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         self._perceive(values, counts)
-        self._read()
+        p = self._p
+        self._c_read_state(p["work"], p["activation"], p["goals"], p["executable"], p["sensors"], p["info"])
         return self._sensors.astype(bool), self._goals.copy()
 
-    def outputs_for(self, behavior, spread):
-        self._perceive(spread.values, spread.counts)
+    def outputs(self, behavior: int | None, values: tuple, counts: np.ndarray,
+                truths: np.ndarray | None = None) -> dict[str, float | bool]:
+        self._perceive(values, counts)
         p = self._p
         self._c_outputs_of(p["work"], p["inputs"], -1 if behavior is None else int(behavior), p["outputs"])
         self._c_outputs_to_doubles(p["outputs"], p["output_values"])
-        return {o.name: (bool(v) if o.type.base == ir.BOOL else float(v))
-                for o, v in zip(self.network.outputs, self._output_values.tolist())}
+        return {name: (bool(v) if is_bool else v)
+                for (name, is_bool), v in zip(self._output_kinds, self._output_values.tolist())}
 
-    def outputs(self, behavior, inputs):
-        values, overrides = self.convert_inputs(inputs)
-        counts = self._init_counts.copy()
-        for index, count in overrides.items():
-            counts[index] = count
-        probe = Spread(0, 0.0, 0.0, 0, np.zeros(0), np.zeros(0, dtype=bool), None, np.zeros(0, dtype=bool),
-                       np.zeros(0), counts, values)
-        return self.outputs_for(None if behavior is None else self.index(behavior), probe)
+
+def flatten(values: Sequence[Any], array_inputs: Sequence[bool]) -> list:
+    """Converted input values with each array input spread out: the one-double-per-scalar
+    layout of the compiled ``inputs_from_doubles``."""
+    flat: list = []
+    for value, is_array in zip(values, array_inputs):
+        if is_array:
+            flat.extend(value)
+        else:
+            flat.append(value)
+    return flat

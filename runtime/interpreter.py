@@ -2,9 +2,11 @@
 
 Shape, and why:
 
-- `Interpreter` is built once from an `ir.Network` (expressions compiled, link lists
-  prepared) and is stateless afterwards, so one interpreter serves the real run, the
-  planner's tree nodes and the tests at once.
+- `Interpreter` is built once from an `ir.Network` and is stateless afterwards, so one
+  interpreter serves the real run, the planner's tree nodes and the tests at once.  What
+  computes a tick is its *backend* (`runtime.tick_backend`: the Python one, or the network
+  compiled to C), composed in; the interpreter keeps what every backend shares: checking
+  and converting inputs, states, committing a selection, effects.
 - `State` is everything that carries from one tick to the next (activation vector, θ,
   state-proposition counts, tick counter); it is small and `copy()` is cheap, because the
   planner holds one per tree node.
@@ -20,98 +22,28 @@ The normative rules are in `spec/semantics.md`; `runtime.spreading` holds the Δ
 from __future__ import annotations
 
 import operator
-import struct
-from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence
 
 import numpy as np
 
 from bndsl import ir, rules
-from bndsl.runtime import expressions, kernels
 from bndsl.runtime.inputs import FLOAT_ONLY, InputValueError, convert_count, convert_value
-from bndsl.runtime.selection import TIE_TOLERANCE
-from bndsl.runtime.spreading import TickLinks, Topology
+from bndsl.runtime.spreading import Topology
+from bndsl.runtime.tick import Spread, State, TickResult
+from bndsl.runtime.tick_backend import TickBackend, open_backend
 
-_LINK_CACHE_ENTRIES = 512
-_LINK_CACHE_LINKS = 2_000_000
-"""The pattern cache holds at most 512 patterns and about this many links in all (a
-10,000-behavior network's pattern is ~1 MB)."""
-_COMPILE_TRIAL = 64
-"""After this many patterns, stop generating kernels when most ticks bring a new pattern:
-compiling (~0.3 ms) would then cost more than the numpy loop saves.  Results do not
-change: both kernels compute the same bits."""
-
-
-@dataclass(eq=False)
-class State:
-    """What one tick hands to the next.
-
-    ``activation`` float64[B] (B behaviors, declaration order), ``theta`` the current
-    threshold, ``counts`` int64[S] the count of every sensor (only state propositions'
-    counts are read: true while positive), ``tick`` the number of ticks committed.
-    """
-
-    activation: np.ndarray
-    theta: float
-    counts: np.ndarray
-    tick: int = 0
-
-    def copy(self) -> "State":
-        return State(self.activation.copy(), self.theta, self.counts.copy(), self.tick)
-
-    def key(self) -> bytes:
-        """An exact, hashable summary (activation, θ and counts; not the tick number):
-        equal keys mean equal futures for equal inputs (the planner's transpositions)."""
-        return self.activation.tobytes() + struct.pack("<d", self.theta) + self.counts.tobytes()
-
-
-@dataclass(eq=False)
-class Spread:
-    """The outcome of one tick's spreading and threshold loop, before any selection.
-
-    ``theta`` is the threshold the last round was compared with (the winner beat it);
-    ``theta_after`` is θ after the loop (``theta`` when there is a winner, else lowered
-    once more by the last empty round).  ``activation`` is after the last round, before
-    any reset.  ``winner`` is the network's own choice (None when no round had a
-    candidate).  ``values`` are the converted inputs, kept so that `commit` can run the
-    selected behavior's `do` block on them.
-    """
-
-    tick: int
-    theta: float
-    theta_after: float
-    rounds: int
-    activation: np.ndarray
-    executable: np.ndarray
-    winner: int | None
-    truths: np.ndarray
-    goals: np.ndarray
-    counts: np.ndarray
-    values: tuple = field(repr=False, default=())
-
-
-@dataclass(eq=False)
-class TickResult(Spread):
-    """A committed tick: the `Spread` plus the behavior that ran and the outputs.
-
-    ``selected`` is the behavior that ran (the winner, or the forced behavior);
-    ``forced`` is True when it differs from the network's own ``winner``.
-    """
-
-    selected: int | None = None
-    outputs: dict[str, float | bool] = field(default_factory=dict)
-    forced: bool = False
+__all__ = ["Interpreter", "InputValueError", "Spread", "State", "TickResult"]
 
 
 class Interpreter:
     """Runs one network's ticks; see the module docstring for the shape."""
 
-    def __init__(self, network: ir.Network, rule: str | None = None, engine: str | None = None):
-        """``engine``: ``"compiled"`` (the generated kernels of `runtime.kernels`) or
-        ``"numpy"`` (the numpy loop), whatever the network's size; None chooses generated
-        code up to `kernels.SMALL_NETWORK` behaviors and numpy above."""
-        if engine not in (None, "compiled", "numpy"):
-            raise ValueError(f"unknown engine `{engine}` (expected compiled or numpy)")
+    def __init__(self, network: ir.Network, rule: str | None = None, engine: str | None = None,
+                 backend: str = "py"):
+        """``backend``: ``"py"`` or ``"c"`` (`tick_backend.TICK_BACKENDS`); ``engine`` one
+        of its variants (`backends.ENGINES`: ``numpy``/``compiled`` for py,
+        ``general``/``unrolled`` for c), whatever the network's size; None lets the backend
+        choose by size.  ValueError for an engine the backend does not have."""
         self.network = network
         self.params = params = network.params
         self.rule = rules.get(rule or params.rule).name
@@ -130,17 +62,6 @@ class Interpreter:
         self._input_specs = tuple((i.name, i.type.base, i.type.size) for i in network.inputs)
         self._input_set = frozenset(self.input_names)
         self._pick_inputs = _picker(self.input_names)
-        self._cap = float(params.pi) * len(network.behaviors)
-        self._decay = float(params.theta_decay)
-        self._compiled = engine == "compiled" or (engine is None and len(network.behaviors) <= kernels.SMALL_NETWORK)
-        self.engine = "compiled" if self._compiled else "numpy"
-        self._link_cache: dict[bytes, tuple] = {}
-        topology = self.topology
-        self._cache_entries = max(8, min(_LINK_CACHE_ENTRIES, _LINK_CACHE_LINKS // max(1, topology.n_pa + topology.n_pd)))
-        self._lookups = 0
-        self._misses = 0
-        self._drive_fn = kernels.compile_drive(self.topology) if self._compiled else None
-        self._compile(network)
         self._init_counts = np.array(list(network.init) or [0] * len(network.sensors), dtype=np.int64)
         if len(self._init_counts) != len(network.sensors):
             raise ValueError("network.init must give one count per sensor")
@@ -148,52 +69,8 @@ class Interpreter:
         delete = [np.array(sorted(set(b.del_sensors)), dtype=np.intp) for b in network.behaviors]
         self._effects = list(zip(add, delete))
         self._strips = network.params.state == "strips"
-
-    # --- compilation ----------------------------------------------------------------------
-
-    def _compile(self, network: ir.Network) -> None:
-        """Compile sensors, goals and `do` blocks once into Python functions."""
-        to_py = expressions.to_python
-        order = list(network.sensor_order)
-        self._computed = np.array(order, dtype=np.intp)
-        reads_sensors = any(expressions.reads_sensor(network.sensors[i].expr) for i in order) or any(
-            g.expr is not None and expressions.reads_sensor(g.expr) for g in network.goals)
-        self._needs_truth_list = reads_sensors
-        lines = []
-        for i in order:
-            lines.append(f"x{i} = _bool({to_py(network.sensors[i].expr)})")
-            if reads_sensors:
-                lines.append(f"s[{i}] = x{i}")
-        # With no state propositions every sensor is computed: return them in index order,
-        # so `evaluate` builds the truth array in one call.
-        self._all_computed = len(order) == len(network.sensors) and len(order) > 0
-        returned = sorted(order) if self._all_computed else order
-        lines.append("return [" + ", ".join(f"x{i}" for i in returned) + "]")
-        self._sensor_fn = expressions.compile_function("sensors", "v, s", lines, f"<{network.name} sensors>")
-        goal_exprs = [(j, g) for j, g in enumerate(network.goals) if g.expr is not None]
-        self._goal_expr_index = np.array([j for j, _ in goal_exprs], dtype=np.intp)
-        self._goal_fn = expressions.compile_function(
-            "goals", "v, s", ["return [" + ", ".join(f"_clip({to_py(g.expr)})" for _, g in goal_exprs) + "]"],
-            f"<{network.name} goals>")
-        sensor_goals = [(j, g.sensor) for j, g in enumerate(network.goals) if g.expr is None]
-        self._goal_sensor_index = np.array([j for j, _ in sensor_goals], dtype=np.intp)
-        self._goal_sensor_target = np.array([s for _, s in sensor_goals], dtype=np.intp)
-        self._n_goals = len(network.goals)
-        self._all_goal_exprs = len(goal_exprs) == len(network.goals) and len(goal_exprs) > 0
-        self._defaults = {o.name: (bool(o.default) if o.type.base == ir.BOOL else float(o.default))
-                          for o in network.outputs}
-        self._do = []
-        self._do_reads_sensors = []
-        for k, behavior in enumerate(network.behaviors):
-            values = {name: (repr(value) if isinstance(value, bool) else expressions.real_literal(value))
-                      for name, value in self._defaults.items()}
-            for assign in behavior.actions:
-                output = network.outputs[assign.output]
-                cast = "_bool" if output.type.base == ir.BOOL else "_float"
-                values[output.name] = f"{cast}({to_py(assign.expr)})"
-            body = ["return {" + ", ".join(f"{name!r}: {code}" for name, code in values.items()) + "}"]
-            self._do.append(expressions.compile_function(f"do_{k}", "v, s", body, f"<{behavior.name} do>"))
-            self._do_reads_sensors.append(any(expressions.reads_sensor(a.expr) for a in behavior.actions))
+        self.backend: TickBackend = open_backend(backend, network, self.rule, self.topology, engine)
+        self.engine = self.backend.engine
 
     # --- states and inputs ----------------------------------------------------------------
 
@@ -264,63 +141,21 @@ class Interpreter:
         return self._pick_inputs(inputs)
 
     def controller(self, behavior: int | str | None, trusted: bool = False) -> Callable[[Mapping[str, Any]], dict]:
-        """``behavior``'s `do` block as a function ``inputs -> outputs``: `outputs` with the
-        behavior resolved once, and with ``trusted`` inputs read by `trusted_values`
-        (a forward model calls it every simulated tick, so the per-call checks add up)."""
+        """``behavior``'s `do` block, as the backend runs it, as a function ``inputs ->
+        outputs``: `outputs` with the behavior resolved once, and with ``trusted`` inputs
+        read by `trusted_values` (a forward model calls it every simulated tick, so the
+        per-call checks add up)."""
         if behavior is None or not trusted:
             return lambda inputs: self.outputs(behavior, inputs)
-        index = self.index(behavior)
-        do, pick = self._do[index], self._pick_inputs
-        if not self._do_reads_sensors[index]:
-            return lambda inputs: do(pick(inputs), None)
-        init_counts = self._init_counts
-
-        def run(inputs: Mapping[str, Any]) -> dict:
-            values = pick(inputs)
-            return do(values, self.evaluate(values, init_counts)[0].tolist())
-        return run
+        index, pick, outputs, counts = self.index(behavior), self._pick_inputs, self.backend.outputs, self._init_counts
+        return lambda inputs: outputs(index, pick(inputs), counts)
 
     # --- the tick -------------------------------------------------------------------------
 
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Sensor truths (bool[S]) and goal activations (float[G], in [0, 1]) for
         converted input ``values`` and proposition ``counts``."""
-        if self._all_computed:
-            s = [False] * len(self.sensor_names) if self._needs_truth_list else None
-            truths = np.array(self._sensor_fn(values, s), dtype=bool)
-        else:
-            truths = counts > 0
-            if len(self._computed):
-                s = truths.tolist() if self._needs_truth_list else None
-                truths[self._computed] = self._sensor_fn(values, s)
-        if self._all_goal_exprs:
-            s = truths.tolist() if self._needs_truth_list else None
-            return truths, np.array(self._goal_fn(values, s), dtype=np.float64)
-        goals = np.zeros(self._n_goals)
-        if len(self._goal_expr_index):
-            s = truths.tolist() if self._needs_truth_list else None
-            goals[self._goal_expr_index] = self._goal_fn(values, s)
-        if len(self._goal_sensor_index):
-            goals[self._goal_sensor_index] = 1.0 - truths[self._goal_sensor_target]
-        return truths, goals
-
-    def links(self, truths: np.ndarray) -> tuple[TickLinks, Callable | None, list[float]]:
-        """The active links for one truth pattern and, for a small network, its compiled
-        threshold loop (`runtime.kernels`) and Δ1 as a list; memoized, because patterns
-        repeat a lot."""
-        key = truths.tobytes()
-        self._lookups += 1
-        entry = self._link_cache.get(key)
-        if entry is None:
-            self._misses += 1
-            if len(self._link_cache) >= self._cache_entries:
-                self._link_cache.clear()
-            links = self.topology.links(truths)
-            loop = None
-            if self._compiled and (self._misses <= _COMPILE_TRIAL or 2 * self._misses < self._lookups):
-                loop = kernels.compile_loop(links, len(self.behavior_names), self._cap)
-            entry = self._link_cache[key] = (links, loop, links.state_drive.tolist() if loop else None)
-        return entry
+        return self.backend.evaluate(values, counts)
 
     def spread(self, state: State, inputs: Mapping[str, Any],
                counts: Sequence[int] | np.ndarray | None = None) -> Spread:
@@ -341,8 +176,7 @@ class Interpreter:
             tick_counts = tick_counts.copy()
             for index, count in overrides.items():
                 tick_counts[index] = count
-        truths, goals = self.evaluate(values, tick_counts)
-        return self.spread_evaluated(state, truths, goals, tick_counts, values)
+        return self.backend.spread(state, values, tick_counts)
 
     def spread_evaluated(self, state: State, truths: np.ndarray, goals: np.ndarray,
                          counts: np.ndarray | None = None, values: tuple = ()) -> Spread:
@@ -351,20 +185,7 @@ class Interpreter:
         that drive the spreading rules directly."""
         truths = np.asarray(truths, dtype=bool)      # the pattern cache keys on a bool array's bytes
         goals = np.asarray(goals, dtype=np.float64)
-        links, loop, state_drive = self.links(truths)
-        params = self.params
-        if loop is not None:
-            drive = self._drive_fn(state_drive, goals.tolist())
-            values_after, theta, theta_after, rounds, winner = loop(
-                state.activation.tolist(), drive, state.theta, self._decay, params.max_rounds)
-            activation = np.array(values_after, dtype=np.float64)
-        else:
-            drive = links.state_drive + self.topology.goal_drive(goals)
-            activation, theta, theta_after, rounds, winner = kernels.numpy_loop(
-                self.topology, links, state.activation, state.theta, drive, self._cap, self._decay,
-                params.max_rounds)
-        return Spread(state.tick + 1, theta, theta_after, rounds, activation, links.executable, winner,
-                      truths, goals, state.counts if counts is None else counts, values)
+        return self.backend.spread_evaluated(state, truths, goals, state.counts if counts is None else counts, values)
 
     def successor(self, state: State, spread: Spread, behavior: int | str | None) -> State:
         """The state after ``spread`` commits ``behavior`` (None: nothing ran); pure.
@@ -404,25 +225,18 @@ class Interpreter:
 
     def outputs_for(self, behavior: int | None, spread: Spread) -> dict[str, float | bool]:
         """The outputs of a tick where ``behavior`` ran: defaults, then its `do` block."""
-        if behavior is None:
-            return dict(self._defaults)
-        s = spread.truths.tolist() if self._do_reads_sensors[behavior] else None
-        return self._do[behavior](spread.values, s)
+        return self.backend.outputs(behavior, spread.values, spread.counts, spread.truths)
 
     def outputs(self, behavior: int | str | None, inputs: Mapping[str, Any]) -> dict[str, float | bool]:
         """The outputs ``behavior``'s `do` block gives for ``inputs`` (a controller for
         forward models), without spreading."""
         values, overrides = self.convert_inputs(inputs)
-        if behavior is None:
-            return dict(self._defaults)
-        index = self.index(behavior)
-        s = None
-        if self._do_reads_sensors[index]:
-            counts = self._init_counts.copy()
-            for i, c in overrides.items():
-                counts[i] = c
-            s = self.evaluate(values, counts)[0].tolist()
-        return self._do[index](values, s)
+        counts = self._init_counts
+        if overrides:
+            counts = counts.copy()
+            for index, count in overrides.items():
+                counts[index] = count
+        return self.backend.outputs(None if behavior is None else self.index(behavior), values, counts)
 
     def apply_effects(self, counts: Sequence[int] | np.ndarray, behavior: int | str) -> np.ndarray:
         """Counts after ``behavior``'s add and delete lists act on ``counts`` (a new array).

@@ -248,7 +248,7 @@ def test_c_interpreter_ticks_like_the_interpreter():
     from bndsl.runtime.interpreter import Interpreter
 
     network = bndsl.load(ROOT / "examples" / "khepera.bn")
-    py, c = Interpreter(network), c_backend.CInterpreter(network)
+    py, c = Interpreter(network), Interpreter(network, backend="c")
     py_state, c_state = py.initial_state(), c.initial_state()
     for inputs in random_records(network, 9, 80):
         a, b = py.tick(py_state, inputs), c.tick(c_state, inputs)
@@ -340,6 +340,33 @@ def test_bnc_run_with_the_c_backend_gives_the_python_summary(capsys):
         summaries.append(json.loads(capsys.readouterr().out.splitlines()[-1]))
     assert summaries[0] == summaries[1]
     assert summaries[0]["ticks"] == 400
+
+
+def test_planning_on_the_c_backend_drives_the_world_model_with_compiled_do_blocks():
+    """Under `--backend c --plan` the forward model's controllers are the compiled `do`
+    blocks: every controller call goes through the library, and the tree is the Python one."""
+    from bndsl.runtime.interpreter import Interpreter
+    from bndsl.runtime.planner import Planner
+    from bndsl.runtime.worlds.khepera_host import KheperaHost
+
+    network = bndsl.load(ROOT / "examples" / "khepera.bn")
+    trees, calls = [], []
+    for backend in ("py", "c"):
+        interpreter = Interpreter(network, backend=backend)
+        if backend == "c":
+            compiled_do = interpreter.backend._c_outputs_of
+
+            def counted(*args, compiled_do=compiled_do):
+                calls.append(args[2])
+                return compiled_do(*args)
+            interpreter.backend._c_outputs_of = counted
+        host = KheperaHost(network, plan_step=4)
+        host.reset(2)
+        model = host.forward_model()
+        assert model.trusted_inputs
+        trees.append(Planner(interpreter, model, network.plan).build(interpreter.initial_state()))
+    assert trees[0].sequence == trees[1].sequence and trees[0].nodes == trees[1].nodes
+    assert len(calls) >= trees[1].nodes - 1 and set(calls) - {-1}
 
 
 class PathModel:
@@ -564,8 +591,8 @@ def test_zero_gains_match_the_interpreter(data, gains):
 @settings(max_examples=8, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
           suppress_health_check=list(HealthCheck))
 @given(st.data())
-def test_c_interpreter_calls_in_any_order_match_the_interpreter(data):
-    """`CInterpreter` reuses the compiled state's perception for the outputs of the tick it
+def test_c_backend_calls_in_any_order_match_the_interpreter(data):
+    """`CBackend` reuses the compiled state's perception for the outputs of the tick it
     just spread; evaluations, controller outputs and forced commits in between must not
     leak into what it reports."""
     from bndsl.runtime.interpreter import Interpreter
@@ -576,7 +603,7 @@ def test_c_interpreter_calls_in_any_order_match_the_interpreter(data):
 
     network = data.draw(networks())
     records = data.draw(input_records(network, min_size=2))
-    py, c = Interpreter(network), c_backend.CInterpreter(network)
+    py, c = Interpreter(network), Interpreter(network, backend="c")
     py_state, c_state = py.initial_state(), c.initial_state()
     for k, inputs in enumerate(records):
         other = records[(k + 1) % len(records)]

@@ -18,7 +18,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from bndsl import ir
-from bndsl.runtime.interpreter import TIE_TOLERANCE, Interpreter
+from bndsl.runtime.interpreter import Interpreter
+from bndsl.runtime.selection import TIE_TOLERANCE
 from bndsl.runtime.trace import format_record, trace_record
 from oracle import Oracle
 from strategies import input_records, networks
@@ -226,7 +227,7 @@ def test_raising_a_goal_never_lowers_a_behavior_that_adds_it_and_deletes_no_goal
     truths, goals = it.evaluate(values, state.counts)
     raised = goals.copy()
     raised[g] = data.draw(st.floats(min_value=goals[g], max_value=1.0))
-    links = it.links(truths)[0]
+    links = it.topology.links(truths)
     internal = it.topology.internal(state.activation, links)
     before = state.activation + (links.state_drive + it.topology.goal_drive(goals)) + internal
     after = state.activation + (links.state_drive + it.topology.goal_drive(raised)) + internal

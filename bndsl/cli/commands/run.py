@@ -118,9 +118,9 @@ def world_options(args: argparse.Namespace) -> dict[str, str]:
 
 
 def make_interpreter(network: ir.Network, backend: str):
-    """The interpreter of ``backend``: ``py``, or ``c`` (`runtime.c_backend.CInterpreter`, the
-    same interface with the tick computed by the compiled network), so runs, planning
-    included, drive either."""
+    """The interpreter of ``backend``: ``py``, or ``c`` (its ticks and `do` blocks computed
+    by the compiled network, `runtime.c_backend.CBackend`), so runs, planning included,
+    drive either."""
     from bndsl.runtime.interpreter import Interpreter
 
     if backend == "py":
@@ -132,7 +132,7 @@ def make_interpreter(network: ir.Network, backend: str):
     if not c_backend.available():
         raise InputError(f"backend `{backend}` is not available: {c_backend.unavailable_reason()}")
     try:
-        return c_backend.CInterpreter(network)
+        return Interpreter(network, backend="c")
     except (RuntimeError, OSError) as exc:
         raise InputError(f"backend `{backend}`: {exc}") from None
 

@@ -1,0 +1,104 @@
+"""The tick backend protocol: what computes a tick, behind the one `Interpreter`.
+
+The interpreter owns what is the same for every backend: checking and converting inputs,
+states, committing a selection (the reset of the winner and θ), effects, the run loop.
+A backend owns the arithmetic and the compiled code of one network:
+
+- ``spread``: perception (sensors, goals) and the threshold loop from a `State`, whose
+  winner each language picks with its one selection function (`runtime.selection`,
+  ``NAME_select`` in C);
+- ``spread_evaluated``: the same from given sensor truths and goal activations;
+- ``evaluate``: perception alone;
+- ``outputs``: a behavior's `do` block on converted inputs (the planner's controllers
+  call it, so a forward model drives the backend's own `do` code).
+
+Save and restore are part of every call: a backend keeps no network state between calls.
+It restores the `State` it is handed (the C backend copies it into its compiled state
+struct) and saves the outcome into a new `Spread`, so one backend serves the real run and
+every node of a search tree at once.
+
+Two implementations: `runtime.python_backend.PythonBackend` (engines ``numpy`` and
+``compiled``) and `runtime.c_backend.CBackend` (the network compiled to a shared library:
+``general`` and ``unrolled``).  `TICK_BACKENDS` names them by the `--backend` names and
+is imported lazily, so the interpreter never imports the C loader unless asked for it.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Protocol
+
+import numpy as np
+
+from bndsl import ir, rules
+from bndsl.runtime.spreading import Topology
+from bndsl.runtime.tick import Spread, State
+
+TICK_BACKENDS: dict[str, str] = {
+    "py": "bndsl.runtime.python_backend:PythonBackend",
+    "c": "bndsl.runtime.c_backend:CBackend",
+}
+
+Outputs = dict[str, float | bool]
+
+ENGINES: dict[str, tuple[str, ...]] = {
+    "py": ("numpy", "compiled"),
+    "c": ("general", "unrolled"),
+}
+"""Each backend's engine variants: the numpy loop and the generated Python kernels; the C
+list-walking loop and the written-out loop of small networks (mkc only)."""
+
+ENGINE_NAMES: tuple[str, ...] = tuple(name for names in ENGINES.values() for name in names)
+
+
+def check_engine(backend_name: str, engine: str | None, rule: str | None) -> None:
+    """ValueError when ``engine`` is not a variant of backend ``backend_name`` for
+    ``rule`` (the written-out C loop exists only for rules that have one)."""
+    if engine is None:
+        return
+    if engine not in ENGINES.get(backend_name, ()):
+        raise ValueError(f"engine `{engine}` is not one of backend `{backend_name}` "
+                         f"(expected one of {', '.join(ENGINES.get(backend_name, ()))})")
+    if engine == "unrolled" and not rules.get(rule).written_out:
+        raise ValueError(f"engine `unrolled` does not exist for rule `{rules.get(rule).name}`")
+
+
+class TickBackend(Protocol):
+    """Computes ticks of one network (see the module docstring)."""
+
+    name: str
+    """The `--backend` name: ``py`` or ``c``."""
+    engine: str
+    """The engine variant that runs (`ENGINES`)."""
+
+    def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sensor truths (bool[S]) and goal activations (float[G]) for converted input
+        ``values`` and proposition ``counts``."""
+
+    def spread(self, state: State, values: tuple, counts: np.ndarray) -> Spread:
+        """Perception and the threshold loop from ``state`` (not changed) on ``values``
+        with ``counts`` (the tick's own)."""
+
+    def spread_evaluated(self, state: State, truths: np.ndarray, goals: np.ndarray,
+                         counts: np.ndarray, values: tuple) -> Spread:
+        """The threshold loop from already evaluated sensor truths and goal activations."""
+
+    def outputs(self, behavior: int | None, values: tuple, counts: np.ndarray,
+                truths: np.ndarray | None = None) -> Outputs:
+        """The outputs when ``behavior`` runs on ``values`` (None: the defaults).
+        ``truths``, when given, are the sensors of ``values`` and ``counts`` already
+        evaluated (a committed tick's)."""
+
+
+def open_backend(name: str, network: ir.Network, rule: str, topology: Topology,
+                 engine: str | None) -> TickBackend:
+    """The backend called ``name`` for ``network`` under ``rule``; ``engine`` forces one of
+    its variants (None: it chooses by the network's size).  ValueError for a name or
+    engine that does not exist."""
+    if name not in TICK_BACKENDS:
+        raise ValueError(f"unknown backend `{name}` (expected one of {', '.join(TICK_BACKENDS)})")
+    check_engine(name, engine, rule)
+    module_name, _, attribute = TICK_BACKENDS[name].partition(":")
+    factory = getattr(importlib.import_module(module_name), attribute)
+    return factory(network, rule, topology, engine)
+
