@@ -1,5 +1,6 @@
-"""The viewer's costs: scrubbing a 20,000-tick Khepera trace in headless Chromium (ms per
-frame), and what tracing costs a run (no trace, `--trace`, `--trace --terms`, as ratios of
+"""The viewer's costs: scrubbing a 20,000-tick Khepera trace in headless Chromium (ms of
+script per cursor move, and ms between painted frames while the cursor moves every frame),
+and what tracing costs a run (no trace, `--trace`, `--trace --terms`, as ratios of
 the same run's time measured here, one after the other).
 
     python benchmarks/bench_viewer.py [--quick]
@@ -20,7 +21,8 @@ from bndsl.cli.main import main as bnc
 ROOT = Path(__file__).resolve().parent.parent
 KHEPERA = str(ROOT / "examples" / "khepera.bn")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run"]
+         "--disable-component-update", "--disable-sync", "--no-first-run",
+         "--disable-frame-rate-limit", "--disable-gpu-vsync"]     # frames as fast as they draw, to time them
 
 
 def quiet(argv: list[str]) -> float:
@@ -70,8 +72,13 @@ def main(argv: list[str]) -> int:
             result = page.evaluate(call)
             times = sorted(result["times"])
             parts = ", ".join(f"{k} {v:.2f}" for k, v in result["parts"].items())
-            print(f"scrub {name}: mean {statistics.mean(times):.2f} ms, median {times[len(times) // 2]:.2f}, "
-                  f"p95 {times[int(0.95 * len(times))]:.2f}, max {times[-1]:.2f} per frame (mean by panel: {parts})")
+            print(f"scrub {name}, script: mean {statistics.mean(times):.2f} ms, median {times[len(times) // 2]:.2f}, "
+                  f"p95 {times[int(0.95 * len(times))]:.2f}, max {times[-1]:.2f} per cursor move (mean by panel: {parts})")
+        for name, call in (("sweep", "bnView.frameTimes(600)"), ("jumps", "bnView.frameTimes(600, 7919)")):
+            times = sorted(page.evaluate(call))
+            print(f"scrub {name}, whole frames (script, style, layout, software paint): mean "
+                  f"{statistics.mean(times):.2f} ms, median {times[len(times) // 2]:.2f}, "
+                  f"p95 {times[int(0.95 * len(times))]:.2f}, max {times[-1]:.2f} between frames")
         browser.close()
     shutil.rmtree(work, ignore_errors=True)
     return 0

@@ -30,7 +30,8 @@ GOLDEN = ROOT / "spec" / "conformance" / "khepera" / "expected.jsonl"
 DOORKEY = str(ROOT / "examples" / "minigrid" / "doorkey.bn")
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run"]
+         "--disable-component-update", "--disable-sync", "--no-first-run",
+         "--disable-frame-rate-limit", "--disable-gpu-vsync"]     # frames as fast as they draw, to time them
 SCREENSHOT = os.environ.get("BNDSL_VIEWER_SCREENSHOT")
 """When set, the Khepera screenshot is also saved there (README's docs/figures/viewer.png)."""
 
@@ -85,6 +86,18 @@ def ticks_of(path: Path) -> list[dict]:
 
 def text(page, selector: str) -> str:
     return page.inner_text(selector).strip()
+
+
+def poll(page, expression: str, done, seconds: float = 60.0):
+    """The value of ``expression`` once ``done`` holds for it (the page's policy forbids
+    the string evaluation `wait_for_function` polls with)."""
+    deadline = time.monotonic() + seconds
+    while True:
+        value = page.evaluate(expression)
+        if done(value) or time.monotonic() > deadline:
+            assert done(value), f"{expression} = {value!r} after {seconds:g} s"
+            return value
+        time.sleep(0.05)
 
 
 def not_blank(png: bytes) -> None:
@@ -156,7 +169,9 @@ def test_khepera_planned_trace_steps_with_the_keyboard(planned_khepera, open_pag
 
 
 def test_scrubbing_a_20000_tick_khepera_trace(open_page, tmp_path, capsys):
-    """Reports the per-frame cost of scrubbing (timing claims are reported, not asserted)."""
+    """Reports the per-frame cost of scrubbing (timing claims are reported, not asserted):
+    the script's work per cursor move, and the time between painted frames while the
+    cursor moves every frame (script, style, layout and paint; software raster here)."""
     path = tmp_path / "long.jsonl"
     write_long_trace(path, 20000)
     ticks = ticks_of(path)
@@ -165,12 +180,15 @@ def test_scrubbing_a_20000_tick_khepera_trace(open_page, tmp_path, capsys):
     page.evaluate("bnView.scrubTimes(100)")                          # warm up the script's compiler
     sweep = page.evaluate("bnView.scrubTimes(400)")["times"]        # dragging the scrubber end to end
     jumps = page.evaluate("bnView.scrubTimes(400, 7919)")["times"]   # far jumps
+    frames = page.evaluate("bnView.frameTimes(300)")                 # whole frames, end to end
+    far_frames = page.evaluate("bnView.frameTimes(300, 7919)")
     page.evaluate("bnView.setCursor(12345)")
     assert text(page, "#insp-tick") == str(ticks[12345]["tick"])
     assert text(page, "#insp-x") == f"{ticks[12345]['world']['x']:.3f}"
     not_blank(page.screenshot())
     with capsys.disabled():
-        for name, times in (("sweep", sweep), ("jumps", jumps)):
+        for name, times in (("script, sweep", sweep), ("script, jumps", jumps), ("whole frames, sweep", frames),
+                            ("whole frames, jumps", far_frames)):
             ordered = sorted(times)
             print(f"\nviewer scrubbing 20,000 Khepera ticks ({name}): {statistics.mean(times):.2f} ms mean, "
                   f"{ordered[len(ordered) // 2]:.2f} median, {ordered[int(0.95 * len(ordered))]:.2f} p95, "
@@ -249,14 +267,13 @@ def test_live_mode_receives_ticks_from_a_running_bnc_run(browser, open_page, tmp
         assert line.startswith("viewer: http://127.0.0.1:"), line
         url = line.split()[1]
         page = open_page(url, offline=False)
-        page.wait_for_function("bnView.ticks() > 0", timeout=60_000)
+        poll(page, "bnView.ticks()", lambda ticks: ticks > 0)
         page.close()                                   # closing the page does not stop the run
         line = process.stderr.readline()
         assert "the run is over" in line, line
         assert process.poll() is None                  # still serving the finished run
         page = open_page(url, offline=False)
-        page.wait_for_function("document.getElementById('live-status').textContent.includes('finished')",
-                               timeout=60_000)
+        poll(page, "document.getElementById('live-status').textContent", lambda status: "finished" in status)
         assert page.evaluate("bnView.ticks()") == len(ticks_of(trace)) == 120
         assert text(page, "#insp-tick") == "120"
         process.send_signal(signal.SIGINT)             # Ctrl-C stops the server cleanly
@@ -267,3 +284,30 @@ def test_live_mode_receives_ticks_from_a_running_bnc_run(browser, open_page, tmp
             process.wait()
     assert subprocess.run(command + ["--trace", str(plain)], capture_output=True).returncode == 0
     assert trace.read_bytes() == plain.read_bytes()      # the same trace as without --view
+
+
+def test_live_mode_follows_a_run_as_it_goes_and_ctrl_c_stops_both(open_page, tmp_path):
+    """The page gets ticks while the run is still going (not only a finished run's), and
+    Ctrl-C in the middle stops the run and the server, leaving a whole trace up to there."""
+    trace = tmp_path / "live.jsonl"
+    process = subprocess.Popen([sys.executable, "-m", "bndsl", "run", KHEPERA, "--world", "khepera", "--plan",
+                                "-W", "battery=999", "--seed", "3", "--max-ticks", "100000", "--view",
+                                "--trace", str(trace)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = process.stderr.readline()
+        assert line.startswith("viewer: http://127.0.0.1:"), line
+        page = open_page(line.split()[1], offline=False)
+        seen = poll(page, "bnView.ticks()", lambda ticks: ticks > 0)
+        poll(page, "bnView.ticks()", lambda ticks: ticks > seen + 20)        # more ticks, as they come
+        status = text(page, "#live-status")
+        assert process.poll() is None and "finished" not in status, status
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=20) == 130
+        assert "interrupted" in process.stderr.read()
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    lines = trace.read_text().splitlines()
+    records = [json.loads(line) for line in lines]               # every line whole
+    assert records[0]["record"] == "header" and len([r for r in records if "record" not in r]) > seen

@@ -202,7 +202,7 @@
 
   /* ---- time charts: drawn once to an offscreen canvas, the cursor on top ------------- */
 
-  const charts = { act: null, seq: null, width: 0 };
+  const charts = { act: null, seq: null, width: 0, drawn: {} };
 
   function sizeCanvas(canvas) {
     const w = Math.max(200, Math.floor(canvas.getBoundingClientRect().width || 600));
@@ -269,15 +269,17 @@
   }
 
   function renderCharts(trace, i) {
+    /* the charts are drawn once (buildCharts); the cursor is an element on top, moved
+       without repainting them */
     const n = trace.ticks.length;
     for (const [id, img, plot] of [["activations", charts.act, charts.plotW], ["sequence", charts.seq, charts.seqW]]) {
       const canvas = $(id);
-      const c = canvas.getContext("2d");
       if (!img) continue;
-      c.drawImage(img, 0, 0);
+      if (charts.drawn[id] !== img) { canvas.getContext("2d").drawImage(img, 0, 0); charts.drawn[id] = img; }
       const x = charts.left + (n <= 1 ? 0 : i * plot / (n - 1));
-      c.strokeStyle = "#d62728"; c.lineWidth = 1.5;
-      c.beginPath(); c.moveTo(x, 0); c.lineTo(x, canvas.height - 12); c.stroke();
+      const cursor = $(id + "-cursor");
+      cursor.style.height = `${canvas.height - 12}px`;
+      cursor.style.transform = `translateX(${x.toFixed(1)}px)`;
     }
   }
 
@@ -432,15 +434,35 @@
       img.width = world.arena.width; img.height = world.arena.height;
       const c = img.getContext("2d");
       c.drawImage(world.cache[k - 1], 0, 0);
-      c.strokeStyle = "#1f77b4"; c.lineWidth = 1; c.beginPath();
-      for (let j = (k - 1) * STRIDE; j <= k * STRIDE; j++) {
-        const [x, y] = world.map(world.xs[j], world.ys[j]);
-        if (j === (k - 1) * STRIDE) c.moveTo(x, y); else c.lineTo(x, y);
-      }
-      c.stroke();
+      trajectory(c, (k - 1) * STRIDE, k * STRIDE);
       world.cache.push(img);
     }
     return world.cache[block];
+  }
+
+  const NEAR = 1.5, GAP = 64;
+
+  function trajectoryPoints() {
+    /* screen points of every tick, and for each the next tick at least NEAR px away
+       (at most GAP ticks on): a path through those looks the same at a third of the
+       segments (the robot moves under a pixel a tick), which is what a frame costs */
+    const n = world.xs.length;
+    world.px = new Float64Array(n); world.py = new Float64Array(n); world.next = new Int32Array(n);
+    for (let j = 0; j < n; j++) { const [x, y] = world.map(world.xs[j], world.ys[j]); world.px[j] = x; world.py[j] = y; }
+    for (let j = 0; j < n; j++) {
+      let m = j + 1;
+      while (m < n && m < j + GAP && Math.hypot(world.px[m] - world.px[j], world.py[m] - world.py[j]) < NEAR) m++;
+      world.next[j] = m;
+    }
+  }
+
+  function trajectory(c, a, b) {
+    /* the path of ticks a .. b */
+    c.strokeStyle = "#1f77b4"; c.lineWidth = 1; c.beginPath();
+    c.moveTo(world.px[a], world.py[a]);
+    for (let j = world.next[a]; j < b; j = world.next[j]) c.lineTo(world.px[j], world.py[j]);
+    if (b > a) c.lineTo(world.px[b], world.py[b]);
+    c.stroke();
   }
 
   function star(c, x, y, r) {
@@ -458,6 +480,7 @@
     if (world.kind === "khepera" && (!world.xs || world.xs.length !== trace.ticks.length)) {
       world.xs = trace.ticks.map((r) => r.world ? r.world.x : NaN);    // (live runs grow)
       world.ys = trace.ticks.map((r) => r.world ? r.world.y : NaN);
+      trajectoryPoints();
       if (!DATA.live) trajectoryUpTo(Math.floor((world.xs.length - 1) / STRIDE));   // once, at load
     }
     const scene = trace.header.scene;
@@ -467,12 +490,7 @@
       // picture, so a frame draws at most STRIDE segments whatever the cursor
       const base = Math.floor(i / STRIDE);
       c.drawImage(trajectoryUpTo(base), 0, 0);
-      c.strokeStyle = "#1f77b4"; c.lineWidth = 1; c.beginPath();
-      for (let j = base * STRIDE; j <= i; j++) {
-        const [x, y] = world.map(world.xs[j], world.ys[j]);
-        if (j === base * STRIDE) c.moveTo(x, y); else c.lineTo(x, y);
-      }
-      c.stroke();
+      trajectory(c, base * STRIDE, i);
       const st = rec.world, [x, y] = world.map(st.x, st.y), k = world.k;
       const cos = Math.cos(st.heading), sin = Math.sin(st.heading);
       c.strokeStyle = "#d62728"; c.lineWidth = 1.2;
@@ -583,7 +601,8 @@
       return item;
     })(tree.root, 0);
     const dx = 86, dy = 46, W = Math.max(1, column) * dx + 20, H = (deepest + 1) * dy + 20;
-    const root = svg("svg", { viewBox: `0 0 ${W} ${H}`, width: W, height: H });
+    // shrunk to the panel's width, to half size at most (then it scrolls)
+    const root = svg("svg", { viewBox: `0 0 ${W} ${H}`, width: "100%", style: `max-width:${W}px;min-width:${W / 2}px` });
     const pos = (it) => [10 + it.x * dx + dx / 2, 14 + it.depth * dy];
     for (const it of placed) for (const k of it.kids) {
       const [x0, y0] = pos(it), [x1, y1] = pos(k);
@@ -767,6 +786,24 @@
         view.partTimes.forEach((v, p) => { parts[p] += v / count; });
       }
       return { times, parts: { graph: parts[0], charts: parts[1], world: parts[2], inspector: parts[3], tree: parts[4] } };
+    },
+    frameTimes(count, jump) {
+      /* ms between painted frames while the cursor moves once per animation frame, as
+         above: the whole frame (script, style, layout, paint), when the browser is not
+         held to the display's rate (Chromium --disable-frame-rate-limit) */
+      const t = view.trace, times = [];
+      return new Promise((resolve) => {
+        let k = 0, last = null;
+        function frame(now) {
+          if (last !== null) times.push(now - last);
+          last = now;
+          if (k === count) { resolve(times); return; }
+          setCursor(jump ? (k * jump) % t.ticks.length : Math.floor(k * (t.ticks.length - 1) / Math.max(1, count - 1)));
+          k++;
+          requestAnimationFrame(frame);
+        }
+        requestAnimationFrame(frame);
+      });
     },
   };
   document.body.dataset.ready = "1";
