@@ -63,10 +63,11 @@ def test_bits_agree_with_the_interpreter_and_the_bound_is_admissible(generated):
     interpreter = Interpreter(network)
     distance = distances(network)
     n = len(network.sensors)
+    start = interpreter.initial_state()
     for bits in range(2 ** n):
         counts = np.array(strips.counts(bits), dtype=np.int64)
-        truths, goals = interpreter.evaluate((), counts)
-        executable = np.flatnonzero(interpreter.links(truths)[0].executable).tolist()
+        tick = interpreter.spread(start, {}, counts)          # a real tick's executability and goals
+        executable, goals = np.flatnonzero(tick.executable).tolist(), tick.goals
         assert strips.executable(bits) == executable
         assert strips.achieved(bits) == goals.tolist().count(0.0)
         for behavior in executable:
