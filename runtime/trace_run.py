@@ -1,7 +1,9 @@
 """The trace of a run in a world: header, tick records with the world's state, trees.
 
 `RunTrace` plugs into the run loop's callbacks (`runner.run`'s ``on_tick`` and
-``on_tree``) and writes to any `trace.TraceSink`.  A run's tick record is `bnc step`'s
+``on_tree``) and writes to any `trace.TraceSink`; `bnc run --trace`, `bnc run --view` and
+`bnc experiment`'s first trials (through `episodes.run_episode`'s watcher) all write their
+records through it, and `close()` ends every trace.  A run's tick record is `bnc step`'s
 plus, after those keys: ``true`` (the true sensors), ``goals`` (goal activations),
 ``world`` (the world's state the network observed, `trace_world`), with planning
 ``winner`` (the network's own choice, which the plan may override) and ``decision`` (the
