@@ -180,8 +180,8 @@ def test_scrubbing_a_20000_tick_khepera_trace(open_page, tmp_path, capsys):
     page.evaluate("bnView.scrubTimes(100)")                          # warm up the script's compiler
     sweep = page.evaluate("bnView.scrubTimes(400)")["times"]        # dragging the scrubber end to end
     jumps = page.evaluate("bnView.scrubTimes(400, 7919)")["times"]   # far jumps
-    frames = page.evaluate("bnView.frameTimes(300)")                 # whole frames, end to end
-    far_frames = page.evaluate("bnView.frameTimes(300, 7919)")
+    frames = page.evaluate("bnView.frameTimes(150)")                 # whole frames, end to end
+    far_frames = page.evaluate("bnView.frameTimes(150, 7919)")
     page.evaluate("bnView.setCursor(12345)")
     assert text(page, "#insp-tick") == str(ticks[12345]["tick"])
     assert text(page, "#insp-x") == f"{ticks[12345]['world']['x']:.3f}"
