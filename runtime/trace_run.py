@@ -66,10 +66,9 @@ class RunTrace:
 
         self._start()
         self.decision = 0 if self.decision is None else self.decision + 1
-        plan = self.plan or ir.Plan()
         tick = tree.root.network_state.tick + 1
         self.sink.write(tree_record(tree, self.interpreter.behavior_names, self.decision, tick,
-                                    plan.breadth, plan.depth))
+                                    self.plan or ir.Plan()))
 
     def _flush(self) -> None:
         """Write the tick held back for a world's own ``state()``, now that its action ran

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from bndsl import ir
 from bndsl.runtime.planner import SearchNode, SearchTree
 from bndsl.runtime.trace import json_number
 
@@ -57,11 +58,14 @@ def tree_root_json(tree: SearchTree, behavior_names: tuple[str, ...] | list[str]
     return node_json(tree.root)
 
 
-def tree_counts(tree: SearchTree, breadth: int, depth: int) -> dict[str, Any]:
-    """The settings the tree was built with and its size."""
+def tree_counts(tree: SearchTree, plan: ir.Plan) -> dict[str, Any]:
+    """The settings the tree was built with and its size.  A best-first search also names
+    its budget of expansions; its ``depth`` and ``score`` are the plan block's, which bound
+    and score only the fixed-depth tree."""
     return {
-        "breadth": breadth,
-        "depth": depth,
+        "breadth": plan.breadth,
+        **({"budget": plan.budget} if plan.budget > 0 else {}),
+        "depth": plan.depth,
         "score": tree.score_mode,
         "nodes": tree.nodes,
         "expanded": tree.expanded,
@@ -71,11 +75,11 @@ def tree_counts(tree: SearchTree, breadth: int, depth: int) -> dict[str, Any]:
 
 
 def plan_json(network_name: str, tree: SearchTree, behavior_names: tuple[str, ...] | list[str],
-              breadth: int, depth: int) -> dict[str, Any]:
+              plan: ir.Plan) -> dict[str, Any]:
     """What `bnc plan --format json` prints."""
     return {
         "network": network_name,
-        **tree_counts(tree, breadth, depth),
+        **tree_counts(tree, plan),
         "ms": round(tree.seconds * 1000, 3),
         "sequence": [behavior_names[b] for b in tree.sequence],
         "tree": tree_root_json(tree, behavior_names, trace=False),
@@ -83,13 +87,13 @@ def plan_json(network_name: str, tree: SearchTree, behavior_names: tuple[str, ..
 
 
 def tree_record(tree: SearchTree, behavior_names: tuple[str, ...] | list[str], decision: int, tick: int,
-                breadth: int, depth: int) -> dict[str, Any]:
+                plan: ir.Plan) -> dict[str, Any]:
     """The trace record of decision number ``decision``, planned at ``tick``."""
     return {
         "record": "tree",
         "decision": decision,
         "tick": tick,
-        **tree_counts(tree, breadth, depth),
+        **tree_counts(tree, plan),
         "sequence": [behavior_names[b] for b in tree.sequence],
         "root": tree_root_json(tree, behavior_names, trace=True),
     }

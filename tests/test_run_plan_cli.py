@@ -106,6 +106,10 @@ def test_plan_header_names_what_ends_the_search(capsys, tmp_path):
     assert status == 0
     header = out.splitlines()[0]
     assert header.startswith("p: best first, budget 50000 expansions, breadth 16; ") and "depth" not in header
+    status, out, _ = bnc(capsys, "plan", str(tmp_path / "p.bn"), "--format", "json")
+    assert status == 0 and json.loads(out)["budget"] == 50000
+    status, out, _ = bnc(capsys, "plan", ROBOT, "--format", "json")
+    assert status == 0 and "budget" not in json.loads(out)     # the fixed-depth tree has none
 
 
 def test_plan_json_and_dot_show_the_same_tree(capsys):

@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.format == "json":
         p = planner.plan_settings
-        document = plan_json(network.name, tree, [b.name for b in network.behaviors], p.breadth, p.depth)
+        document = plan_json(network.name, tree, [b.name for b in network.behaviors], p)
         text = json.dumps(document, indent=2) + "\n"
     elif args.format == "dot":
         text = tree_dot(network, planner, tree)
