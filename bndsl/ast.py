@@ -122,6 +122,8 @@ class OutputDecl:
     type_name: Name
     default: Expr
     span: Span = _span()
+    resource: Name | None = None
+    """``uses NAME``: the resource whose holders alone may write the output (rule ebn)."""
 
 
 @dataclass(frozen=True)
@@ -136,6 +138,8 @@ class SensorDecl:
     name: Name
     expr: Expr | None
     span: Span = _span()
+    type_name: Name | None = None
+    """``: bool`` or ``: truth`` (a real in [0, 1], rule ebn); None is ``bool``."""
 
 
 @dataclass(frozen=True)
@@ -144,6 +148,34 @@ class GoalDecl:
     expr: Expr | None
     span: Span = _span()
     permanent: bool = False
+    importance: Expr | None = None
+    relevance: Expr | None = None
+
+
+@dataclass(frozen=True)
+class ResourceDecl:
+    """``resource NAME = UNITS``: units behaviors claim to run at once (rule ebn)."""
+
+    name: Name
+    units: Expr
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class EffectOptions:
+    """An add or delete entry's expected probability and the sensor grading it (rule ebn)."""
+
+    prob: Expr | None = None
+    degree: Name | None = None
+
+
+@dataclass(frozen=True)
+class Use:
+    """``uses NAME [* UNITS]`` entry: ``units`` None means one unit."""
+
+    name: Name
+    units: Expr | None = None
+    span: Span = _span()
 
 
 @dataclass(frozen=True)
@@ -170,10 +202,14 @@ class Assignment:
 class Clause:
     """One ``pre``/``add``/``del`` list (``names``) or a ``do`` block (``assignments``)."""
 
-    kind: str
+    kind: str                    # "pre" | "add" | "del" | "do" | "uses"
     names: tuple[Name, ...] = ()
     assignments: tuple[Assignment, ...] = ()
     span: Span = _span()
+    options: tuple[EffectOptions | None, ...] = ()
+    """Per name of an add/del list, its `EffectOptions` (None: none given); empty otherwise."""
+    uses: tuple[Use, ...] = ()
+    """The entries of a ``uses`` clause."""
 
 
 @dataclass(frozen=True)
@@ -185,7 +221,7 @@ class BehaviorDecl:
 
 Item = Union[
     NetworkDecl, ParamsBlock, PlanBlock, InputDecl, OutputDecl, ConstDecl,
-    SensorDecl, GoalDecl, InitBlock, BehaviorDecl,
+    SensorDecl, GoalDecl, InitBlock, BehaviorDecl, ResourceDecl,
 ]
 
 
@@ -199,4 +235,6 @@ class Program:
 
 
 BROKEN_NETWORK = "<network>"
+BROKEN_PARAMS = "<params>"
+"""In `Program.broken_names` when a `params` block failed to parse (its rule is unknown)."""
 """In `Program.broken_names` when the `network` declaration itself failed to parse."""

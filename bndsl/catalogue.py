@@ -143,7 +143,7 @@ CATALOGUE: dict[str, CodeInfo] = {
         'Read the sensor or input the goal is computed from, or introduce a sensor.'),
     "BN0212": CodeInfo(
         "error", 'unknown function',
-        'The functions are `min max sum abs any all`.',
+        'The functions are `min max sum abs any all` and the activator helpers `ramp threshold`.',
         'Use one of them (the help line suggests a close one).'),
     "BN0214": CodeInfo(
         "error", 'number too large',
@@ -257,6 +257,52 @@ CATALOGUE: dict[str, CodeInfo] = {
         'sensor is true (Maes\'s permanent goals).  A goal with `= EXPR` has a graded '
         'activation of its own, which `permanent` would override.',
         'Write `goal NAME permanent` for a sensor, or drop `permanent`.'),
+    "BN0601": CodeInfo(
+        "error", 'construct or setting of another rule',
+        'Truth sensors, goal `importance` and `relevance`, effect `prob` and `degree`, '
+        '`resource`, `uses` and the settings `beta`, `theta_reduction`, `order`, `concurrent`, '
+        '`transfer`, `sigma`, `gain` belong to `rule = ebn` (extended behavior networks); '
+        '`phi`, `pi`, `theta_decay`, `reset_theta` and `reset_winner` belong to the threshold '
+        'loop of `mkc` and `maes89`, which ebn does not run.',
+        'Add `rule = ebn` to the `params` block, or remove the construct or setting.'),
+    "BN0602": CodeInfo(
+        "error", 'units not a positive whole number',
+        "A resource's units and the units a behavior `uses` of it are constant whole numbers "
+        'from 1 to 1,000,000 (`uses wheels` alone means one unit).',
+        'Write a positive integer: `resource wheels = 2`, `uses wheels * 1`.'),
+    "BN0603": CodeInfo(
+        "error", 'probability or importance outside [0, 1]',
+        "An effect's `prob` (its expected probability) and a goal's `importance` are constants "
+        'from 0 to 1.',
+        'Use a value in [0, 1]; for a goal that matters more, lower the importance of the others.'),
+    "BN0604": CodeInfo(
+        "error", '`uses` names something other than a resource',
+        '`uses` in a behavior and `uses` after an output name a declared `resource`.',
+        'Name a resource, or declare one with `resource NAME = UNITS`.'),
+    "BN0605": CodeInfo(
+        "error", '`uses` in a network without resources',
+        'A behavior or output uses a resource, but the network declares none.',
+        'Declare the resource: `resource NAME = UNITS`.'),
+    "BN0606": CodeInfo(
+        "error", 'truth sensor without an expression',
+        'A `truth` sensor is computed from the inputs every tick; a state proposition (a sensor '
+        'without `=`) is only true or false.',
+        'Give it an expression, `sensor NAME : truth = EXPR`, or drop `: truth`.'),
+    "BN0607": CodeInfo(
+        "error", '`degree` names something other than a sensor',
+        "An effect's `degree` is the sensor whose truth grades the effect (ex = prob · τ).",
+        'Name a sensor (usually a truth sensor).'),
+    "BN0608": CodeInfo(
+        "error", 'a behavior uses more units than the resource has',
+        'Such a behavior could never run: its units are never free.',
+        "Lower the units it uses, or raise the resource's."),
+    "BN0609": CodeInfo(
+        "error", 'an output that concurrent behaviors may both write',
+        'Under `rule = ebn` several behaviors run in one tick, so two writers of one output '
+        'could run together.  The rule that keeps them apart: an output written by more than '
+        'one behavior is declared `output NAME : TYPE = DEFAULT uses R`, and every behavior '
+        "that writes it holds more than half of R's units, so no two writers hold R at once.",
+        'Declare the output with `uses R` and give each writer `uses R` (with enough units).'),
     "BN1001": CodeInfo(
         "warning", 'goal that no behavior adds',
         'Nothing can achieve the goal, so it spreads activation to no behavior.',
@@ -280,4 +326,8 @@ CATALOGUE: dict[str, CodeInfo] = {
         "warning", 'input that nothing reads',
         'The host supplies the input every tick, but no expression reads it.',
         'Read it in a sensor, goal or `do` block, or delete it.'),
+    "BN1006": CodeInfo(
+        "warning", 'resource that no behavior uses',
+        'The resource constrains nothing: no behavior claims its units.',
+        'Add `uses NAME` to the behaviors that need it, or delete it.'),
 }

@@ -12,15 +12,20 @@ from __future__ import annotations
 
 import dataclasses
 
-from bndsl import ast, ir
+from bndsl import ast, ir, rules
 from bndsl.diagnostics import Diagnostic, DiagnosticSink, NameIndex, Span, did_you_mean
 from bndsl.expressions import KIND_WORDS, ExpressionChecker, Symbol
 from bndsl.graphs import is_circle, strongly_connected_components
-from bndsl.settings import MAX_COUNT, MAX_PLAN_NODES, PARAMS, PLAN, SettingSpec, number_text, plan_nodes
+from bndsl.settings import (EBN_GAIN_LIMIT, MAX_COUNT, MAX_PLAN_NODES, PARAMS, PLAN, SettingSpec, number_text,
+                             plan_nodes)
 
 RUNTIME_KINDS = frozenset({"input", "const", "sensor"})
 CONSTANT_KINDS = frozenset({"const"})
 TYPE_NAMES = ("real", "bool")
+SENSOR_TYPES = ("bool", "truth")
+MAX_UNITS = 1_000_000
+"""Most units a resource holds (and a behavior claims): far beyond any robot, and every
+sum of them fits a C `int`."""
 MAX_ARRAY = 1 << 16
 MAX_NAME = 64
 """Longest name (BN0105): the network's name becomes C file names and every C identifier's
@@ -120,6 +125,7 @@ class _Checker:
         self.output_decls: list[ast.OutputDecl] = []
         self.sensor_decls: list[ast.SensorDecl] = []
         self.behavior_decls: list[ast.BehaviorDecl] = []
+        self.resource_decls: list[ast.ResourceDecl] = []
         self.const_decls: dict[str, ast.ConstDecl] = {}
         goal_candidates: list[ast.GoalDecl] = []
         for decl in items:
@@ -138,8 +144,11 @@ class _Checker:
                 if self._declare(decl.name, "output", len(self.output_decls), decl, type=value_type):
                     self.output_decls.append(decl)
             elif kind is ast.SensorDecl:
-                if self._declare(decl.name, "sensor", len(self.sensor_decls), decl, type=ir.BOOL_T):
+                if self._declare(decl.name, "sensor", len(self.sensor_decls), decl, type=self._sensor_type(decl)):
                     self.sensor_decls.append(decl)
+            elif kind is ast.ResourceDecl:
+                if self._declare(decl.name, "resource", len(self.resource_decls), decl):
+                    self.resource_decls.append(decl)
             elif kind is ast.BehaviorDecl:
                 if self._declare(decl.name, "behavior", len(self.behavior_decls), decl):
                     self.behavior_decls.append(decl)
@@ -156,13 +165,19 @@ class _Checker:
 
         # -- pass 3: everything that reads expressions ----------------------------------
         params = self._settings(get(ast.ParamsBlock), PARAMS, "params")
+        self.ebn = rules.is_ebn(params["rule"])
+        # a params block that failed to parse may have named any rule: no rule errors then
+        self.rule_unknown = ast.BROKEN_PARAMS in self.program.broken_names and not get(ast.ParamsBlock)
+        self._rule_settings(params)
         plan_blocks = get(ast.PlanBlock)
         plan = self._settings(plan_blocks, PLAN, "plan") if plan_blocks else None
+        resources = [self._resource(d) for d in self.resource_decls]
         outputs = [self._output(d, i) for i, d in enumerate(self.output_decls)]
         self.sensor_deps: dict[int, set[int]] = {}
         sensors = [self._sensor(d, i) for i, d in enumerate(self.sensor_decls)]
         goals = [self._goal(d) for d in self.goal_decls]
         behaviors = [self._behavior(d) for d in self.behavior_decls]
+        self._output_writers(outputs, behaviors, resources)
         init = self._init(get(ast.InitBlock), params["state"])
         order = self._sensor_order()
         if networks and not get(ast.BehaviorDecl) and not self.sink.has_errors and self.program.complete:
@@ -183,6 +198,7 @@ class _Checker:
             behaviors=tuple(behaviors),
             init=init,
             sensor_order=order,
+            resources=tuple(resources),
         )
         if self.program.complete:
             self._warnings(network)
@@ -278,6 +294,8 @@ class _Checker:
                 value = self._setting_value(setting, spec)
                 if value is not None:
                     values[name] = value
+        if block_name == "params":
+            self.params_seen = seen
         if block_name == "plan" and values.get("score") == "default":
             values["score"] = None
         if block_name == "plan" and plan_nodes(values["breadth"], values["depth"]) > MAX_PLAN_NODES:
@@ -318,6 +336,97 @@ class _Checker:
             return None
         return int(value.value) if spec.kind == "integer" else float(value.value)
 
+    def _rule_settings(self, params: dict) -> None:
+        """Settings of one rule used under another are errors (BN0601); under `ebn`, the
+        shared settings left unset take Dorer's defaults, and γ, δ stay at most 1."""
+        ebn = rules.RULES["ebn"]
+        seen = getattr(self, "params_seen", {})
+        for name, setting in seen.items():
+            if self.ebn and name in ebn.unused_settings:
+                self.sink.error("BN0601", setting.name.span, f"`{name}` has no meaning under `rule = ebn`",
+                                hint="remove it; ebn's settings are " + ", ".join(ebn.own_settings))
+            elif not self.ebn and name in ebn.own_settings:
+                self.sink.error("BN0601", setting.name.span, f"`{name}` is a setting of `rule = ebn` only",
+                                hint="add `rule = ebn` to the params block, or remove the setting")
+        if not self.ebn:
+            return
+        for name, value in ebn.defaults.items():
+            if name not in seen:
+                params[name] = value
+        for name in ("gamma", "delta"):
+            if name in seen and params[name] > EBN_GAIN_LIMIT:
+                self.sink.error("BN0402", seen[name].value.span,
+                                f"under `rule = ebn`, `{name}` must be at most {number_text(EBN_GAIN_LIMIT)}, "
+                                f"not {number_text(params[name])}",
+                                hint="ebn's gains are fractions: Dorer's defaults are gamma = 0.8, delta = 0.7")
+                params[name] = ebn.defaults[name]
+
+    def _ebn_only(self, node, what: str) -> bool:
+        """False, with a BN0601 at ``node``, when the network's rule is not `ebn`."""
+        if self.ebn or self.rule_unknown:
+            return True
+        self.sink.error("BN0601", node.span, f"{what} belongs to `rule = ebn`",
+                        hint="add `rule = ebn` to the params block")
+        return False
+
+    def _units(self, node: ast.Expr, what: str) -> int | None:
+        """A constant positive integer of units (BN0602), or None after reporting it."""
+        value = self.exprs.check(node, CONSTANT_KINDS)
+        if value is None:
+            return None
+        if not isinstance(value, ir.Const) or value.type != ir.REAL_T or value.value != int(value.value) \
+                or not 1 <= value.value <= MAX_UNITS:
+            shown = number_text(value.value) if isinstance(value, ir.Const) and value.type == ir.REAL_T else "not"
+            self.sink.error("BN0602", node.span, f"{what} must be a whole number of units from 1 to {MAX_UNITS:,}"
+                            + (f", not {shown}" if shown != "not" else ""))
+            return None
+        return int(value.value)
+
+    def _fraction(self, node: ast.Expr, what: str) -> float | None:
+        """A constant in [0, 1] (BN0603), or None after reporting it."""
+        value = self.exprs.check(node, CONSTANT_KINDS)
+        if value is None:
+            return None
+        if not isinstance(value, ir.Const) or value.type != ir.REAL_T or not 0.0 <= value.value <= 1.0:
+            shown = f", not {number_text(value.value)}" if isinstance(value, ir.Const) and value.type == ir.REAL_T else ""
+            self.sink.error("BN0603", node.span, f"{what} must be a constant from 0 to 1{shown}")
+            return None
+        return float(value.value)
+
+    def _resource(self, decl: ast.ResourceDecl) -> ir.Resource:
+        self._ebn_only(decl.name, f"resource `{decl.name.id}`")
+        return ir.Resource(decl.name.id, self._units(decl.units, f"resource `{decl.name.id}`") or 1)
+
+    def _resource_index(self, name: ast.Name, what: str) -> int | None:
+        """The resource ``name`` names (BN0605 when there is none at all, BN0604 when it
+        names something else, BN0104 when nothing)."""
+        symbol = self.symbols.get(name.id)
+        if symbol is None and name.id in self.program.broken_names:
+            return None
+        if not self.resource_decls:
+            self.sink.error("BN0605", name.span, f"{what} names `{name.id}`, but the network declares no resource",
+                            hint=f"declare it with `resource {name.id} = 1`")
+            return None
+        if symbol is None:
+            if name.id not in self.program.broken_names:
+                self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
+                                hint=self._suggest(name.id, "resources", lambda: (d.name.id for d in self.resource_decls)))
+            return None
+        if symbol.kind != "resource":
+            self.sink.error("BN0604", name.span, f"`{name.id}` is {KIND_WORDS[symbol.kind]}; {what} names a resource",
+                            secondary=symbol.decl.name.span, secondary_message=f"`{name.id}` declared here")
+            return None
+        return symbol.index
+
+    def _sensor_type(self, decl: ast.SensorDecl) -> ir.ValueType:
+        if decl.type_name is None or decl.type_name.id == "bool":
+            return ir.BOOL_T
+        if decl.type_name.id == "truth":
+            return ir.REAL_T
+        self.sink.error("BN0202", decl.type_name.span, f"unknown sensor type `{decl.type_name.id}`",
+                        hint=did_you_mean(decl.type_name.id, SENSOR_TYPES) or "a sensor is `bool` or `truth`")
+        return ir.BOOL_T
+
     # -- declarations that hold expressions --------------------------------------------
     def _output(self, decl: ast.OutputDecl, index: int) -> ir.Output:
         value_type = self.symbols[decl.name.id].type
@@ -326,20 +435,49 @@ class _Checker:
             self.sink.error("BN0209", decl.default.span, "an output's default must be constant")
             default = None
         value = default.value if default is not None else (False if value_type == ir.BOOL_T else 0.0)
-        return ir.Output(decl.name.id, value_type, value)
+        resource = None
+        if decl.resource is not None and self._ebn_only(decl.resource, "`output ... uses`"):
+            resource = self._resource_index(decl.resource, f"output `{decl.name.id}`")
+        return ir.Output(decl.name.id, value_type, value, resource)
 
     def _sensor(self, decl: ast.SensorDecl, index: int) -> ir.Sensor:
+        truth = decl.type_name is not None and decl.type_name.id == "truth"
+        if truth:
+            self._ebn_only(decl.type_name, f"truth sensor `{decl.name.id}`")
         if decl.expr is None:
+            if truth:
+                self.sink.error("BN0606", decl.type_name.span,
+                                f"truth sensor `{decl.name.id}` needs an expression: `sensor {decl.name.id} : truth = …`",
+                                hint="a state proposition (a sensor without `=`) is true or false")
             return ir.Sensor(decl.name.id, None)
         deps = self.sensor_deps.setdefault(index, set())
+        if truth:
+            expr = self._truth(decl.expr, f"truth sensor `{decl.name.id}`", deps.add)
+            return ir.Sensor(decl.name.id, expr if expr is not None else ir.Const(0.0, ir.REAL_T), truth=True)
         expr = self.exprs.expect(decl.expr, ir.BOOL_T, f"sensor `{decl.name.id}`", RUNTIME_KINDS, deps.add)
         return ir.Sensor(decl.name.id, expr if expr is not None else ir.Const(False, ir.BOOL_T))
 
+    def _truth(self, node: ast.Expr, what: str, on_sensor=None):
+        """A runtime real or bool scalar: a truth once clipped to [0, 1] (BN0201 otherwise)."""
+        expr = self.exprs.check(node, RUNTIME_KINDS, on_sensor)
+        if expr is not None and expr.type not in (ir.REAL_T, ir.BOOL_T):
+            self.sink.error("BN0201", node.span, f"{what} must be real or bool, but this expression is {expr.type}")
+            return None
+        return expr
+
     def _goal(self, decl: ast.GoalDecl) -> ir.Goal:
+        importance, relevance = 1.0, None
+        if decl.importance is not None and self._ebn_only(decl.importance, "`importance`"):
+            importance = self._fraction(decl.importance, f"the importance of goal `{decl.name.id}`")
+            importance = 1.0 if importance is None else importance
+        if decl.relevance is not None and self._ebn_only(decl.relevance, "`relevance`"):
+            relevance = self._truth(decl.relevance, f"the relevance of goal `{decl.name.id}`")
         if decl.expr is None:
-            return ir.Goal(decl.name.id, None, self.symbols[decl.name.id].index, decl.permanent)
+            return ir.Goal(decl.name.id, None, self.symbols[decl.name.id].index, decl.permanent,
+                           importance=importance, relevance=relevance)
         expr = self.exprs.check(decl.expr, RUNTIME_KINDS)
-        return ir.Goal(decl.name.id, expr if expr is not None else ir.Const(0.0, ir.REAL_T), None)
+        return ir.Goal(decl.name.id, expr if expr is not None else ir.Const(0.0, ir.REAL_T), None,
+                       importance=importance, relevance=relevance)
 
     def _sensor_order(self) -> tuple[int, ...]:
         """Computed sensors, each after the sensors it reads; one BN0210 per circle."""
@@ -395,6 +533,8 @@ class _Checker:
     def _behavior(self, decl: ast.BehaviorDecl) -> ir.Behavior:
         lists = {"pre": ((), (), {}), "add": ((), (), {}), "del": ((), (), {})}
         actions: list[ir.Assign] = []
+        effects: list[ir.Effect] = []
+        uses: tuple[tuple[int, int], ...] = ()
         seen_clauses: dict[str, ast.Clause] = {}
         for clause in decl.clauses:
             if clause.kind in seen_clauses:
@@ -406,8 +546,12 @@ class _Checker:
             seen_clauses[clause.kind] = clause
             if clause.kind == "do":
                 actions = self._actions(clause)
+            elif clause.kind == "uses":
+                uses = self._uses(clause, decl.name.id)
             else:
                 lists[clause.kind] = self._resolve_list(clause, decl.name.id)
+                if clause.kind != "pre":
+                    effects.extend(self._effects(clause))
         for name_id, name in lists["add"][2].items():
             if name_id in lists["del"][2]:
                 self.sink.error("BN0308", lists["del"][2][name_id].span,
@@ -421,7 +565,109 @@ class _Checker:
             add_goals=lists["add"][1],
             del_goals=lists["del"][1],
             actions=tuple(actions),
+            effects=tuple(effects),
+            uses=uses,
         )
+
+    def _effects(self, clause: ast.Clause) -> list[ir.Effect]:
+        """The entries of an add/del list with their probability and degree."""
+        effects = []
+        options = clause.options or (None,) * len(clause.names)
+        for name, option in zip(clause.names, options):
+            symbol = self.symbols.get(name.id)
+            sensor = symbol.index if symbol is not None and symbol.kind == "sensor" else None
+            goal = self.goal_names.get(name.id)
+            if sensor is None and goal is None:
+                continue                    # reported by _resolve_list
+            prob, degree = 1.0, None
+            if option is not None and option.prob is not None and self._ebn_only(option.prob, "`prob`"):
+                prob = self._fraction(option.prob, f"the probability of `{name.id}`")
+                prob = 1.0 if prob is None else prob
+            if option is not None and option.degree is not None and self._ebn_only(option.degree, "`degree`"):
+                degree = self._degree(option.degree)
+            effects.append(ir.Effect(clause.kind == "add", sensor, goal, prob, degree))
+        return effects
+
+    def _degree(self, name: ast.Name) -> int | None:
+        symbol = self.symbols.get(name.id)
+        if symbol is None:
+            if name.id not in self.program.broken_names:
+                self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
+                                hint=self._suggest(name.id, "sensor names", lambda: (d.name.id for d in self.sensor_decls)))
+            return None
+        if symbol.kind != "sensor":
+            self.sink.error("BN0607", name.span, f"`{name.id}` is {KIND_WORDS[symbol.kind]}; `degree` names a sensor",
+                            secondary=symbol.decl.name.span, secondary_message=f"`{name.id}` declared here")
+            return None
+        self.exprs.read_sensors.add(symbol.index)
+        return symbol.index
+
+    def _uses(self, clause: ast.Clause, behavior: str) -> tuple[tuple[int, int], ...]:
+        """(resource, units) per ``uses`` entry, ascending by resource."""
+        if not clause.uses or not self._ebn_only(clause.uses[0].name, "`uses`"):
+            return ()
+        claimed: dict[int, int] = {}
+        seen: dict[str, ast.Use] = {}
+        for use in clause.uses:
+            if use.name.id in seen:
+                self.sink.error("BN0307", use.name.span, f"`{use.name.id}` is listed twice in `uses`",
+                                secondary=seen[use.name.id].span, secondary_message="first listed here")
+                continue
+            seen[use.name.id] = use
+            index = self._resource_index(use.name, f"`uses` of `{behavior}`")
+            units = 1 if use.units is None else self._units(use.units, f"the units `{behavior}` uses of `{use.name.id}`")
+            if index is None or units is None:
+                continue
+            available = self._resource_units(index)
+            if available is not None and units > available:
+                self.sink.error("BN0608", use.span,
+                                f"`{behavior}` uses {units} units of `{use.name.id}`, which has {available}",
+                                secondary=self.resource_decls[index].name.span, secondary_message="declared here",
+                                hint="such a behavior could never run")
+                continue
+            claimed[index] = units
+        return tuple(sorted(claimed.items()))
+
+    def _resource_units(self, index: int) -> int | None:
+        value = self.exprs.check(self.resource_decls[index].units, CONSTANT_KINDS)
+        return int(value.value) if isinstance(value, ir.Const) and value.type == ir.REAL_T \
+            and value.value == int(value.value) else None
+
+    def _output_writers(self, outputs: list[ir.Output], behaviors: list[ir.Behavior],
+                        resources: list[ir.Resource]) -> None:
+        """Under `ebn` several behaviors run at once, so two must never write one output
+        in the same tick (BN0609).  The rule: an output written by more than one behavior
+        is declared `uses R`, and each of its writers holds more than half of R's units,
+        so no two of them ever hold R together."""
+        if not self.ebn:
+            return
+        for index, output in enumerate(outputs):
+            writers = [k for k, b in enumerate(behaviors) if any(a.output == index for a in b.actions)]
+            if output.resource is None:
+                if len(writers) > 1:
+                    first, second = (self.behavior_decls[k] for k in writers[:2])
+                    self.sink.error("BN0609", self._assignment_span(second, output.name),
+                                    f"`{first.name.id}` and `{second.name.id}` both write output `{output.name}`, "
+                                    "and under `rule = ebn` they may run at once",
+                                    secondary=self._assignment_span(first, output.name),
+                                    secondary_message="also written here",
+                                    hint=f"declare `output {output.name} : … uses R` with a resource R both use")
+                continue
+            units = resources[output.resource].units
+            for k in writers:
+                held = dict(behaviors[k].uses).get(output.resource, 0)
+                if 2 * held <= units:
+                    decl = self.behavior_decls[k]
+                    self.sink.error("BN0609", self._assignment_span(decl, output.name),
+                                    f"`{decl.name.id}` writes output `{output.name}`, which uses "
+                                    f"`{resources[output.resource].name}`, but holds {held} of its {units} units",
+                                    hint=f"add `uses {resources[output.resource].name}"
+                                         + (f" * {units // 2 + 1}" if units > 1 else "") + f"` to `{decl.name.id}`: "
+                                         "a writer holds more than half of the output's resource")
+
+    @staticmethod
+    def _assignment_span(decl: ast.BehaviorDecl, output: str) -> Span:
+        return next(a.target.span for c in decl.clauses for a in c.assignments if a.target.id == output)
 
     def _actions(self, clause: ast.Clause) -> list[ir.Assign]:
         actions = []
@@ -531,6 +777,11 @@ class _Checker:
             if index not in preconditions and index not in self.exprs.read_sensors and index not in goal_targets:
                 self.sink.warning("BN1003", decl.name.span, f"nothing reads sensor `{decl.name.id}`",
                                   hint="use it as a precondition, in an expression, or as a goal")
+        used = {r for b in network.behaviors for r, _ in b.uses}
+        for index, decl in enumerate(self.resource_decls):
+            if index not in used:
+                self.sink.warning("BN1006", decl.name.span, f"no behavior uses resource `{decl.name.id}`",
+                                  hint=f"add `uses {decl.name.id}` to the behaviors that need it, or remove it")
         for index, item in enumerate(network.inputs):
             if index not in self.exprs.read_inputs:
                 decl = self.symbols[item.name].decl

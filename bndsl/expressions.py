@@ -21,7 +21,7 @@ from bndsl.diagnostics import DiagnosticSink, NameIndex, did_you_mean
 #: Symbol kinds as they read in messages.
 KIND_WORDS = {
     "input": "an input", "output": "an output", "const": "a constant", "sensor": "a sensor",
-    "goal": "a goal", "behavior": "a behavior", "network": "the network",
+    "goal": "a goal", "behavior": "a behavior", "network": "the network", "resource": "a resource",
 }
 
 
@@ -69,6 +69,15 @@ def fold_binary(op: str, a, b):
     if op == "or":
         return a or b
     raise ValueError(op)
+
+
+HELPERS = ("ramp", "threshold")
+"""Activator helpers RHBP users know, written out into builtins by the checker (no new IR):
+``ramp(x, zero, full)`` = min(max((x − zero) / (full − zero), 0), 1), the linear
+activator (0 at ``zero``, 1 at ``full``, either direction); ``threshold(x, t)`` = 1 when
+x >= t, else 0."""
+
+FUNCTIONS = ir.BUILTINS + HELPERS
 
 
 def _real(x) -> ir.Const:
@@ -146,7 +155,7 @@ class ExpressionChecker:
         symbol = self.symbols.get(name.id)
         if symbol is None:
             if name.id not in self.quiet_names:
-                if name.id in ir.BUILTINS:
+                if name.id in FUNCTIONS:
                     self.sink.error("BN0206", name.span, f"`{name.id}` is a function: call it as `{name.id}(…)`")
                 else:
                     self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
@@ -175,7 +184,7 @@ class ExpressionChecker:
         self.read_sensors.add(symbol.index)
         if self._on_sensor is not None:
             self._on_sensor(symbol.index)
-        return ir.SensorRef(symbol.index)
+        return ir.SensorRef(symbol.index, symbol.type or ir.BOOL_T)
 
     def visit_Index(self, node: ast.Index):
         symbol = self._lookup(node.base)
@@ -266,10 +275,12 @@ class ExpressionChecker:
 
     def visit_Call(self, node: ast.Call):
         func = node.func.id
-        if func not in ir.BUILTINS:
+        if func not in FUNCTIONS:
             self.sink.error("BN0212", node.func.span, f"unknown function `{func}`",
-                            hint=did_you_mean(func, ir.BUILTINS) or f"the functions are {', '.join(ir.BUILTINS)}")
+                            hint=did_you_mean(func, FUNCTIONS) or f"the functions are {', '.join(FUNCTIONS)}")
             return None
+        if func in HELPERS:
+            return self._helper(node)
         element = ir.BOOL_T if func in ("any", "all") else ir.REAL_T
         if not node.args:
             self.sink.error("BN0206", node.span, f"`{func}` needs at least one argument")
@@ -295,6 +306,37 @@ class ExpressionChecker:
                       "any": any, "all": all}[func](values)
             return _bool(folded) if element == ir.BOOL_T else self._finite(folded, node)
         return ir.Call(func, tuple(args), element)
+
+    def _helper(self, node: ast.Call):
+        """`ramp` and `threshold` as the builtins they stand for (constants folded)."""
+        func = node.func.id
+        arity = 3 if func == "ramp" else 2
+        if len(node.args) != arity:
+            self.sink.error("BN0206", node.span, f"`{func}` takes {arity} real numbers")
+            return None
+        args = [self.expect(a, ir.REAL_T, f"an argument of `{func}`", self._allowed, self._on_sensor) for a in node.args]
+        if any(a is None for a in args):
+            return None
+        if func == "threshold":
+            x, level = args
+            if isinstance(x, ir.Const) and isinstance(level, ir.Const):
+                return _real(1.0 if x.value >= level.value else 0.0)
+            return ir.IfElse(ir.Binary(">=", x, level, ir.BOOL_T), _real(1.0), _real(0.0), ir.REAL_T)
+        x, zero, full = args
+        span = self._binary("-", full, zero)
+        if isinstance(span, ir.Const) and span.value == 0.0:
+            self.sink.error("BN0206", node.span, "`ramp(x, zero, full)` needs `zero` and `full` to differ")
+            return None
+        ratio = self._binary("/", self._binary("-", x, zero), span)
+        if isinstance(ratio, ir.Const):
+            return self._finite(min(max(ratio.value, 0.0), 1.0) if ratio.value == ratio.value else 0.0, node)
+        return ir.Call("min", (ir.Call("max", (ratio, _real(0.0)), ir.REAL_T), _real(1.0)), ir.REAL_T)
+
+    @staticmethod
+    def _binary(op: str, left, right):
+        if isinstance(left, ir.Const) and isinstance(right, ir.Const):
+            return _real(fold_binary(op, left.value, right.value))
+        return ir.Binary(op, left, right, ir.REAL_T)
 
     def _finite(self, value: float, node: ast.Expr):
         if math.isfinite(value):

@@ -232,7 +232,7 @@ def _comment_in(line: str) -> int | None:
 
 
 _BLOCKS = (ast.ParamsBlock, ast.PlanBlock, ast.BehaviorDecl, ast.InitBlock)
-_ALIGNED = (ast.InputDecl, ast.OutputDecl, ast.ConstDecl, ast.SensorDecl, ast.GoalDecl)
+_ALIGNED = (ast.InputDecl, ast.OutputDecl, ast.ConstDecl, ast.SensorDecl, ast.GoalDecl, ast.ResourceDecl)
 
 
 def format_program(program: ast.Program, source: str = "", width: int = DEFAULT_WIDTH) -> str:
@@ -263,6 +263,14 @@ def format_program(program: ast.Program, source: str = "", width: int = DEFAULT_
         out.extend(rest)
     text = "\n".join(out).rstrip("\n")
     return re.sub(r"\n{3,}", "\n\n", text) + "\n"
+
+
+def _effect_text(options: ast.EffectOptions | None) -> str:
+    """An add/del entry's ``prob`` and ``degree``, as written after its name."""
+    if options is None:
+        return ""
+    return (f" prob {format_expr(options.prob)}" if options.prob is not None else "") + (
+        f" degree {options.degree.id}" if options.degree is not None else "")
 
 
 class _Writer:
@@ -306,22 +314,41 @@ class _Writer:
             return self.group([(i, [f"{h.ljust(wide)} : {i.type_name.id}"]) for i, h in zip(items, heads)], "")
         if isinstance(first, ast.OutputDecl):
             wide = max(len(i.name.id) for i in items)
-            return self.group([(i, self.expression(f"output {i.name.id.ljust(wide)} : {i.type_name.id} = ", i.default))
-                               for i in items], "")
-        if isinstance(first, ast.ConstDecl):
+            return self.group([(i, self._with_uses(self.expression(
+                f"output {i.name.id.ljust(wide)} : {i.type_name.id} = ", i.default), i.resource)) for i in items], "")
+        if isinstance(first, (ast.ConstDecl, ast.ResourceDecl)):
+            keyword = "const" if isinstance(first, ast.ConstDecl) else "resource"
             wide = max(len(i.name.id) for i in items)
-            return self.group([(i, self.expression(f"const {i.name.id.ljust(wide)} = ", i.value)) for i in items], "")
-        keyword = "sensor" if isinstance(first, ast.SensorDecl) else "goal"
+            return self.group([(i, self.expression(f"{keyword} {i.name.id.ljust(wide)} = ",
+                                                   i.value if keyword == "const" else i.units)) for i in items], "")
+        if isinstance(first, ast.SensorDecl):
+            # names in one column, types (`: truth`) in the next, then the `=`
+            names = max((len(i.name.id) for i in items if i.expr is not None), default=0)
+            types = max((len(i.type_name.id) + 3 for i in items if i.type_name is not None and i.expr is not None),
+                        default=0)
+            heads = [i.name.id.ljust(names if i.expr is not None else 0)
+                     + (f" : {i.type_name.id}" if i.type_name is not None else "").ljust(types if i.expr is not None else 0)
+                     for i in items]
+            heads = [h.rstrip() if i.expr is None else h for h, i in zip(heads, items)]
+            wide = max((len(h) for h, i in zip(heads, items) if i.expr is not None), default=0)
+            return self.group([(i, self.expression(f"sensor {h.ljust(wide)} = ", i.expr)
+                                if i.expr is not None else [f"sensor {h}"]) for h, i in zip(heads, items)], "")
         wide = max((len(i.name.id) for i in items if i.expr is not None), default=0)
+        return self.group([(i, self._goal_options(self.expression(f"goal {i.name.id.ljust(wide)} = ", i.expr)
+                            if i.expr is not None else [f"goal {i.name.id}"], i)) for i in items], "")
 
-        def lines(decl) -> list[str]:
-            text = (self.expression(f"{keyword} {decl.name.id.ljust(wide)} = ", decl.expr)
-                    if decl.expr is not None else [f"{keyword} {decl.name.id}"])
-            if isinstance(decl, ast.GoalDecl) and decl.permanent:
-                text[-1] += " permanent"
-            return text
+    def _with_uses(self, lines: list[str], resource: ast.Name | None) -> list[str]:
+        return lines if resource is None else [*lines[:-1], f"{lines[-1]} uses {resource.id}"]
 
-        return self.group([(i, lines(i)) for i in items], "")
+    def _goal_options(self, lines: list[str], goal: ast.GoalDecl) -> list[str]:
+        """A goal's ``permanent``, ``importance`` and ``relevance`` after its expression,
+        on its last line."""
+        if goal.permanent:
+            lines = [*lines[:-1], f"{lines[-1]} permanent"]
+        for word, node in (("importance", goal.importance), ("relevance", goal.relevance)):
+            if node is not None:
+                lines = [*lines[:-1], f"{lines[-1]} {word} {format_expr(node)}"]
+        return lines
 
     def item(self, item) -> list[str]:
         if isinstance(item, ast.NetworkDecl):
@@ -347,8 +374,11 @@ class _Writer:
         raise TypeError(type(item).__name__)  # pragma: no cover
 
     def clause(self, clause: ast.Clause) -> list[str]:
+        if clause.kind == "uses":
+            names = [u.name.id + (f" * {format_expr(u.units)}" if u.units is not None else "") for u in clause.uses]
+            return self.group([(clause, _listed(f"{INDENT}uses ", names, "", 0, self.width))], INDENT)
         if clause.kind != "do":
-            names = [n.id for n in clause.names]
+            names = [n.id + _effect_text(o) for n, o in zip(clause.names, clause.options or [None] * len(clause.names))]
             return self.group([(clause, _listed(f"{INDENT}{clause.kind} ", names, "", 0, self.width))], INDENT)
         lines = self.group([(clause, [INDENT + "do {"])], INDENT, leaf=False)
         wide = max((len(a.target.id) for a in clause.assignments), default=0)

@@ -142,6 +142,8 @@ class Output:
     name: str
     type: ValueType          # always scalar
     default: float | bool
+    resource: int | None = None
+    """``uses NAME`` (rule ebn): only behaviors holding this resource write the output."""
 
 
 @dataclass(frozen=True)
@@ -152,6 +154,9 @@ class Sensor:
 
     name: str
     expr: Expr | None
+    truth: bool = False
+    """``: truth`` (rule ebn): the value is a real in [0, 1] (the expression clipped like
+    a goal), read as a real by expressions; otherwise a bool (truth 0 or 1)."""
 
     @property
     def is_state(self) -> bool:
@@ -172,6 +177,31 @@ class Goal:
     expr: Expr | None
     sensor: int | None
     permanent: bool = False
+    importance: float = 1.0
+    """ι (rule ebn): the goal's static importance in [0, 1]."""
+    relevance: Expr | None = None
+    """r (rule ebn): a truth (real clipped to [0, 1], or a bool); None is always 1."""
+
+
+@dataclass(frozen=True)
+class Resource:
+    """``resource NAME = UNITS`` (rule ebn): units the running behaviors share in a tick."""
+
+    name: str
+    units: int
+
+
+@dataclass(frozen=True)
+class Effect:
+    """One add (``adds``) or delete entry of a behavior with its expected probability and
+    the sensor whose truth grades it (rule ebn: ex = prob · τ(degree), τ = 1 without one).
+    ``sensor`` and ``goal`` are what the entry names (both for a goal naming a sensor)."""
+
+    adds: bool
+    sensor: int | None
+    goal: int | None
+    prob: float = 1.0
+    degree: int | None = None
 
 
 @dataclass(frozen=True)
@@ -194,6 +224,11 @@ class Behavior:
     add_goals: tuple[int, ...]
     del_goals: tuple[int, ...]
     actions: tuple[Assign, ...]
+    effects: tuple[Effect, ...] = ()
+    """Every add and delete entry with its probability and degree, in list order (the
+    lists above name the same entries; rule ebn reads these)."""
+    uses: tuple[tuple[int, int], ...] = ()
+    """(resource, units) per ``uses`` entry, ascending by resource (rule ebn)."""
 
 
 @dataclass(frozen=True)
@@ -218,6 +253,19 @@ class Params:
     state: str = "counts"
     """How effects change state propositions: ``counts`` (add +1, delete -1 floored at 0,
     Maes's two hands) or ``strips`` (add sets the count to 1, delete to 0)."""
+    beta: float = 0.5
+    """β (rule ebn): the share of the previous activation a behavior keeps each round."""
+    theta_reduction: float = 0.1
+    """Rule ebn: what a resource's threshold loses after a round it was requested unserved."""
+    order: str = "synchronous"
+    """Rule ebn: ``synchronous`` (every behavior reads the previous round's per-goal
+    activations) or ``sequential`` (declaration order, each reading those already updated)."""
+    concurrent: bool = True
+    """Rule ebn: several behaviors may run in one round when their resources allow."""
+    transfer: bool = False
+    """Rule ebn: spread σ(a) = 1/(1 + exp(gain · (sigma − a))) instead of a itself."""
+    sigma: float = 0.55
+    gain: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -250,6 +298,7 @@ class Network:
     """Computed sensors in an order where each is evaluated after the sensors it reads:
     computed once, by the checker (a hand-built IR states it), and required, so no
     consumer derives its own."""
+    resources: tuple[Resource, ...] = ()
 
     def sensor_index(self, name: str) -> int:
         return next(i for i, s in enumerate(self.sensors) if s.name == name)

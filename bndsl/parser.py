@@ -23,12 +23,13 @@ from bndsl import ast
 from bndsl.diagnostics import Diagnostic, DiagnosticSink, Span, edit_distance, normalized
 
 TOP_LEVEL_KEYWORDS = (
-    "network", "params", "plan", "input", "output", "const", "sensor", "goal", "behavior", "init",
+    "network", "params", "plan", "input", "output", "const", "sensor", "goal", "behavior", "init", "resource",
 )
 
 #: Every reserved word of the grammar (a name cannot be one of them).
 KEYWORDS = TOP_LEVEL_KEYWORDS + (
-    "pre", "add", "del", "do", "if", "then", "else", "and", "or", "not", "true", "false", "permanent")
+    "pre", "add", "del", "do", "if", "then", "else", "and", "or", "not", "true", "false", "permanent",
+    "uses", "importance", "relevance", "prob", "degree")
 
 #: How each terminal reads in an error message.
 TOKEN_DESCRIPTIONS = {
@@ -170,17 +171,24 @@ class _Builder(Transformer):
         return _integer(children[0]), self._s(children[0])
 
     def output_decl(self, children):
-        _, name, type_name, default = children
-        return ast.OutputDecl(self._name(name), self._name(type_name), default, self._s(*children))
+        _, name, type_name, default, _uses, resource = children
+        return ast.OutputDecl(self._name(name), self._name(type_name), default, self._s(*children),
+                              None if resource is None else self._name(resource))
 
     def const_decl(self, children):
         return ast.ConstDecl(self._name(children[1]), children[2], self._s(*children))
 
     def sensor_decl(self, children):
-        return ast.SensorDecl(self._name(children[1]), children[2], self._s(*children))
+        _, name, type_name, expr = children
+        return ast.SensorDecl(self._name(name), expr, self._s(*children),
+                              None if type_name is None else self._name(type_name))
 
     def goal_decl(self, children):
-        return ast.GoalDecl(self._name(children[1]), children[2], self._s(*children), children[3] is not None)
+        _, name, expr, permanent, _importance, importance, _relevance, relevance = children
+        return ast.GoalDecl(self._name(name), expr, self._s(*children), permanent is not None, importance, relevance)
+
+    def resource_decl(self, children):
+        return ast.ResourceDecl(self._name(children[1]), children[2], self._s(*children))
 
     def init_block(self, children):
         return ast.InitBlock(tuple(children[1:-1]), self._s(*children))
@@ -199,10 +207,34 @@ class _Builder(Transformer):
         return ast.Clause("pre", names=children[1], span=self._s(*children))
 
     def add_clause(self, children):
-        return ast.Clause("add", names=children[1], span=self._s(*children))
+        return self._effect_clause("add", children)
 
     def del_clause(self, children):
-        return ast.Clause("del", names=children[1], span=self._s(*children))
+        return self._effect_clause("del", children)
+
+    def _effect_clause(self, kind: str, children) -> ast.Clause:
+        names, options, last = children[1]
+        return ast.Clause(kind, names=names, span=self._s(children[0], last), options=options)
+
+    def effect_list(self, children):
+        """(names, options, the last token or node) of an add/del list."""
+        options = tuple(c[1] for c in children)
+        return tuple(c[0] for c in children), options if any(options) else (), children[-1][2]
+
+    def effect(self, children):
+        name, _prob, prob, _degree, degree = children
+        options = None if prob is None and degree is None else ast.EffectOptions(
+            prob, None if degree is None else self._name(degree))
+        last = degree if degree is not None else prob if prob is not None else name
+        return self._name(name), options, last
+
+    def uses_clause(self, children):
+        uses = tuple(children[1:])
+        return ast.Clause("uses", span=self._s(children[0], uses[-1]), uses=uses)
+
+    def use_entry(self, children):
+        name, _star, units = children
+        return ast.Use(self._name(name), units, self._s(*children))
 
     def do_clause(self, children):
         return ast.Clause("do", assignments=tuple(children[1:-1]), span=self._s(*children))
@@ -309,6 +341,8 @@ def _declared(line: str) -> tuple[bool, frozenset[str]]:
         return False, frozenset()
     if keyword == "network":
         return True, frozenset({ast.BROKEN_NETWORK})
+    if keyword == "params":
+        return True, frozenset({ast.BROKEN_PARAMS})
     if second is None:
         return True, frozenset()
     return True, frozenset([second, *_listed_after(line, match.end())])
@@ -345,10 +379,16 @@ def _expressions(item) -> list:
         return [item.default]
     if isinstance(item, ast.ConstDecl):
         return [item.value]
-    if isinstance(item, (ast.SensorDecl, ast.GoalDecl)):
+    if isinstance(item, ast.SensorDecl):
         return [item.expr] if item.expr is not None else []
+    if isinstance(item, ast.GoalDecl):
+        return [e for e in (item.expr, item.importance, item.relevance) if e is not None]
+    if isinstance(item, ast.ResourceDecl):
+        return [item.units]
     if isinstance(item, ast.BehaviorDecl):
-        return [a.value for c in item.clauses for a in c.assignments]
+        return [a.value for c in item.clauses for a in c.assignments] + [
+            o.prob for c in item.clauses for o in c.options if o is not None and o.prob is not None] + [
+            u.units for c in item.clauses for u in c.uses if u.units is not None]
     return []
 
 
@@ -421,6 +461,8 @@ def _declared_by_line(line: str) -> frozenset[str]:
     if starts:
         return names
     match = _LEADING_WORDS.match(line)
+    if match and misspelt_keyword(match.group(1)) == "params":     # `Params {`: its rule is unknown
+        return frozenset({match.group(1), ast.BROKEN_PARAMS})
     return frozenset({match.group(1)}) if match else frozenset()
 
 

@@ -101,8 +101,23 @@ PARAMS = {
         SettingSpec("state", "word", "counts", words=("counts", "strips"),
                     doc="state propositions count adds and deletes (`counts`), or add sets true and "
                         "delete sets false (`strips`)"),
+        SettingSpec("beta", "number", 0.5, low=0, high=1, high_open=True,
+                    doc="ebn: β, share of the previous activation kept each round"),
+        SettingSpec("theta_reduction", "number", 0.1, low=0, high=1,
+                    doc="ebn: what a requested, unserved resource's threshold loses per round"),
+        SettingSpec("order", "word", "synchronous", words=("synchronous", "sequential"),
+                    doc="ebn: per-goal activations read from the previous round, or in declaration order"),
+        SettingSpec("concurrent", "bool", True, doc="ebn: several behaviors may run in one round"),
+        SettingSpec("transfer", "bool", False, doc="ebn: spread through σ(a) = 1/(1 + exp(gain·(sigma − a)))"),
+        SettingSpec("sigma", "number", 0.55, low=0, high=1, doc="ebn: the transfer function's midpoint"),
+        SettingSpec("gain", "number", 5.0, low=0, high=100, doc="ebn: the transfer function's steepness"),
     )
 }
+
+EBN_GAIN_LIMIT = 1.0
+"""Under `ebn`, γ and δ are at most 1: every per-goal activation then stays within
+[-1, 1] (a link passes on at most its gain times one), and with β < 1 the activation
+within G / (1 − β) (spec/semantics.md section 14)."""
 
 PLAN = {
     s.name: s

@@ -2,6 +2,8 @@
 
 Shape, and why:
 
+- Rule ebn (spec/semantics.md section 14) has a tick of its own: its backend
+  (`runtime.ebn.EbnEngine`) also owns that rule's states and commits.
 - `Interpreter` is built once from an `ir.Network` and is stateless afterwards, so one
   interpreter serves the real run, the planner's tree nodes and the tests at once.  What
   computes a tick is its *backend* (`runtime.tick_backend`: the Python one, or the network
@@ -47,11 +49,12 @@ class Interpreter:
         self.network = network
         self.params = params = network.params
         self.rule = rules.get(rule or params.rule).name
+        rules.check_override(params.rule, rule)
         if params.max_rounds < 1:
             raise ValueError("max_rounds must be at least 1")
         if not params.gamma > 0:
             raise ValueError("gamma must be positive: the internal links are scaled by phi/gamma and delta/gamma")
-        self.topology = Topology(network, self.rule)
+        self.topology = None if rules.is_ebn(self.rule) else Topology(network, self.rule)
         self.behavior_names = tuple(b.name for b in network.behaviors)
         self.sensor_names = tuple(s.name for s in network.sensors)
         self.goal_names = tuple(g.name for g in network.goals)
@@ -71,11 +74,18 @@ class Interpreter:
         self._strips = network.params.state == "strips"
         self.backend: TickBackend = open_backend(backend, network, self.rule, self.topology, engine)
         self.engine = self.backend.engine
+        self.ebn = self.backend if rules.is_ebn(self.rule) else None
+        """Rule ebn's engine (`runtime.ebn.EbnEngine`), which also owns that rule's states
+        and commits (running sets, resource thresholds); None under the other rules."""
+        if self.ebn is not None:
+            self.resource_names = self.ebn.resource_names
 
     # --- states and inputs ----------------------------------------------------------------
 
     def initial_state(self) -> State:
         """All activations zero, θ at its initial value, counts from the program's `init`."""
+        if self.ebn is not None:
+            return self.ebn.initial_state()
         return State(np.zeros(len(self.behavior_names)), float(self.params.theta), self._init_counts.copy(), 0)
 
     def index(self, behavior: int | str) -> int:
@@ -183,6 +193,8 @@ class Interpreter:
         """`spread` from already evaluated sensor truths (bool[S]) and goal activations
         (float[G]): for hosts that predict propositions rather than inputs, and for tests
         that drive the spreading rules directly."""
+        if self.ebn is not None:     # truths in [0, 1]
+            return self.ebn.spread_evaluated(state, truths, goals, state.counts if counts is None else counts, values)
         truths = np.asarray(truths, dtype=bool)      # the pattern cache keys on a bool array's bytes
         goals = np.asarray(goals, dtype=np.float64)
         return self.backend.spread_evaluated(state, truths, goals, state.counts if counts is None else counts, values)
@@ -194,6 +206,8 @@ class Interpreter:
         returns to its initial value (each switchable by `reset_winner` / `reset_theta`).
         Raises ValueError when ``behavior`` is not executable in this tick.
         """
+        if self.ebn is not None:
+            return self.ebn.successor(state, spread, None if behavior is None else self.index(behavior))
         activation = spread.activation.copy()
         theta = spread.theta_after
         if behavior is not None:
@@ -210,6 +224,8 @@ class Interpreter:
         """Make ``behavior`` the one that ran in ``spread``'s tick (None: nothing ran);
         writes ``state``.  Pass ``spread.winner`` for an ordinary tick, another
         executable behavior to force it (the planner's planned step)."""
+        if self.ebn is not None:
+            return self.ebn.commit(state, spread, None if behavior is None else self.index(behavior))
         selected = None if behavior is None else self.index(behavior)
         new = self.successor(state, spread, selected)
         state.activation, state.theta, state.counts, state.tick = new.activation, new.theta, new.counts, new.tick
@@ -262,10 +278,19 @@ class Interpreter:
         counts = state.counts.copy()
         for index, count in overrides.items():
             counts[index] = count
+        if self.ebn is not None:
+            return self.ebn.terms(state, values, counts)
         truths, goals = self.evaluate(values, counts)
         links = self.topology.links(truths)
         return (links.state_drive.copy(), self.topology.goal_drive(goals),
                 self.topology.internal(state.activation, links))
+
+    def executable(self, truths: np.ndarray) -> np.ndarray:
+        """bool[B]: which behaviors can run under sensor ``truths`` (every precondition
+        true; under ebn, a product of precondition truths above 0)."""
+        if self.ebn is not None:
+            return self.ebn.links.executability(np.asarray(truths, dtype=np.float64)) > 0.0
+        return self.topology.executable(truths)
 
     def run(self, records: Iterable[Mapping[str, Any]], state: State | None = None) -> Iterator[TickResult]:
         """Tick once per input mapping of ``records`` from ``state`` (default: initial)."""

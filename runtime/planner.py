@@ -275,6 +275,11 @@ class Planner:
             values, counts, truths, goals = node.evaluation
             tick = self.interpreter.spread_evaluated(node.network_state, truths, goals, counts, values)
         node.tick = tick
+        executability = getattr(tick, "executability", None)
+        if executability is not None:    # rule ebn: by e · a as its round tries them (may be negative)
+            values = (executability * tick.activation).tolist()
+            order = sorted(np.flatnonzero(tick.executable).tolist(), key=lambda k: (-values[k], k))
+            return order[:self.plan_settings.breadth]
         return rank_executable(tick.activation, tick.executable, self.plan_settings.breadth)
 
     def new_tree(self, root: SearchNode) -> SearchTree:

@@ -60,7 +60,8 @@ class PythonBackend:
         self._needs_truth_list = reads_sensors
         lines = []
         for i in order:
-            lines.append(f"x{i} = _bool({to_py(network.sensors[i].expr)})")
+            cast = "_clip" if network.sensors[i].truth else "_bool"     # a truth sensor (rule ebn)
+            lines.append(f"x{i} = {cast}({to_py(network.sensors[i].expr)})")
             if reads_sensors:
                 lines.append(f"s[{i}] = x{i}")
         # With no state propositions every sensor is computed: return them in index order,

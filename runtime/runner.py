@@ -229,7 +229,7 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
         if selected is not None:
             record.selections += 1
             record.sequence.append(network.behaviors[selected].name)
-            if selected == until:
+            if selected == until or until in getattr(result, "running", ()):   # ebn runs several
                 record.stop, record.achieved = STOP_UNTIL, True
                 break
         if livelock is not None:

@@ -39,6 +39,12 @@ TICK_BACKENDS: dict[str, str] = {
     "c": "bndsl.runtime.c_backend:CBackend",
 }
 
+RULE_BACKENDS: dict[tuple[str, str], str] = {
+    ("py", "ebn"): "bndsl.runtime.ebn:EbnEngine",
+}
+"""A backend's implementation for a rule with a tick of its own (spec/semantics.md
+section 14), in place of the backend's threshold-loop one."""
+
 Outputs = dict[str, float | bool]
 
 ENGINES: dict[str, tuple[str, ...]] = {
@@ -53,14 +59,21 @@ ENGINE_NAMES: tuple[str, ...] = tuple(name for names in ENGINES.values() for nam
 
 def check_engine(backend_name: str, engine: str | None, rule: str | None) -> None:
     """ValueError when ``engine`` is not a variant of backend ``backend_name`` for
-    ``rule`` (the written-out C loop exists only for rules that have one)."""
+    ``rule`` (the written-out C loop exists only for rules that have one; rule ebn runs on
+    the variants its registry entry names), or when the backend has none for ``rule``."""
+    spec = rules.get(rule)
+    if rules.is_ebn(rule) and not any(e in spec.engines for e in ENGINES.get(backend_name, ())):
+        raise ValueError(f"backend `{backend_name}` has no engine for rule `{spec.name}`")
     if engine is None:
         return
     if engine not in ENGINES.get(backend_name, ()):
         raise ValueError(f"engine `{engine}` is not one of backend `{backend_name}` "
                          f"(expected one of {', '.join(ENGINES.get(backend_name, ()))})")
-    if engine == "unrolled" and not rules.get(rule).written_out:
-        raise ValueError(f"engine `unrolled` does not exist for rule `{rules.get(rule).name}`")
+    if rules.is_ebn(rule) and engine not in spec.engines:
+        raise ValueError(f"engine `{engine}` does not exist for rule `{spec.name}` "
+                         f"(expected one of {', '.join(e for e in spec.engines if e in ENGINES[backend_name])})")
+    if engine == "unrolled" and not spec.written_out:
+        raise ValueError(f"engine `unrolled` does not exist for rule `{spec.name}`")
 
 
 class TickBackend(Protocol):
@@ -98,7 +111,7 @@ def open_backend(name: str, network: ir.Network, rule: str, topology: Topology,
     if name not in TICK_BACKENDS:
         raise ValueError(f"unknown backend `{name}` (expected one of {', '.join(TICK_BACKENDS)})")
     check_engine(name, engine, rule)
-    module_name, _, attribute = TICK_BACKENDS[name].partition(":")
+    module_name, _, attribute = RULE_BACKENDS.get((name, rules.get(rule).name), TICK_BACKENDS[name]).partition(":")
     factory = getattr(importlib.import_module(module_name), attribute)
     return factory(network, rule, topology, engine)
 

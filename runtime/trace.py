@@ -10,7 +10,9 @@ header) and every tick line is exactly what it was.
 
 A tick record's keys, in this order: ``tick``, ``theta``, ``rounds``, ``activation``
 (behavior name -> value after spreading, before the winner's reset), ``executable``
-(names, declaration order), ``selected`` (name or null), ``outputs`` (name -> value).
+(names, declaration order), ``selected`` (name or null), ``outputs`` (name -> value);
+under rule `ebn` then ``running`` (every behavior that ran, in grant order; ``selected``
+is the first) and ``thresholds`` (resource name -> the threshold the last round used).
 `spec/trace.schema.json` is the schema.  Lines are ``json.dumps`` with its default
 separators, so floats are Python's shortest round-trip ``repr`` and the same run always
 gives the same bytes.  JSON has no nan or infinity: a non-finite real output is written
@@ -30,6 +32,8 @@ from bndsl import ir
 from bndsl.runtime.interpreter import Interpreter, TickResult
 
 TRACE_KEYS = ("tick", "theta", "rounds", "activation", "executable", "selected", "outputs")
+EBN_KEYS = ("running", "thresholds")
+"""The keys a tick record of rule `ebn` adds after `TRACE_KEYS`."""
 TRACE_FORMAT = "bndsl-trace"
 TRACE_VERSION = 1
 HEADER = "header"
@@ -74,7 +78,7 @@ def trace_record(interpreter: Interpreter, result: TickResult) -> dict[str, Any]
     names = interpreter.behavior_names
     outputs = {name: (value if isinstance(value, bool) else json_number(value))
                for name, value in result.outputs.items()}
-    return {
+    record = {
         "tick": result.tick,
         "theta": float(result.theta),
         "rounds": result.rounds,
@@ -83,6 +87,11 @@ def trace_record(interpreter: Interpreter, result: TickResult) -> dict[str, Any]
         "selected": None if result.selected is None else names[result.selected],
         "outputs": outputs,
     }
+    running = getattr(result, "running", None)
+    if running is not None:      # rule ebn: every behavior that ran, and the resources' thresholds
+        record["running"] = [names[i] for i in running]
+        record["thresholds"] = dict(zip(interpreter.resource_names, result.thresholds.tolist()))
+    return record
 
 
 def format_record(record: Mapping[str, Any]) -> str:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from example_files import VALID_EXAMPLES
+from example_files import C_EXAMPLES, has_c_engine
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
@@ -31,7 +31,7 @@ from bndsl.runtime.trace import format_record, run_trace
 pytestmark = pytest.mark.skipif(not c_backend.available(), reason="no C compiler")
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = VALID_EXAMPLES
+EXAMPLES = C_EXAMPLES
 R, B = ir.REAL_T, ir.BOOL_T
 
 
@@ -139,7 +139,7 @@ def test_random_networks_give_the_same_bytes_on_every_engine(data):
 
     network = data.draw(networks())
     records = data.draw(input_records(network))
-    for rule in rules.NAMES:
+    for rule in rules.same_kind(network.params.rule):
         reference = python_lines(network, records, rule, "compiled")
         assert python_lines(network, records, rule, "numpy") == reference, rule
         for engine in ("general", "unrolled") if rules.get(rule).written_out else ("general",):
@@ -468,7 +468,7 @@ def test_the_driver_prints_edge_cases_as_python_repr():
     assert c_lines(echo_network(), records) == python_lines(echo_network(), records)
 
 
-PROGRAMS = EXAMPLES + sorted((ROOT / "spec" / "conformance").glob("*/network.bn"))
+PROGRAMS = EXAMPLES + [p for p in sorted((ROOT / "spec" / "conformance").glob("*/network.bn")) if has_c_engine(p)]
 
 
 @pytest.mark.parametrize("path", PROGRAMS, ids=lambda p: p.parent.name if p.name == "network.bn" else p.stem)

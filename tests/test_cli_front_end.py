@@ -204,7 +204,7 @@ def test_check_json_hint_and_warnings(capsys):
     ("019_unknown_name_in_lists", 10, 14, "did you mean `far`?"),
     ("050_unknown_param", 7, 5, "did you mean `gamma`?"),
     ("092_misspelt_sensor_keyword", 9, 1, "did you mean `sensor`?"),
-    ("040_unknown_function", 6, 14, "the functions are min, max, sum, abs, any, all"),
+    ("040_unknown_function", 6, 14, "the functions are min, max, sum, abs, any, all, ramp, threshold"),
     ("026_unknown_type", 4, 18, "the types are `real` and `bool`"),
     ("061_init_listed_twice", 9, 17, "write `charged * N` for a count"),
 ])

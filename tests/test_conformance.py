@@ -25,8 +25,9 @@ import pytest
 import bndsl
 from bndsl import rules
 from bndsl.runtime.backends import ENGINES, backend, check_engine, unavailable_reason
-from bndsl.runtime.trace import TRACE_KEYS, format_record
+from bndsl.runtime.trace import EBN_KEYS, TRACE_KEYS, format_record
 from oracle import Oracle
+from oracle_ebn import EbnOracle
 
 CORPUS = Path(__file__).resolve().parent.parent / "spec" / "conformance"
 CASES = sorted(p.name for p in CORPUS.iterdir() if (p / "network.bn").exists())
@@ -50,11 +51,13 @@ def assert_same_trace(actual: list[dict], expected: list[dict]) -> None:
     assert len(actual) == len(expected), f"{len(actual)} ticks, expected {len(expected)}"
     for got, want in zip(actual, expected):
         where = f"tick {want['tick']}"
-        assert tuple(got) == TRACE_KEYS, where
-        for key in ("tick", "rounds", "executable", "selected"):
-            assert got[key] == want[key], f"{where}: {key} {got[key]!r} != {want[key]!r}"
+        assert tuple(got) == (TRACE_KEYS + EBN_KEYS if "running" in want else TRACE_KEYS), where
+        for key in ("tick", "rounds", "executable", "selected", "running"):
+            assert got.get(key) == want.get(key), f"{where}: {key} {got.get(key)!r} != {want.get(key)!r}"
         assert close(got["theta"], want["theta"]), f"{where}: theta"
-        for field in ("activation", "outputs"):
+        for field in ("activation", "outputs", "thresholds"):
+            if field not in want:
+                continue
             assert list(got[field]) == list(want[field]), f"{where}: {field} names"
             for name, value in want[field].items():
                 assert close(got[field][name], value), f"{where}: {field}[{name}] {got[field][name]!r} != {value!r}"
@@ -80,6 +83,19 @@ def variant_lines(network, inputs, backend_name: str, engine: str) -> list[str] 
     return [format_record(r) for r in backend(backend_name)(network, inputs, None, engine)]
 
 
+def existing_variants(rule: str) -> list[tuple[str, str]]:
+    """The engine variants that exist for ``rule`` and can run here."""
+    found = []
+    for backend_name, engine in VARIANTS:
+        try:
+            check_engine(backend_name, engine, rule)
+        except ValueError:
+            continue
+        if unavailable_reason(backend_name) is None:
+            found.append((backend_name, engine))
+    return found
+
+
 @pytest.mark.parametrize("backend_name, engine", VARIANTS, ids=[f"{b}-{e}" for b, e in VARIANTS])
 @pytest.mark.parametrize("case", CASES)
 def test_conformance(case: str, backend_name: str, engine: str):
@@ -94,7 +110,7 @@ def test_conformance(case: str, backend_name: str, engine: str):
 def test_every_engine_variant_gives_the_same_bytes(case: str):
     """Both dialects: every case run under each rule, by every variant of every backend."""
     network, inputs, _ = load_case(case)
-    for rule in rules.NAMES:
+    for rule in rules.same_kind(network.params.rule):
         ruled = dataclasses.replace(network, params=dataclasses.replace(network.params, rule=rule))
         traces = {}
         for backend_name, engine in VARIANTS:
@@ -102,25 +118,32 @@ def test_every_engine_variant_gives_the_same_bytes(case: str):
                 lines = variant_lines(ruled, inputs, backend_name, engine)
                 if lines is not None:
                     traces[f"{backend_name}-{engine}"] = lines
-        reference = traces["py-compiled"]
-        assert len(traces) >= 2
+        reference = traces.get("py-compiled") or traces["py-numpy"]
+        assert len(traces) >= min(2, len(existing_variants(rule)))
         for name, lines in traces.items():
             assert lines == reference, f"{rule}: {name} differs from py-compiled"
 
 
 @pytest.mark.parametrize("case", CASES)
 def test_golden_traces_agree_with_the_scalar_oracle(case: str):
+    """Each golden against the scalar reference of its rule: `tests/oracle.py`, or
+    `tests/oracle_ebn.py` (spec/semantics.md section 14) for rule ebn."""
     network, inputs, expected = load_case(case)
-    oracle = Oracle(network)
+    ebn = rules.is_ebn(network.params.rule)
+    oracle = EbnOracle(network) if ebn else Oracle(network)
     state = oracle.initial_state()
     names = [b.name for b in network.behaviors]
     for record, want in zip(inputs, expected):
         got = oracle.tick(state, record)
         assert got.rounds == want["rounds"]
-        assert math.isclose(got.theta, want["theta"], rel_tol=1e-12)
         np.testing.assert_allclose(got.activation, list(want["activation"].values()), rtol=1e-9, atol=1e-12)
         assert [n for n, e in zip(names, got.executable) if e] == want["executable"]
         assert (None if got.selected is None else names[got.selected]) == want["selected"]
+        if ebn:
+            np.testing.assert_allclose(got.thresholds, list(want["thresholds"].values()), rtol=1e-12)
+            assert [names[k] for k in got.running] == want["running"]
+        else:
+            assert math.isclose(got.theta, want["theta"], rel_tol=1e-12)
         for name, value in want["outputs"].items():
             mine = got.outputs[name]
             if isinstance(value, str):

@@ -31,7 +31,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from bndsl import ast, check_source
+from bndsl import ast, check_source, rules
 from bndsl.exporters import to_dot
 from bndsl.formatter import format_program
 from bndsl.linkgraph import graph_json
@@ -189,7 +189,7 @@ def setting_value(draw, spec: SettingSpec, scope: Scope) -> str:
     if spec.kind == "bool":
         return draw(st.sampled_from(["true", "false", "not false"]))
     if spec.kind == "word":
-        return draw(st.sampled_from(spec.words))
+        return draw(st.sampled_from([w for w in spec.words if spec.name != "rule" or not rules.is_ebn(w)]))
     if spec.kind == "score":
         return draw(st.sampled_from([*spec.words, real_expr(draw, scope, 2)]))
     if spec.kind == "integer":
@@ -205,7 +205,9 @@ def setting_value(draw, spec: SettingSpec, scope: Scope) -> str:
 
 
 def settings_choice(draw, keyword: str, catalogue: dict[str, SettingSpec], scope: Scope) -> str:
-    chosen = draw(st.lists(st.sampled_from(sorted(catalogue)), unique=True, max_size=5))
+    # the threshold-loop rules' settings only: ebn networks need resources for their writers
+    names = sorted(n for n in catalogue if n not in rules.RULES["ebn"].own_settings)
+    chosen = draw(st.lists(st.sampled_from(names), unique=True, max_size=5))
     values = {name: setting_value(draw, catalogue[name], scope) for name in chosen}
     if keyword == "plan":        # the tree's size bounds breadth and depth together
         breadth = int(values.get("breadth", catalogue["breadth"].default))

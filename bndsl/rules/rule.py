@@ -59,3 +59,5 @@ class Rule:
     weights: Callable[[LinkPlan, ir.Params], Weights]
     c_template: str
     written_out: bool = False
+    engine: str = "threshold"
+    """The tick it runs: the threshold loop of spec/semantics.md section 2."""

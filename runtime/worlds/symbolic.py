@@ -159,7 +159,7 @@ def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 50
                 sequence.append(behavior)
                 step = parents[state]
             return tuple(reversed(sequence))
-        for behavior in np.flatnonzero(interpreter.topology.executable(truths)).tolist():
+        for behavior in np.flatnonzero(interpreter.executable(truths)).tolist():
             successor = tuple(interpreter.apply_effects(state, behavior).tolist())
             if successor not in parents:
                 if len(parents) >= max_states:

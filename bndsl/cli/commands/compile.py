@@ -47,6 +47,13 @@ def run(args: argparse.Namespace) -> int:
         network = load_or_report(args.file)
     except ProgramInvalid:
         return 1
+    try:
+        rules.check_override(network.params.rule, args.rule)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    spec = rules.get(args.rule or network.params.rule)
+    if rules.is_ebn(spec.name) and "general" not in spec.engines:
+        raise UsageError(f"the C backend has no engine for rule `{spec.name}`")
     harness = None
     if args.target == "cortex-m":
         harness = _harness_table(network, args.inputs)

@@ -45,6 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="one of the world's named comparisons, e.g. khepera's local (start 250-750 mm "
                              "from the lamp: the paper's local comparison)")
     parser.add_argument("--no-plots", action="store_true", help="write the results only (default: results and plots)")
+    parser.add_argument("--versus", metavar="FILE2",
+                        help="compare FILE with a second program for the same world instead, both without "
+                             "planning (selections, ticks, collisions; runtime/experiment_versus.py)")
     add_execution_options(parser)
     parser.set_defaults(func=run)
 
@@ -75,6 +78,8 @@ def run(args: argparse.Namespace) -> int:
     if until is not None and until not in [b.name for b in network.behaviors]:
         raise InputError(f"{args.file}: the experiment measures selections until `{until}`, "
                          f"which `{network.name}` lacks")
+    if args.versus is not None:
+        return _versus(args, network, options, until, layouts)
     if layouts is None:
         open_world(args.file, args.world, network, options)      # the scenario's options fit too
         return _experiment(args, network, options, until, Path(args.out))
@@ -125,6 +130,45 @@ def _experiment(args: argparse.Namespace, network, options: dict[str, str], unti
         print(f"planning: {ms:.1f} ms per decision on average (wall clock, see timing.json)")
     print(f"wrote {', '.join(str(p) for p in written)}")
     return 0 if not result.failures else 1
+
+
+def _versus(args: argparse.Namespace, network, options: dict[str, str], until: str | None, layouts) -> int:
+    """`--versus FILE2`: the two programs on the same paired trials, printed and written."""
+    from bndsl.cli.commands.sweep import open_executor_from_args
+    from bndsl.runtime.experiment import DEFAULT_MAX_TICKS
+    from bndsl.runtime.experiment_versus import format_versus, run_versus, write_versus
+    from bndsl.runtime.worlds import world_module
+
+    if layouts is not None:
+        raise UsageError("--versus runs one layout: give --layout, not --layouts")
+    try:
+        second = load_or_report(args.versus)
+    except ProgramInvalid:
+        return 1
+    if second.name == network.name:
+        raise UsageError(f"--versus: both programs are network `{network.name}`; their names tell the arms apart")
+    if until is not None and until not in [b.name for b in second.behaviors]:
+        raise InputError(f"{args.versus}: the experiment measures selections until `{until}`, "
+                         f"which `{second.name}` lacks")
+    open_world(args.versus, args.world, second, options)
+    progress = _progress(2 * args.trials)
+    try:
+        with open_executor_from_args(args, requires=("bndsl.runtime.experiment_versus",
+                                                     world_module(args.world))) as executor:
+            result = run_versus((network, second), trials=args.trials, seed=args.seed, executor=executor,
+                                world=args.world, max_ticks=args.max_ticks or DEFAULT_MAX_TICKS,
+                                world_options=options, until=until,
+                                progress=(lambda _trial: progress.update(1)) if progress else None)
+    finally:
+        if progress is not None:
+            progress.close()
+    try:
+        written = write_versus(result, args.out)
+    except OSError as exc:
+        raise InputError(f"cannot write to `{args.out}`: {exc.strerror or exc}") from None
+    print(format_versus(result))
+    print(f"wrote {', '.join(str(p) for p in written)}")
+    return 0 if not result["failures"] else 1
 
 
 def _progress(total: int):

@@ -52,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
         return 1
     try:
         runner = backend(args.backend)
+        rules.check_override(network.params.rule, args.rule)
         check_engine(args.backend, args.engine, args.rule or network.params.rule)
     except (BackendUnavailable, ValueError) as exc:
         raise UsageError(str(exc)) from None

@@ -1,0 +1,504 @@
+"""The tick of rule `ebn`: Dorer's Extended Behavior Networks (spec/semantics.md section 14).
+
+What differs from the threshold loop, and so lives in its own engine behind the same link
+plan (`bndsl.linkplan`): truths are reals in [0, 1]; a behavior keeps one activation per
+goal (the contribution of largest magnitude) besides its main activation; and in every
+round the behaviors are tried in descending executability × activation, each running
+when it clears the execution floor and the thresholds of the resources it uses and finds
+their units free, so several may run in one tick.
+
+Symbols: β (beta) share of the previous activation kept, γ (gamma) gain of goal and
+successor links, δ (delta) loss of protected-goal and conflictor links, θ (theta) a
+resource's initial threshold, τ a truth, ι a goal's importance, r its relevance, ex an
+effect's expectation (probability × the truth of its degree), σ the optional transfer
+function.  The synchronous spread is vectorized over the link entries; the sequential
+one, and a plain synchronous reference for tests (`goal_activations_plain`), go behaviour
+by behaviour through `_row`, the one statement of a behavior's per-goal absmax.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bndsl import ir, linkplan
+from bndsl.rules.ebn import EXECUTION_FLOOR, THRESHOLD_FLOOR
+from bndsl.runtime import ebn_kernels, expressions
+from bndsl.runtime.kernels import SMALL_NETWORK
+from bndsl.runtime.python_backend import PythonBackend
+from bndsl.runtime.tick import Spread, State, TickResult
+
+
+@dataclass(eq=False)
+class EbnState(State):
+    """`State` plus what ebn carries between ticks: ``goal_activation`` float64[B, G]
+    (each behavior's activation per goal) and ``thresholds`` float64[R] (per resource)."""
+
+    goal_activation: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    thresholds: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def copy(self) -> "EbnState":
+        return EbnState(self.activation.copy(), self.theta, self.counts.copy(), self.tick,
+                        self.goal_activation.copy(), self.thresholds.copy())
+
+    def key(self) -> bytes:
+        return (self.activation.tobytes() + self.goal_activation.tobytes() + self.thresholds.tobytes()
+                + struct.pack("<d", self.theta) + self.counts.tobytes())
+
+
+@dataclass(eq=False)
+class EbnSpread(Spread):
+    """`Spread` plus the ebn round's results: the behaviors granted in the last round
+    (``running``, in grant order; ``winner`` is the first), each behavior's
+    ``executability``, ``goal_activation`` after the last round, the resource
+    ``thresholds`` that round compared with and which resources it ``requested``.
+    ``truths`` are the sensors' truths τ (float64[S])."""
+
+    running: tuple[int, ...] = ()
+    executability: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    goal_activation: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    thresholds: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    requested: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+
+
+@dataclass(eq=False)
+class EbnTickResult(TickResult):
+    """A committed ebn tick: ``selected`` is the first of ``running``, ``forced`` whether
+    the running set is not the round's own."""
+
+    running: tuple[int, ...] = ()
+    thresholds: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+class EbnLinks:
+    """The static link entries of an ebn network, from the link plan.
+
+    Goal links: per added goal entry +γ, per deleted goal entry −δ (protected goal), each
+    times the goal's strength ι·r and the entry's expectation.  Successor links: for an
+    enabling pair (holder k', adder k) and each shared sensor p, k receives
+    γ·(1 − τ(p))·σ(a_{k',g})·ex.  Conflictor links: for a conflicting pair (holder k',
+    deleter k), −δ·τ(p)·σ(a_{k',g})·ex.  ``link_*`` holds successor entries, then
+    conflictor entries, each in pair order; ``by_target`` orders them by receiving
+    behavior (stable), which is the order of the absmax's ties.
+    """
+
+    def __init__(self, network: ir.Network):
+        params = network.params
+        self.plan = plan = linkplan.derive(network)
+        B, G = plan.n_behaviors, plan.n_goals
+        self.gamma, self.delta = float(params.gamma), float(params.delta)
+        effect = {}
+        for k, behavior in enumerate(network.behaviors):
+            for e in behavior.effects:
+                if e.sensor is not None:
+                    effect[(k, "sensor", e.sensor, e.adds)] = (e.prob, e.degree)
+                if e.goal is not None:
+                    effect[(k, "goal", e.goal, e.adds)] = (e.prob, e.degree)
+
+        def expectation(k: int, kind: str, index: int, adds: bool) -> tuple[float, int]:
+            prob, degree = effect.get((k, kind, index, adds), (1.0, None))
+            return prob, -1 if degree is None else degree
+
+        goal_rows = []
+        for k in range(B):
+            for g in plan.add_goals[k]:
+                goal_rows.append((k, g, self.gamma, *expectation(k, "goal", g, True)))
+            for g in plan.del_goals[k]:
+                goal_rows.append((k, g, -self.delta, *expectation(k, "goal", g, False)))
+        self.goal_target = np.array([r[0] for r in goal_rows], dtype=np.intp)
+        self.goal_goal = np.array([r[1] for r in goal_rows], dtype=np.intp)
+        self.goal_gain = np.array([r[2] for r in goal_rows], dtype=np.float64)
+        self.goal_prob = np.array([r[3] for r in goal_rows], dtype=np.float64)
+        self.goal_degree = np.array([r[4] for r in goal_rows], dtype=np.intp)
+        rows = []
+        for kind, pairs, gain in (("succ", plan.enabling, self.gamma), ("conf", plan.conflicting, -self.delta)):
+            for pair in pairs:
+                for p in pair.shared:
+                    rows.append((pair.holder, pair.other, p, gain, kind == "succ",
+                                 *expectation(pair.other, "sensor", p, kind == "succ")))
+        self.n_links = len(rows)
+        self.link_source = np.array([r[0] for r in rows], dtype=np.intp)
+        self.link_target = np.array([r[1] for r in rows], dtype=np.intp)
+        self.link_sensor = np.array([r[2] for r in rows], dtype=np.intp)
+        self.link_gain = np.array([r[3] for r in rows], dtype=np.float64)
+        self.link_successor = np.array([r[4] for r in rows], dtype=bool)
+        self.link_prob = np.array([r[5] for r in rows], dtype=np.float64)
+        self.link_degree = np.array([r[6] for r in rows], dtype=np.intp)
+        order = np.argsort(self.link_target, kind="stable")
+        self.by_target = order
+        targets = self.link_target[order]
+        self.segment_targets, self.segment_starts = np.unique(targets, return_index=True) if len(targets) else (
+            np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
+        self.rows_of = [[] for _ in range(B)]     # link entries into each behavior, tie order
+        for entry in order.tolist():
+            self.rows_of[int(self.link_target[entry])].append(entry)
+        width = max((len(row) for row in plan.pre), default=0)
+        self.pre_columns = np.full((B, width), -1, dtype=np.intp)
+        for k, row in enumerate(plan.pre):
+            self.pre_columns[k, :len(row)] = row
+        self.n_goals = G
+
+    @staticmethod
+    def _expectations(prob: np.ndarray, degree: np.ndarray, truths: np.ndarray) -> np.ndarray:
+        """ex = prob · τ(degree), τ = 1 where an entry has no degree."""
+        graded = np.where(degree >= 0, truths[np.maximum(degree, 0)] if len(truths) else 1.0, 1.0)
+        return prob * graded
+
+    def executability(self, truths: np.ndarray) -> np.ndarray:
+        """The product of every behavior's precondition truths, left to right from 1.0."""
+        result = np.ones(self.plan.n_behaviors)
+        padded = np.concatenate([truths, [1.0]])
+        for column in range(self.pre_columns.shape[1]):
+            result = result * padded[self.pre_columns[:, column]]
+        return result
+
+    def goal_terms(self, truths: np.ndarray, strengths: np.ndarray) -> np.ndarray:
+        """float64[B, G]: each behavior's goal or protected-goal link value per goal (0.0
+        where it has none): (gain · ι·r) · ex."""
+        terms = np.zeros((self.plan.n_behaviors, self.n_goals))
+        if len(self.goal_target):
+            ex = self._expectations(self.goal_prob, self.goal_degree, truths)
+            terms[self.goal_target, self.goal_goal] = (self.goal_gain * strengths[self.goal_goal]) * ex
+        return terms
+
+    def link_factors(self, truths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per link entry, gain · (1 − τ(p)) (successor) or gain · τ(p) (conflictor), and ex."""
+        if not self.n_links:
+            return np.zeros(0), np.zeros(0)
+        tau = truths[self.link_sensor]
+        factor = self.link_gain * np.where(self.link_successor, 1.0 - tau, tau)
+        return factor, self._expectations(self.link_prob, self.link_degree, truths)
+
+
+def _row(links: EbnLinks, k: int, terms: np.ndarray, spread_from: np.ndarray, factor: np.ndarray,
+         ex: np.ndarray) -> list[float]:
+    """Behavior k's new per-goal activations: per goal, of its goal link and every link
+    entry into it (in `EbnLinks` order), the value of largest magnitude; the first wins a
+    tie, and nothing beats 0.0 but a nonzero value.  ``spread_from`` is σ(a) per behavior
+    and goal as the link's holder is read."""
+    row = []
+    for g in range(links.n_goals):
+        best = 0.0
+        value = float(terms[k, g])
+        if abs(value) > abs(best):
+            best = value
+        for entry in links.rows_of[k]:
+            value = float(factor[entry]) * float(spread_from[links.link_source[entry], g]) * float(ex[entry])
+            if abs(value) > abs(best):
+                best = value
+        row.append(best)
+    return row
+
+
+def goal_activations_plain(links: EbnLinks, terms: np.ndarray, spread_from: np.ndarray, factor: np.ndarray,
+                           ex: np.ndarray) -> np.ndarray:
+    """The synchronous per-goal activations, behavior by behavior (the reference the
+    vectorized `goal_activations` is tested against)."""
+    return np.array([_row(links, k, terms, spread_from, factor, ex) for k in range(links.plan.n_behaviors)],
+                    dtype=np.float64).reshape(links.plan.n_behaviors, links.n_goals)
+
+
+def goal_activations(links: EbnLinks, terms: np.ndarray, spread_from: np.ndarray, factor: np.ndarray,
+                     ex: np.ndarray) -> np.ndarray:
+    """The synchronous per-goal activations, vectorized over the link entries."""
+    result = terms.copy()
+    if links.n_links and links.n_goals:
+        order = links.by_target
+        values = (factor[order, None] * spread_from[links.link_source[order]]) * ex[order, None]
+        magnitude = np.abs(values)
+        starts = links.segment_starts
+        largest = np.maximum.reduceat(magnitude, starts, axis=0)
+        position = np.arange(len(order))[:, None]
+        segment = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(order))))
+        first = np.minimum.reduceat(np.where(magnitude == largest[segment], position, len(order)), starts, axis=0)
+        chosen = np.take_along_axis(values, first, axis=0)
+        targets = links.segment_targets
+        own = result[targets]
+        result[targets] = np.where(np.abs(own) >= largest, own, chosen)
+    result[result == 0.0] = 0.0                    # −0.0 never beats 0.0
+    return result
+
+
+class EbnEngine(PythonBackend):
+    """The ``py`` tick backend of rule `ebn` (`runtime.tick_backend.RULE_BACKENDS`): the
+    Python backend's compiled sensors, goals and `do` blocks, this rule's tick, and the
+    states and commits the interpreter hands over to it (running sets, thresholds)."""
+
+    name = "py"
+
+    def __init__(self, network: ir.Network, rule: str, topology=None, engine: str | None = None):
+        """``engine``: ``"compiled"`` (the written-out round of `runtime.ebn_kernels`) or
+        ``"numpy"``; None chooses the written-out round up to `kernels.SMALL_NETWORK`
+        behaviors.  Both give the same bits."""
+        self.network = network
+        self._compile(network)
+        params = network.params
+        self.params = params
+        self.behavior_names = tuple(b.name for b in network.behaviors)
+        self.goal_names = tuple(g.name for g in network.goals)
+        self.sensor_names = tuple(s.name for s in network.sensors)
+        self._init_counts = np.array(list(network.init) or [0] * len(network.sensors), dtype=np.int64)
+        self.links = EbnLinks(network)
+        self.resource_names = tuple(r.name for r in network.resources)
+        self._units = np.array([r.units for r in network.resources], dtype=np.int64)
+        self._uses = [tuple(b.uses) for b in network.behaviors]
+        self._truth_sensor = np.array([s.truth for s in network.sensors], dtype=bool)
+        self._beta, self._theta = float(params.beta), float(params.theta)
+        self._reduction = float(params.theta_reduction)
+        self._sequential = params.order == "sequential"
+        self._importance = np.array([g.importance for g in network.goals], dtype=np.float64)
+        relevances = [f"_clip({expressions.to_python(g.relevance)})" if g.relevance is not None else "1.0"
+                      for g in network.goals]
+        self._relevance_fn = expressions.compile_function(
+            "relevance", "v, s", ["return [" + ", ".join(relevances) + "]"], f"<{network.name} relevance>")
+        self._assigned = [tuple(network.outputs[a.output].name for a in b.actions) for b in network.behaviors]
+        self._relevant = any(g.relevance is not None for g in network.goals)
+        self._state_sensors = [i for i, sensor in enumerate(network.sensors) if sensor.is_state]
+        self._template = [0.0 if sensor.truth else False for sensor in network.sensors]
+        order = list(network.sensor_order)
+        self._sensor_order = sorted(order) if self._all_computed else order
+        compiled = engine == "compiled" or (engine is None and len(network.behaviors) <= SMALL_NETWORK)
+        self.engine = "compiled" if compiled else "numpy"
+        transfer = (float(params.gain), float(params.sigma)) if params.transfer else None
+        self._prepare, self._round = ebn_kernels.compile_round(
+            self.links, self._beta, self._sequential, transfer, network.name) if compiled else (None, None)
+
+    # --- states and inputs ----------------------------------------------------------------
+
+    def initial_state(self) -> EbnState:
+        B, G = len(self.behavior_names), len(self.goal_names)
+        return EbnState(np.zeros(B), self._theta, self._init_counts.copy(), 0, np.zeros((B, G)),
+                        np.full(len(self.resource_names), self._theta))
+
+    def _sensor_list(self, truths: np.ndarray) -> list:
+        """Sensor values as expressions read them: bools, and reals for truth sensors."""
+        return [float(t) if truth else bool(t) for t, truth in zip(truths.tolist(), self._truth_sensor.tolist())]
+
+    def _current(self, values: tuple, counts: np.ndarray) -> list:
+        """Every sensor's value as expressions read it (bools; reals for truth sensors)."""
+        if self._state_sensors:
+            current = list(self._template)
+            for i, c in zip(self._state_sensors, counts[self._state_sensors].tolist()):
+                current[i] = c > 0
+        else:
+            current = list(self._template)
+        if self._sensor_order:
+            for i, value in zip(self._sensor_order, self._sensor_fn(values, current)):
+                current[i] = value
+        return current
+
+    def _goals(self, values: tuple, current: list, truths: np.ndarray) -> np.ndarray:
+        goals = np.zeros(self._n_goals)
+        if len(self._goal_expr_index):
+            goals[self._goal_expr_index] = self._goal_fn(values, current)
+        if len(self._goal_sensor_index):
+            goals[self._goal_sensor_index] = 1.0 - truths[self._goal_sensor_target]
+        return goals
+
+    def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sensor truths τ (float64[S] in [0, 1]) and the goals' activations (float64[G])."""
+        current = self._current(values, counts)
+        truths = np.array(current, dtype=np.float64)
+        return truths, self._goals(values, current, truths)
+
+    def strengths(self, values: tuple, truths: np.ndarray, current: list | None = None) -> np.ndarray:
+        """Each goal's strength ι · r (``current``: the sensors as `_current` gives them)."""
+        if not self._relevant:
+            return self._importance
+        sensors = current if current is not None else self._sensor_list(truths)
+        return self._importance * np.array(self._relevance_fn(values, sensors), dtype=np.float64)
+
+    # --- the tick -------------------------------------------------------------------------
+
+    def spread(self, state: EbnState, values: tuple, counts: np.ndarray) -> EbnSpread:
+        """The tick's rounds from ``state`` on converted input ``values`` and ``counts``."""
+        current = self._current(values, counts)
+        truths = np.array(current, dtype=np.float64)
+        return self.spread_evaluated(state, truths, self._goals(values, current, truths), counts, values,
+                                     self.strengths(values, truths, current))
+
+    def spread_evaluated(self, state: EbnState, truths, goals, counts=None, values: tuple = (),
+                         strengths: np.ndarray | None = None) -> EbnSpread:
+        """Up to `max_rounds` rounds of spreading and granting; the first round that grants
+        a behavior ends the tick.  ``strengths`` (ι·r per goal) defaults to the goals'
+        relevance evaluated on ``values``."""
+        truths = np.asarray(truths, dtype=np.float64)
+        goals = np.asarray(goals, dtype=np.float64)
+        if strengths is None:
+            strengths = self.strengths(values, truths)
+        links = self.links
+        thresholds = state.thresholds.tolist()
+        running: tuple[int, ...] = ()
+        requested: list[bool] = [False] * len(thresholds)
+        tested = thresholds
+        rounds = 0
+        if self._round is not None:            # the written-out round, over lists
+            B, G = len(self.behavior_names), len(self.goal_names)
+            P, a = state.goal_activation.ravel().tolist(), state.activation.tolist()
+            e, GT, F, X = self._prepare(truths.tolist(), strengths.tolist())
+            executability = np.array(e, dtype=np.float64)
+            for rounds in range(1, self.params.max_rounds + 1):
+                P, a = self._round(P, a, GT, F, X)
+                value = [x * y for x, y in zip(e, a)]
+                tested = thresholds
+                running, requested = self._grant(value, sorted(range(B), key=value.__getitem__, reverse=True), tested)
+                thresholds = self._next_thresholds(tested, requested, running)
+                if running:
+                    break
+            activation, per_goal = np.array(a, dtype=np.float64), np.array(P, dtype=np.float64).reshape(B, G)
+        else:
+            executability = links.executability(truths)
+            terms = links.goal_terms(truths, strengths)
+            factor, ex = links.link_factors(truths)
+            activation, per_goal = state.activation, state.goal_activation
+            for rounds in range(1, self.params.max_rounds + 1):
+                per_goal = self._spread_goals(per_goal, terms, factor, ex)
+                total = np.zeros(len(activation))
+                for g in range(per_goal.shape[1]):
+                    total = total + per_goal[:, g]
+                activation = activation * self._beta + total
+                value = executability * activation
+                tested = thresholds
+                order = np.lexsort((np.arange(len(value)), -value)).tolist()
+                running, requested = self._grant(value.tolist(), order, tested)
+                thresholds = self._next_thresholds(tested, requested, running)
+                if running:
+                    break
+        theta = min(tested) if tested else EXECUTION_FLOOR
+        return EbnSpread(state.tick + 1, theta, theta, rounds, activation, executability > 0.0,
+                         running[0] if running else None, truths, goals,
+                         state.counts if counts is None else counts, values,
+                         running=running, executability=executability, goal_activation=per_goal,
+                         thresholds=np.array(tested, dtype=np.float64), requested=np.array(requested, dtype=bool))
+
+    def _spread_goals(self, previous: np.ndarray, terms: np.ndarray, factor: np.ndarray, ex: np.ndarray) -> np.ndarray:
+        transfer = self._transfer
+        if not self._sequential:
+            return goal_activations(self.links, terms, transfer(previous), factor, ex)
+        current = previous.copy()
+        spread_from = transfer(current)
+        for k in range(len(current)):
+            current[k] = _row(self.links, k, terms, spread_from, factor, ex)
+            spread_from[k] = transfer(current[k])
+        return current
+
+    def _transfer(self, values: np.ndarray) -> np.ndarray:
+        """σ: the identity, or with `transfer` the logistic 1/(1 + exp(gain · (sigma − a)))
+        (with the C library's exp, as the written-out round and the C code use it)."""
+        if not self.params.transfer:
+            return values.copy()
+        gain, sigma = float(self.params.gain), float(self.params.sigma)
+        flat = [1.0 / (1.0 + math.exp(gain * (sigma - x))) for x in values.ravel().tolist()]
+        return np.array(flat, dtype=np.float64).reshape(values.shape)
+
+    def _grant(self, value: list[float], order: list[int], thresholds: list[float]) -> tuple[tuple[int, ...], list[bool]]:
+        """The behaviors granted in one round, in grant order, and the resources requested.
+
+        ``order`` is the behaviors by descending ``value`` (executability × activation),
+        ties in declaration order.  One runs when its value is at least the execution floor
+        and, resource by resource (ascending), at least the resource's threshold (testing
+        it marks the resource requested) with its units free; its units are then taken.
+        Without `concurrent` only the first behavior tried may run.
+        """
+        free = self._units.tolist()
+        requested = [False] * len(thresholds)
+        running = []
+        for k in order:
+            activity = value[k]
+            if activity < EXECUTION_FLOOR:
+                break                    # every later one is below the floor too
+            granted = True
+            for resource, units in self._uses[k]:
+                requested[resource] = True
+                if activity < thresholds[resource] or units > free[resource]:
+                    granted = False
+                    break
+            if granted:
+                for resource, units in self._uses[k]:
+                    free[resource] -= units
+                running.append(k)
+            if not self.params.concurrent:
+                break
+        return tuple(running), requested
+
+    def _next_thresholds(self, tested: list[float], requested, running) -> list[float]:
+        """After a round: a resource whose units were taken returns to θ; another that was
+        requested loses `theta_reduction`, down to 1e-5; the rest keep theirs."""
+        taken = {resource for k in running for resource, _ in self._uses[k]}
+        return [self._theta if r in taken else (max(t - self._reduction, THRESHOLD_FLOOR) if requested[r] else t)
+                for r, t in enumerate(tested)]
+
+    def _running_set(self, spread: EbnSpread, behavior) -> tuple[int, ...]:
+        """What runs when ``behavior`` is committed: the round's own running set for its
+        winner, a forced behavior alone otherwise (None: nothing)."""
+        if behavior is None:
+            return ()
+        index = int(behavior)
+        if spread.running and index == spread.running[0]:
+            return spread.running
+        if not spread.executable[index]:
+            raise ValueError(f"behavior `{self.behavior_names[index]}` is not executable in this tick")
+        return (index,)
+
+    def successor(self, state: EbnState, spread: EbnSpread, behavior) -> EbnState:
+        running = self._running_set(spread, behavior)
+        thresholds = np.array(self._next_thresholds(spread.thresholds.tolist(), spread.requested.tolist(), running),
+                              dtype=np.float64)
+        return EbnState(spread.activation.copy(), state.theta, spread.counts.copy(), spread.tick,
+                        spread.goal_activation.copy(), thresholds)
+
+    def commit(self, state: EbnState, spread: EbnSpread, behavior) -> EbnTickResult:
+        running = self._running_set(spread, behavior)
+        new = self.successor(state, spread, behavior)
+        state.activation, state.counts, state.tick = new.activation, new.counts, new.tick
+        state.goal_activation, state.thresholds = new.goal_activation, new.thresholds
+        selected = running[0] if running else None
+        return EbnTickResult(spread.tick, spread.theta, spread.theta_after, spread.rounds, spread.activation,
+                             spread.executable, spread.winner, spread.truths, spread.goals, spread.counts,
+                             spread.values, selected, self.outputs_of(running, spread.values, spread.truths),
+                             running != spread.running, running=running, thresholds=spread.thresholds)
+
+    def outputs_of(self, running, values: tuple, truths: np.ndarray) -> dict[str, float | bool]:
+        """Defaults, then the outputs each running behavior's `do` block assigns, in grant
+        order (the checker keeps concurrent writers apart)."""
+        outputs = dict(self._defaults)
+        sensors = None
+        for k in running:
+            if self._do_reads_sensors[k] and sensors is None:
+                sensors = self._sensor_list(truths)
+            assigned = self._do[k](values, sensors)
+            for name in self._assigned[k]:
+                outputs[name] = assigned[name]
+        return outputs
+
+    def outputs(self, behavior: int | None, values: tuple, counts: np.ndarray,
+                truths: np.ndarray | None = None) -> dict[str, float | bool]:
+        """The outputs when ``behavior`` alone runs (None: the defaults)."""
+        if behavior is None:
+            return dict(self._defaults)
+        if truths is None:
+            truths = self.evaluate(values, counts)[0]
+        return self.outputs_of((behavior,), values, truths)
+
+    def terms(self, state: EbnState, values: tuple, counts: np.ndarray):
+        """The first round's goal-link terms, spread per-goal activations and the
+        activation after it (for tests and tools: ebn has no Δ1/Δ2/Δ3)."""
+        current = self._current(values, counts)
+        truths = np.array(current, dtype=np.float64)
+        links = self.links
+        terms = links.goal_terms(truths, self.strengths(values, truths, current))
+        factor, ex = links.link_factors(truths)
+        per_goal = self._spread_goals(state.goal_activation, terms, factor, ex)
+        total = np.zeros(len(state.activation))
+        for g in range(per_goal.shape[1]):
+            total = total + per_goal[:, g]
+        return terms, per_goal, state.activation * self._beta + total
+
+
+def finite(state: EbnState) -> bool:
+    """Whether every number an ebn state carries is finite."""
+    return bool(np.isfinite(state.activation).all() and np.isfinite(state.goal_activation).all()
+                and np.isfinite(state.thresholds).all() and math.isfinite(state.theta))
