@@ -62,6 +62,8 @@ class EbnSpread(Spread):
     goal_activation: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     thresholds: np.ndarray = field(default_factory=lambda: np.zeros(0))
     requested: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    thresholds_after: tuple[float, ...] = ()
+    """The thresholds after the last round when its own running set runs."""
 
 
 @dataclass(eq=False)
@@ -129,9 +131,6 @@ class EbnLinks:
         self.link_degree = np.array([r[6] for r in rows], dtype=np.intp)
         order = np.argsort(self.link_target, kind="stable")
         self.by_target = order
-        targets = self.link_target[order]
-        self.segment_targets, self.segment_starts = np.unique(targets, return_index=True) if len(targets) else (
-            np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
         self.rows_of = [[] for _ in range(B)]     # link entries into each behavior, tie order
         for entry in order.tolist():
             self.rows_of[int(self.link_target[entry])].append(entry)
@@ -201,23 +200,49 @@ def goal_activations_plain(links: EbnLinks, terms: np.ndarray, spread_from: np.n
                     dtype=np.float64).reshape(links.plan.n_behaviors, links.n_goals)
 
 
+@dataclass(frozen=True)
+class ActiveLinks:
+    """The link entries of one tick that can carry anything (factor and expectation both
+    nonzero: a zero product never beats the initial 0.0), ordered by receiving behavior in
+    tie order, with the start of each receiver's segment."""
+
+    source: np.ndarray
+    factor: np.ndarray
+    ex: np.ndarray
+    targets: np.ndarray
+    starts: np.ndarray
+
+
+def active_links(links: EbnLinks, factor: np.ndarray, ex: np.ndarray) -> ActiveLinks:
+    order = links.by_target
+    if len(order):
+        order = order[((factor != 0.0) & (ex != 0.0))[order]]
+    receivers = links.link_target[order]
+    targets, starts = np.unique(receivers, return_index=True) if len(order) else (order, order)
+    return ActiveLinks(links.link_source[order], factor[order], ex[order], targets, starts)
+
+
 def goal_activations(links: EbnLinks, terms: np.ndarray, spread_from: np.ndarray, factor: np.ndarray,
-                     ex: np.ndarray) -> np.ndarray:
-    """The synchronous per-goal activations, vectorized over the link entries."""
+                     ex: np.ndarray, active: ActiveLinks | None = None) -> np.ndarray:
+    """The synchronous per-goal activations, vectorized over the link entries.
+
+    Per receiver and goal, the largest and the smallest entry give the value of largest
+    magnitude; only where they are exact opposites does the first of them in tie order
+    have to be looked up.  ``active`` (`active_links`) may be passed once per tick."""
     result = terms.copy()
-    if links.n_links and links.n_goals:
-        order = links.by_target
-        values = (factor[order, None] * spread_from[links.link_source[order]]) * ex[order, None]
-        magnitude = np.abs(values)
-        starts = links.segment_starts
-        largest = np.maximum.reduceat(magnitude, starts, axis=0)
-        position = np.arange(len(order))[:, None]
-        segment = np.repeat(np.arange(len(starts)), np.diff(np.append(starts, len(order))))
-        first = np.minimum.reduceat(np.where(magnitude == largest[segment], position, len(order)), starts, axis=0)
-        chosen = np.take_along_axis(values, first, axis=0)
-        targets = links.segment_targets
-        own = result[targets]
-        result[targets] = np.where(np.abs(own) >= largest, own, chosen)
+    active = active if active is not None else active_links(links, factor, ex)
+    if len(active.source) and links.n_goals:
+        values = (active.factor[:, None] * spread_from[active.source]) * active.ex[:, None]
+        high = np.maximum.reduceat(values, active.starts, axis=0)
+        low = np.minimum.reduceat(values, active.starts, axis=0)
+        chosen = np.where(high >= -low, high, low)
+        for segment, g in zip(*np.nonzero((high == -low) & (high != 0.0))):   # +x and −x: the first wins
+            begin = active.starts[segment]
+            end = active.starts[segment + 1] if segment + 1 < len(active.starts) else len(values)
+            column = values[begin:end, g]
+            chosen[segment, g] = column[np.flatnonzero(np.abs(column) == high[segment, g])[0]]
+        own = result[active.targets]
+        result[active.targets] = np.where(np.abs(own) >= np.abs(chosen), own, chosen)
     result[result == 0.0] = 0.0                    # −0.0 never beats 0.0
     return result
 
@@ -353,9 +378,10 @@ class EbnEngine(PythonBackend):
             executability = links.executability(truths)
             terms = links.goal_terms(truths, strengths)
             factor, ex = links.link_factors(truths)
+            active = active_links(links, factor, ex)
             activation, per_goal = state.activation, state.goal_activation
             for rounds in range(1, self.params.max_rounds + 1):
-                per_goal = self._spread_goals(per_goal, terms, factor, ex)
+                per_goal = self._spread_goals(per_goal, terms, factor, ex, active)
                 total = np.zeros(len(activation))
                 for g in range(per_goal.shape[1]):
                     total = total + per_goal[:, g]
@@ -372,12 +398,14 @@ class EbnEngine(PythonBackend):
                          running[0] if running else None, truths, goals,
                          state.counts if counts is None else counts, values,
                          running=running, executability=executability, goal_activation=per_goal,
-                         thresholds=np.array(tested, dtype=np.float64), requested=np.array(requested, dtype=bool))
+                         thresholds=np.array(tested, dtype=np.float64), requested=np.array(requested, dtype=bool),
+                         thresholds_after=tuple(thresholds))
 
-    def _spread_goals(self, previous: np.ndarray, terms: np.ndarray, factor: np.ndarray, ex: np.ndarray) -> np.ndarray:
+    def _spread_goals(self, previous: np.ndarray, terms: np.ndarray, factor: np.ndarray, ex: np.ndarray,
+                      active: ActiveLinks | None = None) -> np.ndarray:
         transfer = self._transfer
         if not self._sequential:
-            return goal_activations(self.links, terms, transfer(previous), factor, ex)
+            return goal_activations(self.links, terms, transfer(previous), factor, ex, active)
         current = previous.copy()
         spread_from = transfer(current)
         for k in range(len(current)):
@@ -427,6 +455,8 @@ class EbnEngine(PythonBackend):
     def _next_thresholds(self, tested: list[float], requested, running) -> list[float]:
         """After a round: a resource whose units were taken returns to θ; another that was
         requested loses `theta_reduction`, down to 1e-5; the rest keep theirs."""
+        if not tested:
+            return []
         taken = {resource for k in running for resource, _ in self._uses[k]}
         return [self._theta if r in taken else (max(t - self._reduction, THRESHOLD_FLOOR) if requested[r] else t)
                 for r, t in enumerate(tested)]
@@ -445,8 +475,9 @@ class EbnEngine(PythonBackend):
 
     def successor(self, state: EbnState, spread: EbnSpread, behavior) -> EbnState:
         running = self._running_set(spread, behavior)
-        thresholds = np.array(self._next_thresholds(spread.thresholds.tolist(), spread.requested.tolist(), running),
-                              dtype=np.float64)
+        after = spread.thresholds_after if running == spread.running else self._next_thresholds(
+            spread.thresholds.tolist(), spread.requested.tolist(), running)
+        thresholds = np.array(after, dtype=np.float64)
         return EbnState(spread.activation.copy(), state.theta, spread.counts.copy(), spread.tick,
                         spread.goal_activation.copy(), thresholds)
 

@@ -268,3 +268,29 @@ def test_the_planner_ranks_ebn_children_by_executability_times_activation() -> N
     assert children[0] == spread.running[0]
     assert main(["run", str(Path(__file__).parent.parent / "spec" / "conformance" / "ebn_exclusive" / "network.bn"),
                  "--world", "symbolic", "--plan", "--max-ticks", "6", "--json"]) == 0
+
+
+def test_opposite_contributions_of_equal_magnitude_go_to_the_first() -> None:
+    """γ = δ and τ = 0.5: `b`'s successor entry (it adds `p`, which `a` needs) and its
+    conflictor entry (it deletes `q`, which `a` needs) carry +x and −x; the successor comes
+    first in tie order and wins, in the vectorized spread as in the plain one."""
+    net = network("""
+network opposite
+params { rule = ebn  gamma = 0.7  delta = 0.7 }
+sensor p : truth = 0.5
+sensor q : truth = 0.5
+goal g = 1
+behavior a { pre p, q  add g }
+behavior b { add p  del q }
+""")
+    interpreter = Interpreter(net, engine="numpy")
+    engine = interpreter.ebn
+    state = interpreter.initial_state()
+    interpreter.tick(state, {})
+    truths = np.array([0.5, 0.5])
+    terms = engine.links.goal_terms(truths, np.ones(1))
+    factor, ex = engine.links.link_factors(truths)
+    fast = goal_activations(engine.links, terms, state.goal_activation, factor, ex)
+    plain = goal_activations_plain(engine.links, terms, state.goal_activation, factor, ex)
+    assert fast.tobytes() == plain.tobytes()
+    assert fast[1, 0] > 0.0 and fast[1, 0] == 0.7 * 0.5 * state.goal_activation[0, 0]
