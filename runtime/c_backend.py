@@ -17,6 +17,7 @@ and a test session pays the compiler only for networks it has not seen.
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import json
 import os
@@ -76,13 +77,14 @@ def build(generated: codegen.Generated, kind: str = "exe", extra_flags: Sequence
           cache: Path | None = None, extra_files: Mapping[str, str] | None = None) -> Path:
     """Compile ``generated`` (plus ``extra_files``, e.g. a benchmark's own driver) to an
     executable (``kind="exe"``: the files must hold one ``main``) or a shared library
-    (``kind="shared"``, main.c left out) and return its path; cached by content."""
+    (``kind="shared"``, the driver's files left out) and return its path; cached by content."""
     cc = compiler()
     if cc is None:
         raise CompileError(unavailable_reason())
     prefix = generated.context.prefix
     files = {**generated.files, **(extra_files or {})}
-    sources = sorted(name for name in files if name.endswith(".c") and (kind == "exe" or name != "main.c"))
+    driver = () if kind == "exe" else generated.driver_files
+    sources = sorted(name for name in files if name.endswith(".c") and name not in driver)
     flags = list(CC_FLAGS) + list(extra_flags)
     if kind == "shared":
         flags += ["-shared", "-fPIC"]
@@ -115,23 +117,59 @@ def build(generated: codegen.Generated, kind: str = "exe", extra_flags: Sequence
     return target
 
 
+@functools.lru_cache(maxsize=1)
+def generator_fingerprint() -> str:
+    """The SHA-256 of every file of the language package (the code generator, its
+    templates and support files, the rules, the link plan, the IR): what generated C can
+    depend on besides the network and the options."""
+    root = Path(codegen.__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*")):
+        if path.is_file() and "__pycache__" not in path.parts:
+            digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
 def executable(network: ir.Network, rule: str | None = None, extra_flags: Sequence[str] = (),
                engine: str | None = None) -> Path:
-    """The compiled `bnc step` driver of ``network`` (``engine``: `codegen.generate`'s)."""
-    return build(codegen.generate(network, main=True, plan=False, rule=rule, engine=engine), "exe", extra_flags)
+    """The compiled `bnc step` driver of ``network`` (``engine``: `codegen.generate`'s).
+
+    A driver built before is found without generating its C again: an index in the cache,
+    keyed by the network's IR (its repr: frozen dataclasses of tuples, strings and numbers),
+    the options, the compiler and `generator_fingerprint`, names the build; generating is a
+    tenth of `bnc step --backend c` on a 200-behavior network."""
+    cc = compiler()
+    key = hashlib.sha256(repr((network, rule, engine, tuple(extra_flags), cc, generator_fingerprint())).encode())
+    index = cache_dir() / "index" / key.hexdigest()[:32]
+    try:
+        built = Path(index.read_text(encoding="utf-8"))
+        if built.is_file():
+            return built
+    except OSError:
+        pass
+    built = build(codegen.generate(network, main=True, plan=False, rule=rule, engine=engine), "exe", extra_flags)
+    try:
+        index.parent.mkdir(parents=True, exist_ok=True)
+        partial = index.with_name(f"{index.name}.{os.getpid()}")
+        partial.write_text(str(built), encoding="utf-8")
+        partial.replace(index)
+    except OSError:          # a read-only cache still builds; it only regenerates each time
+        pass
+    return built
+
+
+def _plain(value: Any) -> Any:
+    """A numpy value as plain JSON (`json.dumps` calls this only for what it cannot write)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"{type(value).__name__} is not an input value")
 
 
 def _input_line(record: Mapping[str, Any]) -> str:
-    """One JSON line the driver reads; numpy values become plain JSON."""
-    def plain(value: Any) -> Any:
-        if isinstance(value, np.ndarray):
-            return value.tolist()
-        if isinstance(value, (list, tuple)):
-            return [plain(v) for v in value]
-        if isinstance(value, np.generic):
-            return value.item()
-        return value
-    return json.dumps({key: plain(value) for key, value in record.items()})
+    """One JSON line the driver reads."""
+    return json.dumps(record, default=_plain)
 
 
 def stream_lines(network: ir.Network, lines: Iterable[str], rule: str | None = None,
@@ -284,7 +322,7 @@ class CBackend:
     def __init__(self, network: ir.Network, rule: str, topology: Any = None, engine: str | None = None):
         self.network = network
         self.compiled = c = CompiledNetwork(network, rule, engine=engine)
-        self.engine = "unrolled" if c.generated.context.extra["unrolled"] else "general"
+        self.engine = c.generated.context.engine
         self._theta = float(network.params.theta)
         self._work, self._inputs, self._outputs = c.buffer("state"), c.buffer("inputs"), c.buffer("outputs")
         c.init(self._work)

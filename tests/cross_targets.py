@@ -213,7 +213,8 @@ def corpus_sources(cases: Sequence[Case], transform=lambda name, text: text, bar
     return files
 
 
-SUPPORT = ("_main.c", "_harness.c", "dispatch.c", "cortex_m_startup.c")
+SUPPORT = ("_main.c", "_harness.c", "dispatch.c", "cortex_m_startup.c",
+           *(name for name in codegen.DRIVER_SUPPORT if name.endswith(".c")))
 
 
 def build_corpus(target: Target, files: dict[str, str]) -> Path:

@@ -122,10 +122,10 @@ def test_generated_code_uses_no_heap_and_no_vla(index: int):
             continue
         checker = Checker()
         checker.visit(parse(generated.files, name))
-        assert checker.arrays > 3, name
+        assert checker.arrays >= (2 if name in codegen.DRIVER_SUPPORT else 4), name
         assert not checker.calls & BANNED, (name, checker.calls & BANNED)
         assert not checker.problems, (name, checker.problems)
-        if name != "main.c":
+        if name not in generated.driver_files:
             assert checker.calls <= {"fabs"} | {f for f in checker.calls if f.startswith(generated.context.prefix + "_")}
 
 

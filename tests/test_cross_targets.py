@@ -91,7 +91,7 @@ def test_without_the_guarantees_fused_multiply_adds_change_the_bits(reference):
     cases = [c for c in CROSS_CASES if c.name == "contraction" and c.rule == "mkc"]
 
     def strip(name: str, text: str) -> str:
-        if not name.endswith("_main.c") and name.endswith(".c") and name != "dispatch.c":
+        if name.endswith(".c") and not name.endswith(("_main.c", "dispatch.c", *codegen.DRIVER_SUPPORT)):
             text, count = GUARANTEES.subn("", text)
             assert count == 1, name
         return text

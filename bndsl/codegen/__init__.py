@@ -1,9 +1,11 @@
-"""The C99 code generator: a checked `ir.Network` → ``NAME.h``, ``NAME.c`` (and ``main.c``).
+"""The C99 code generator: a checked `ir.Network` → ``NAME.h``, ``NAME.c`` (and the driver).
 
 `model.build_context` makes every decision (identifiers, C expressions, tables, layouts);
-the jinja2 templates in ``templates/`` only loop over that context and print.  The
-generated code is standalone C99 with no heap, no globals that would stop two networks
-sharing a program, and every size fixed at compile time (spec/c_backend.md).
+the jinja2 templates in ``templates/`` only loop over that typed context and print.  The
+driver's fixed part (its JSON Lines reader and number printer) is hand-written C in
+``support/``, copied beside the generated files so the output stays standalone.  The
+generated code is C99 with no heap, no globals that would stop two networks sharing a
+program, and every size fixed at compile time (spec/c_backend.md).
 """
 
 from __future__ import annotations
@@ -18,6 +20,10 @@ from bndsl.codegen import cortex_m
 from bndsl.codegen.model import Context, build_context
 
 TEMPLATES = Path(__file__).with_name("templates")
+SUPPORT = Path(__file__).with_name("support")
+
+DRIVER_SUPPORT = ("bn_json_lines.h", "bn_json_lines.c", "bn_repr.h", "bn_repr.c")
+"""The fixed files of the `bnc step` driver, copied from ``support/`` beside its ``main.c``."""
 
 
 def _comment(text: object) -> str:
@@ -56,6 +62,12 @@ class Generated:
     files: dict[str, str]
     context: Context
 
+    @property
+    def driver_files(self) -> tuple[str, ...]:
+        """The files of the `bnc step` driver (``main.c`` and its fixed support), present
+        with ``main=True``: an executable needs them, the network's library does not."""
+        return tuple(name for name in ("main.c", *DRIVER_SUPPORT) if name in self.files)
+
     def write(self, directory: str | Path) -> list[Path]:
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
@@ -90,6 +102,8 @@ def generate(network: ir.Network, *, main: bool = False, plan: bool = True, rule
     }
     if main:
         files["main.c"] = env.get_template("main.c.j2").render(values)
+        for name in DRIVER_SUPPORT:
+            files[name] = (SUPPORT / name).read_text(encoding="ascii")
     if harness is not None:
         for name, template in cortex_m.FILES.items():
             files[name] = env.get_template(template).render(values, harness=harness)

@@ -14,7 +14,9 @@ expression used so the template emits only those (an unused static function is a
 
 from __future__ import annotations
 
-from typing import Callable
+from collections import Counter
+from dataclasses import dataclass
+from typing import Callable, Iterator
 
 from bndsl import ir
 from bndsl.codegen.numbers import c_bool, c_double
@@ -22,6 +24,35 @@ from bndsl.codegen.numbers import c_bool, c_double
 
 TREE_LIMIT = 16
 """Real arrays up to this size get their min and max as a tree written out (`_tree`)."""
+
+
+@dataclass(frozen=True)
+class SharedReduction:
+    """A reduction over an input array that several sensors or goals read, computed once
+    per perception into ``local`` (of C type ``ctype``) by ``call``."""
+
+    ctype: str
+    local: str
+    call: str
+
+
+def array_calls(expr: ir.Expr) -> Iterator[tuple[str, ir.Expr]]:
+    """The builtins over a whole array input that ``expr`` calls, as ``(func, argument)``,
+    in the order its C text prints them."""
+    if isinstance(expr, ir.Unary):
+        yield from array_calls(expr.operand)
+    elif isinstance(expr, ir.Binary):
+        yield from array_calls(expr.left)
+        yield from array_calls(expr.right)
+    elif isinstance(expr, ir.IfElse):
+        for part in (expr.cond, expr.then, expr.otherwise):
+            yield from array_calls(part)
+    elif isinstance(expr, ir.Call):
+        if expr.func != "abs" and len(expr.args) == 1 and expr.args[0].type.is_array:
+            yield expr.func, expr.args[0]
+        else:
+            for arg in expr.args:
+                yield from array_calls(arg)
 
 
 class ExpressionEmitter:
@@ -39,6 +70,28 @@ class ExpressionEmitter:
         self.sensor = sensor
         self.helpers: set[str] = set()
         self.trees: dict[tuple[str, int], str] = {}   # (min|max, n): the body of NAME_max_array<n>
+        self._shared: dict[tuple[str, int], str] = {}
+
+    def share(self, exprs: list[ir.Expr]) -> list[SharedReduction]:
+        """From now until `stop_sharing`, a builtin over an array that ``exprs`` call more
+        than once (Khepera reads max(ir) twice) is emitted as a local computed once; the
+        locals and their calls are returned, in the order the calls first print.  Exact:
+        the helpers are pure and always in range, so evaluating one up front, even where
+        only one branch of a conditional used it, changes no value."""
+        calls = [(func, arg) for expr in exprs for func, arg in array_calls(expr)]
+        times = Counter((func, arg.index) for func, arg in calls)
+        first = {}
+        for func, arg in calls:
+            first.setdefault((func, arg.index), arg)
+        shared = [key for key in first if times[key] > 1]
+        reductions = [SharedReduction("int" if func in ("any", "all") else "double", f"reduced{n}",
+                                      self._array_call(func, first[(func, index)]))
+                      for n, (func, index) in enumerate(shared)]
+        self._shared = {key: r.local for key, r in zip(shared, reductions)}
+        return reductions
+
+    def stop_sharing(self) -> None:
+        self._shared = {}
 
     def emit(self, expr: ir.Expr) -> str:
         return getattr(self, f"visit_{type(expr).__name__}")(expr)
@@ -123,6 +176,9 @@ class ExpressionEmitter:
     def _array_call(self, func: str, arg: ir.Expr) -> str:
         if not isinstance(arg, ir.InputRef):
             raise ValueError("builtins take arrays only as whole inputs")
+        local = self._shared.get((func, arg.index))
+        if local is not None:
+            return local
         size = self.inputs[arg.index].type.size
         kind = "bool" if arg.type.base == ir.BOOL else "real"
         if func in ("any", "all"):

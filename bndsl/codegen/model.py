@@ -13,12 +13,11 @@ keeps code size linear in the network and the RAM/ROM split explicit.
 from __future__ import annotations
 
 import math
-import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 from bndsl import ir, linkplan, rules
 from bndsl.codegen import tables as tbl
-from bndsl.codegen.expressions import ExpressionEmitter
+from bndsl.codegen.expressions import ExpressionEmitter, SharedReduction
 from bndsl.codegen.layout import Field, Table, index_ctype, struct_size
 from bndsl.codegen.names import Namer, c_prefix, c_string, json_key, member_names, sanitize
 from bndsl.codegen.numbers import c_bool, c_double
@@ -44,12 +43,20 @@ class InputItem(Item):
     size: int | None = None
     ctype: str = "double"
 
+    @property
+    def is_bool(self) -> bool:
+        return self.base == ir.BOOL
+
 
 @dataclass(frozen=True)
 class OutputItem(Item):
     base: str = ir.REAL
     ctype: str = "double"
     default: str = "0.0"
+
+    @property
+    def is_bool(self) -> bool:
+        return self.base == ir.BOOL
 
 
 @dataclass(frozen=True)
@@ -59,6 +66,35 @@ class Computed:
     index: int
     ident: str
     code: str
+
+
+@dataclass(frozen=True)
+class Params:
+    """The network's parameters spelled in C (the ``#define``s of ``NAME.c``)."""
+
+    phi: str
+    gamma: str
+    delta: str
+    theta: str
+    pi: str
+    theta_decay: str
+    max_rounds: str
+    reset_theta: str
+    reset_winner: str
+
+
+@dataclass(frozen=True)
+class DriveRows:
+    """What the written-out drive of a small network (`drive_unrolled.c.j2`) spells out."""
+
+    behaviors: list[tuple[int, tuple[int, ...], str]]
+    """Per behavior: its index, its preconditions, its Δ2 as a C expression."""
+    enable: list[tuple[int, tuple[int, ...], int]]
+    """Per enabling pair: its index, its shared sensors, the other behavior."""
+    conflict: list[tuple[int, tuple[int, ...]]]
+    """Per conflicting pair: its index, its shared sensors."""
+    sensors: list[int]
+    """The sensors any of it reads, ascending."""
 
 
 @dataclass
@@ -76,7 +112,7 @@ class Context:
     sensor_code: list[Computed]
     goal_code: list[Computed]
     actions: list[list[Computed]]
-    params: dict[str, str]
+    params: Params
     rule: str
     spread_template: str
     tables: list[Table]
@@ -85,9 +121,41 @@ class Context:
     output_fields: list[Field]
     helpers: set[str]
     init_counts: list[tuple[str, int]]
+    n_enable: int
+    n_conflict: int
+    behavior_type: str
+    """The C type of a behavior index (`layout.index_ctype`)."""
+    pair_type: str
+    """The C type of a pair index."""
+    unrolled: bool
+    """The threshold loop is written out (engine ``unrolled``), not the list-walking loop."""
+    local_perception: bool
+    """A tick's truths are computed in a local array and copied into the state once."""
+    shared_reductions: list[SharedReduction]
+    trees: dict[tuple[str, int], str]
+    """(min|max, n): the body of the written-out ``NAME_max_array<n>`` helper."""
+    drive_rows: DriveRows | None
+    """The written-out drive (only when ``unrolled``)."""
+    enable_multi: bool
+    """Some enabling pair shares several sensors."""
+    conflict_multi: bool
+    """Some conflicting pair shares several sensors."""
+    n_goal_behaviors: int
+    add_goals: bool
+    """Some behavior lists a goal in its add list."""
+    del_goals: bool
+    """Some behavior lists a goal in its delete list."""
+    positive_weights: bool
+    """Every link weight is finite and positive (`_weight_facts`)."""
+    finite_weights: bool
+    """Every weight of the rule's tables is finite (`_weight_facts`)."""
     plan: PlanContext | None = None
     permanent_goals: tuple[int, ...] = ()
-    extra: dict = field(default_factory=dict)
+
+    @property
+    def engine(self) -> str:
+        """The C threshold loop: one of `ENGINES`."""
+        return "unrolled" if self.unrolled else "general"
 
     @property
     def want_array(self) -> str:
@@ -98,14 +166,6 @@ class Context:
     @property
     def all_tables(self) -> list[Table]:
         return self.tables + (self.plan.tables if self.plan is not None else [])
-
-    @property
-    def n_enable(self) -> int:
-        return tbl.pair_count(self.tables, "enable")
-
-    @property
-    def n_conflict(self) -> int:
-        return tbl.pair_count(self.tables, "conflict")
 
     @property
     def n_behaviors(self) -> int:
@@ -207,28 +267,7 @@ def _state_fields(rule: Rule, nb: int, ns: int, ng: int, n_enable: int, n_confli
     return state_fields
 
 
-def share_reductions(prefix: str, code: list[Computed]) -> tuple[list[Computed], list[tuple[str, str, str]]]:
-    """A reduction over an input array that several sensors or goals read (Khepera reads
-    max(ir) twice) computed once: ``(ctype, local, call)`` per shared call, and the code with
-    the calls replaced.  Exact: the helpers are pure and always in range, so evaluating one
-    up front, even where only one branch of a conditional used it, changes no value."""
-    calls = re.compile(rf"\b{re.escape(prefix)}_(min|max|sum|sum_bool|any|all)_array(\d+\(in->\w+\)|\(in->\w+, \d+\))")
-    found: dict[str, int] = {}
-    for c in code:
-        for m in calls.finditer(c.code):
-            found[m.group(0)] = found.get(m.group(0), 0) + 1
-    shared = [(("int" if call.split("_array")[0].endswith(("_any", "_all")) else "double"), f"reduced{n}", call)
-              for n, call in enumerate(c for c, times in found.items() if times > 1)]
-    out = []
-    for c in code:
-        text = c.code
-        for _, local, call in shared:
-            text = text.replace(call, local)
-        out.append(replace(c, code=text))
-    return out, shared
-
-
-def drive_rows(plan: LinkPlan, prefix: str) -> dict:
+def drive_rows(plan: LinkPlan, prefix: str) -> DriveRows:
     """What the written-out drive of a small network (`drive_unrolled.c.j2`) spells out:
     per behavior its preconditions (deduplicated, in index order, as the semantics count
     them) and its delta2, the sum from 0.0 of gamma * G over added goals, then -delta * G
@@ -246,7 +285,7 @@ def drive_rows(plan: LinkPlan, prefix: str) -> dict:
     conflict = [(k, p.shared) for k, p in enumerate(plan.conflicting)]
     used = sorted({s for _, pre, _ in behaviors for s in pre} | {s for _, shared, _ in enable for s in shared}
                   | {s for _, shared in conflict for s in shared})
-    return {"behaviors": behaviors, "enable": enable, "conflict": conflict, "sensors": used}
+    return DriveRows(behaviors, enable, conflict, used)
 
 
 ENGINES = ("general", "unrolled")
@@ -294,6 +333,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     emitter = ExpressionEmitter(prefix, network.inputs, lambda i: f"in->{inputs[i].ident}",
                                 lambda i: f"sensor[{sensors[i].ident}]")
     order = list(network.sensor_order)
+    shared = emitter.share([network.sensors[i].expr for i in order] + [g.expr for g in network.goals if g.expr is not None])
     sensor_code = [Computed(i, sensors[i].ident, emitter.emit(network.sensors[i].expr)) for i in order]
     goal_code = []
     for j, g in enumerate(network.goals):
@@ -302,8 +342,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
             goal_code.append(Computed(j, goals[j].ident, f"{prefix}_clip01({emitter.emit_real(g.expr)})"))
         else:
             goal_code.append(Computed(j, goals[j].ident, f"(sensor[{sensors[g.sensor].ident}] ? 0.0 : 1.0)"))
-    shared_code, shared = share_reductions(prefix, sensor_code + goal_code)
-    sensor_code, goal_code = shared_code[:len(sensor_code)], shared_code[len(sensor_code):]
+    emitter.stop_sharing()
     actions = []
     for b in network.behaviors:
         actions.append([Computed(a.output, outputs[a.output].ident,
@@ -311,22 +350,20 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                         for a in b.actions])
 
     p = network.params
-    params = {
-        "phi": c_double(p.phi), "gamma": c_double(p.gamma), "delta": c_double(p.delta),
-        "theta": c_double(p.theta), "pi": c_double(p.pi), "theta_decay": c_double(p.theta_decay),
-        "max_rounds": str(int(p.max_rounds)), "reset_theta": c_bool(p.reset_theta),
-        "reset_winner": c_bool(p.reset_winner),
-    }
-    tables = tbl.spreading_tables(links, prefix) + tbl.weight_tables(links, spec, p, prefix)
+    params = Params(
+        phi=c_double(p.phi), gamma=c_double(p.gamma), delta=c_double(p.delta),
+        theta=c_double(p.theta), pi=c_double(p.pi), theta_decay=c_double(p.theta_decay),
+        max_rounds=str(int(p.max_rounds)), reset_theta=c_bool(p.reset_theta),
+        reset_winner=c_bool(p.reset_winner),
+    )
     nb, ns, ng = len(behaviors), len(sensors), len(goals)
     n_enable, n_conflict = len(links.enabling), len(links.conflicting)
     pair_type = index_ctype(max(n_enable, n_conflict, 1))
     state_fields = _state_fields(spec, nb, ns, ng, n_enable, n_conflict, pair_type, bool(links.permanent_goals))
     unrolled = engine == "unrolled" or (engine is None and spec.written_out and nb <= UNROLL_BEHAVIORS
                                         and n_enable + n_conflict <= UNROLL_PAIRS)
-    if unrolled:   # the written-out drive spells the lists out; the loop still indexes the pairs
-        tables = [t for t in tables if t.name.endswith(("_enable_holder", "_enable_other",
-                                                        "_conflict_holder", "_conflict_other"))]
+    tables = tbl.written_out_tables(links, prefix) if unrolled else (
+        tbl.spreading_tables(links, prefix) + tbl.weight_tables(links, spec, p, prefix))
     input_fields = [Field(i.ctype, i.ident, i.size, f"input `{i.name}`") for i in inputs]
     output_fields = [Field(o.ctype, o.ident, None, f"output `{o.name}`") for o in outputs]
     init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
@@ -339,13 +376,13 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    actions=actions, params=params, rule=rule, spread_template=spec.c_template, tables=tables,
                    state_fields=state_fields, input_fields=input_fields, output_fields=output_fields,
                    helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
-                   permanent_goals=links.permanent_goals,
-                   extra={"behavior_type": index_ctype(max(nb - 1, 0)), "pair_type": pair_type,
-                          "unrolled": unrolled, "local_perception": ns <= LOCAL_SENSORS,
-                          "shared_reductions": shared, "trees": emitter.trees,
-                          "drive_rows": drive_rows(links, prefix) if unrolled else None,
-                          "enable_multi": tbl.has_several(links.enabling),
-                          "conflict_multi": tbl.has_several(links.conflicting),
-                          "n_goal_behaviors": len(links.goal_behaviors),
-                          "add_goals": any(links.add_goals), "del_goals": any(links.del_goals),
-                          "positive_weights": positive_weights, "finite_weights": finite_weights})
+                   n_enable=n_enable, n_conflict=n_conflict,
+                   behavior_type=index_ctype(max(nb - 1, 0)), pair_type=pair_type,
+                   unrolled=unrolled, local_perception=ns <= LOCAL_SENSORS,
+                   shared_reductions=shared, trees=emitter.trees,
+                   drive_rows=drive_rows(links, prefix) if unrolled else None,
+                   enable_multi=tbl.has_several(links.enabling), conflict_multi=tbl.has_several(links.conflicting),
+                   n_goal_behaviors=len(links.goal_behaviors),
+                   add_goals=any(links.add_goals), del_goals=any(links.del_goals),
+                   positive_weights=positive_weights, finite_weights=finite_weights,
+                   permanent_goals=links.permanent_goals)

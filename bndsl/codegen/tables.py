@@ -25,14 +25,21 @@ def csr(prefix: str, name: str, rows, value_limit: int, comment: str) -> list[Ta
     ]
 
 
-def pair_tables(prefix: str, name: str, found: tuple[Pair, ...], nb: int, ns: int, comment: str) -> list[Table]:
-    """Holder, other and shared sensors per pair; besides the CSR of all shared sensors, each
-    pair's first one directly and the (few) pairs sharing more, so that the per-tick pass
-    over the pairs reads one sensor index per pair and tests the rest only where they are."""
+def pair_behavior_tables(prefix: str, name: str, found: tuple[Pair, ...], nb: int, comment: str) -> list[Table]:
+    """The two behaviors of each pair: its precondition holder and the other one."""
     bt = index_ctype(max(nb - 1, 0))
     return [
         Table(bt, f"{prefix}_{name}_holder", tuple(str(p.holder) for p in found), f"{comment}: precondition holder"),
         Table(bt, f"{prefix}_{name}_other", tuple(str(p.other) for p in found), f"{comment}: the other behavior"),
+    ]
+
+
+def pair_tables(prefix: str, name: str, found: tuple[Pair, ...], nb: int, ns: int, comment: str) -> list[Table]:
+    """Holder, other and shared sensors per pair; besides the CSR of all shared sensors, each
+    pair's first one directly and the (few) pairs sharing more, so that the per-tick pass
+    over the pairs reads one sensor index per pair and tests the rest only where they are."""
+    return [
+        *pair_behavior_tables(prefix, name, found, nb, comment),
         Table(index_ctype(max(ns - 1, 0)), f"{prefix}_{name}_first", tuple(str(p.shared[0]) for p in found),
               f"{comment}: the first shared sensor"),
         *(several_sensors(prefix, name, found, ns, comment) if has_several(found) else []),
@@ -56,6 +63,14 @@ def has_several(found: tuple[Pair, ...]) -> bool:
 
 def doubles(prefix: str, name: str, values, comment: str) -> Table:
     return Table("double", f"{prefix}_{name}", tuple(c_double(v) for v in values), comment)
+
+
+def written_out_tables(plan: LinkPlan, prefix: str) -> list[Table]:
+    """The tables of a written-out drive and loop, which spell the lists out in code and
+    still index the pairs' behaviors."""
+    nb = plan.n_behaviors
+    return [*pair_behavior_tables(prefix, "enable", plan.enabling, nb, "enabling pairs"),
+            *pair_behavior_tables(prefix, "conflict", plan.conflicting, nb, "conflicting pairs")]
 
 
 def spreading_tables(plan: LinkPlan, prefix: str) -> list[Table]:
@@ -116,8 +131,3 @@ def effect_tables(plan: LinkPlan, prefix: str) -> list[Table]:
         *csr(prefix, "add_sensor", plan.add_sensors, ns, "sensors in add lists"),
         *csr(prefix, "del_sensor", plan.del_sensors, ns, "sensors in delete lists"),
     ]
-
-
-def pair_count(tables: list[Table], name: str) -> int:
-    """How many pairs of kind ``name`` (enable, conflict) the tables hold."""
-    return len(next(t for t in tables if t.name.endswith(f"_{name}_holder")).values)
