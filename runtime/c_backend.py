@@ -344,7 +344,7 @@ class CBackend:
         def address(thing) -> ctypes.c_void_p:
             return ctypes.c_void_p(thing.ctypes.data if isinstance(thing, np.ndarray) else ctypes.addressof(thing))
         vp, c_int, c_double, c_long = ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_long
-        self._p = {name: address(thing) for name, thing in (
+        self._addresses = {name: address(thing) for name, thing in (
             ("work", self._work), ("inputs", self._inputs), ("outputs", self._outputs),
             ("activation", self._activation), ("goals", self._goals), ("executable", self._executable),
             ("sensors", self._sensors), ("info", self._info), ("output_values", self._output_values),
@@ -376,17 +376,17 @@ class CBackend:
 
     def _restore(self, activation, theta: float, counts, tick: int, values) -> None:
         """State and inputs into the compiled buffers (``activation`` None: zeros)."""
-        p = self._p
+        at = self._addresses
         if activation is None:
-            pointer = p["zeros"]
+            pointer = at["zeros"]
         else:
             self._load_activation[:] = activation
-            pointer = p["load_activation"]
+            pointer = at["load_activation"]
         self._put_counts(counts)
-        self._c_load_state(p["work"], pointer, theta, p["counts"], tick)
+        self._c_load_state(at["work"], pointer, theta, at["counts"], tick)
         if values is not None:
             self._put_values(values)
-            self._c_inputs_from_doubles(p["inputs"], p["values"])
+            self._c_inputs_from_doubles(at["inputs"], at["values"])
 
     # --- save: the compiled state out into a Spread ------------------------------------------
 
@@ -394,8 +394,8 @@ class CBackend:
               counts, values) -> Spread:
         """The tick just spread from ``state``; ``truths`` and ``goals`` None: the compiled
         perception's."""
-        p = self._p
-        self._c_read_state(p["work"], p["activation"], p["goals"], p["executable"], p["sensors"], p["info"])
+        at = self._addresses
+        self._c_read_state(at["work"], at["activation"], at["goals"], at["executable"], at["sensors"], at["info"])
         if truths is None:
             truths, goals = self._sensors.astype(bool), self._goals.copy()
         return Spread(state.tick + 1, float(self._info[0]), float(self._info[1]), int(self._info[2]),
@@ -406,7 +406,7 @@ class CBackend:
 
     def spread(self, state: State, values: tuple, counts: np.ndarray) -> Spread:
         self._restore(state.activation, float(state.theta), counts, int(state.tick), values)
-        winner = self._c_spread(self._p["work"], self._p["inputs"])
+        winner = self._c_spread(self._addresses["work"], self._addresses["inputs"])
         self._perceived = (values, counts)
         return self._save(state, winner, None, None, counts, values)
 
@@ -415,7 +415,8 @@ class CBackend:
         self._restore(state.activation, float(state.theta), counts, int(state.tick), None)
         self._truths[:] = truths
         self._goal_input[:] = goals
-        winner = self._c_spread_evaluated(self._p["work"], self._p["truths"], self._p["goal_input"])
+        at = self._addresses
+        winner = self._c_spread_evaluated(at["work"], at["truths"], at["goal_input"])
         self._perceived = None
         return self._save(state, winner, truths, goals, counts, values)
 
@@ -426,21 +427,21 @@ class CBackend:
         if last is not None and last[0] is values and last[1] is counts:
             return
         self._restore(None, self._theta, counts, 0, values)
-        self._c_perceive(self._p["work"], self._p["inputs"])
+        self._c_perceive(self._addresses["work"], self._addresses["inputs"])
         self._perceived = None
 
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         self._perceive(values, counts)
-        p = self._p
-        self._c_read_state(p["work"], p["activation"], p["goals"], p["executable"], p["sensors"], p["info"])
+        at = self._addresses
+        self._c_read_state(at["work"], at["activation"], at["goals"], at["executable"], at["sensors"], at["info"])
         return self._sensors.astype(bool), self._goals.copy()
 
     def outputs(self, behavior: int | None, values: tuple, counts: np.ndarray,
                 truths: np.ndarray | None = None) -> dict[str, float | bool]:
         self._perceive(values, counts)
-        p = self._p
-        self._c_outputs_of(p["work"], p["inputs"], -1 if behavior is None else int(behavior), p["outputs"])
-        self._c_outputs_to_doubles(p["outputs"], p["output_values"])
+        at = self._addresses
+        self._c_outputs_of(at["work"], at["inputs"], -1 if behavior is None else int(behavior), at["outputs"])
+        self._c_outputs_to_doubles(at["outputs"], at["output_values"])
         return {name: (bool(v) if is_bool else v)
                 for (name, is_bool), v in zip(self._output_kinds, self._output_values.tolist())}
 

@@ -75,15 +75,18 @@ def compile_drive(topology: Topology) -> Callable[[list, list], list]:
 
     terms: list[list[str]] = [[] for _ in range(B)]
     if topology.spec.goal_loss == "wanted":
-        for b, g, w in zip(topology.goal_b.tolist(), topology.goal_g.tolist(), topology.goal_w.tolist()):
+        for b, g, w in zip(topology.goal_entry_behavior.tolist(), topology.goal_entry_goal.tolist(),
+                           topology.goal_entry_weight.tolist()):
             terms[b].append(f"{w!r} * {want(g)}")
         parts = [" + ".join(t) if t else "0.0" for t in terms]
     else:
         gains: list[list[str]] = [[] for _ in range(B)]
         losses: list[list[str]] = [[] for _ in range(B)]
-        for b, g, w in zip(topology.addg_b.tolist(), topology.addg_g.tolist(), topology.addg_w.tolist()):
+        for b, g, w in zip(topology.added_goal_behavior.tolist(), topology.added_goal.tolist(),
+                           topology.added_goal_weight.tolist()):
             gains[b].append(f"{w!r} * {want(g)}")
-        for b, g, w in zip(topology.delg_b.tolist(), topology.delg_g.tolist(), topology.delg_w.tolist()):
+        for b, g, w in zip(topology.deleted_goal_behavior.tolist(), topology.deleted_goal.tolist(),
+                           topology.deleted_goal_weight.tolist()):
             losses[b].append(f"{w!r} * (1.0 - g[{g}])")
         parts = [f"({' + '.join(gains[b]) or '0.0'}) - ({' + '.join(losses[b]) or '0.0'})" for b in range(B)]
     source = "def drive(s, g):\n    return [" + ", ".join(f"s[{b}] + ({parts[b]})" for b in range(B)) + "]\n"
@@ -97,7 +100,7 @@ def compile_loop(links: TickLinks, n_behaviors: int, cap: float) -> Callable[...
     threshold loop for this link pattern; returns lists instead of arrays."""
     B = n_behaviors
     into: list[list[str]] = [[] for _ in range(B)]
-    for s, t, w in zip(links.src.tolist(), links.dst.tolist(), links.weight.tolist()):
+    for s, t, w in zip(links.source.tolist(), links.target.tolist(), links.weight.tolist()):
         if w != 0.0:     # an inactive link adds an exact zero: leave it out
             into[t].append(f"a{s} * {w!r}")
     lines = ["a" + ", a".join(map(str, range(B))) + ", = a" if B else "pass",

@@ -44,7 +44,7 @@ class PythonBackend:
         self.engine = "compiled" if self._compiled else "numpy"
         self._link_cache: dict[bytes, tuple] = {}
         self._cache_entries = max(8, min(_LINK_CACHE_ENTRIES,
-                                         _LINK_CACHE_LINKS // max(1, topology.n_pa + topology.n_pd)))
+                                         _LINK_CACHE_LINKS // max(1, topology.n_enabling + topology.n_conflicting)))
         self._lookups = 0
         self._misses = 0
         self._drive_fn = kernels.compile_drive(topology) if self._compiled else None

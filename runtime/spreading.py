@@ -5,7 +5,7 @@ A behavior network's links are static *pairs* of behaviors that share a proposit
 *active* depends only on the truth of its shared propositions.  So the structure is built
 once (`Topology`), the links active for one sensor-truth pattern are derived once per
 pattern (`TickLinks`, cached by the interpreter), and every round of spreading is a few
-vectorized operations over the active edges: ``bincount(dst, w * a[src])``.
+vectorized operations over the active edges: ``bincount(target, w * a[source])``.
 
 Edge lists rather than dense B x B matrices because a network of 10,000 behaviors has
 about 45,000 pairs but 10^8 matrix entries, and because small networks gain nothing from
@@ -51,9 +51,9 @@ class TickLinks:
     """Everything of one tick's spreading that depends only on the sensor truths.
 
     ``state_drive`` is Δ1 (φ per true precondition; divided by sharing in maes89).
-    ``src``/``dst``/``weight`` are the linear links (predecessor, successor and, in mkc,
-    conflictor; weight 0 when inactive); Δ3 of the linear part is ``Σ weight * a[src]``
-    into ``dst``.
+    ``source``/``target``/``weight`` are the linear links (predecessor, successor and, in
+    mkc, conflictor; weight 0 when inactive); Δ3 of the linear part is
+    ``Σ weight * a[source]`` into ``target``.
     ``inhibitor``/``inhibited``/``inhibit_*`` are maes89's conflictor links, nonlinear in a
     (empty for mkc): the inhibitor takes ``min(a[inhibitor] * weight, a[inhibited])``,
     nothing when the link is mutual and the inhibitor is weaker by more than the tie
@@ -62,8 +62,8 @@ class TickLinks:
 
     executable: np.ndarray
     state_drive: np.ndarray
-    src: np.ndarray
-    dst: np.ndarray
+    source: np.ndarray
+    target: np.ndarray
     weight: np.ndarray
     inhibitor: np.ndarray = field(default_factory=lambda: _EMPTY_I)
     inhibited: np.ndarray = field(default_factory=lambda: _EMPTY_I)
@@ -88,93 +88,75 @@ class Topology:
         self.n_sensors = plan.n_sensors
         self.n_goals = plan.n_goals
         self.permanent_goals = plan.permanent_goals
-        self.pre_b, self.pre_s = map(_array, linkplan.entries(plan.pre))
-        self.addg_b, self.addg_g = map(_array, linkplan.entries(plan.add_goals))
-        self.delg_b, self.delg_g = map(_array, linkplan.entries(plan.del_goals))
+        self.precondition_behavior, self.precondition_sensor = map(_array, linkplan.entries(plan.pre))
+        self.added_goal_behavior, self.added_goal = map(_array, linkplan.entries(plan.add_goals))
+        self.deleted_goal_behavior, self.deleted_goal = map(_array, linkplan.entries(plan.del_goals))
         # Enabling pairs (holder, adder): pre(holder) ∩ add(adder); the predecessor link
         # runs holder -> adder, the successor link adder -> holder.
-        self.pa_need = _array([q.holder for q in plan.enabling])
-        self.pa_give = _array([q.other for q in plan.enabling])
-        self.pa_entry_pair, self.pa_entry_prop = map(_array, linkplan.pair_entries(plan.enabling))
+        self.enabling_holder = _array([q.holder for q in plan.enabling])
+        self.enabling_other = _array([q.other for q in plan.enabling])
+        self.enabling_entry_pair, self.enabling_entry_sensor = map(_array, linkplan.pair_entries(plan.enabling))
         # Conflicting pairs (holder, deleter): pre(holder) ∩ del(deleter).
-        self.pd_need = _array([q.holder for q in plan.conflicting])
-        self.pd_give = _array([q.other for q in plan.conflicting])
-        self.pd_entry_pair, self.pd_entry_prop = map(_array, linkplan.pair_entries(plan.conflicting))
-        self.pd_reverse = _array(plan.conflict_reverse)
-        self.pa_first = _array(linkplan.first_entries(plan.enabling))
-        self.pd_first = _array(linkplan.first_entries(plan.conflicting))
-        self.n_pa, self.n_pd = len(self.pa_need), len(self.pd_need)
-        self.n_pre = np.bincount(self.pre_b, minlength=B).astype(np.float64)
+        self.conflicting_holder = _array([q.holder for q in plan.conflicting])
+        self.conflicting_other = _array([q.other for q in plan.conflicting])
+        self.conflicting_entry_pair, self.conflicting_entry_sensor = map(
+            _array, linkplan.pair_entries(plan.conflicting))
+        self.conflicting_reverse = _array(plan.conflict_reverse)
+        self.enabling_first_entry = _array(linkplan.first_entries(plan.enabling))
+        self.conflicting_first_entry = _array(linkplan.first_entries(plan.conflicting))
+        self.n_enabling, self.n_conflicting = len(self.enabling_holder), len(self.conflicting_holder)
+        self.n_preconditions = np.bincount(self.precondition_behavior, minlength=B).astype(np.float64)
         weights = spec.weights(plan, p)
-        self.pre_w = _array(weights.pre, np.float64)
-        self.addg_w = _array(weights.add_goal, np.float64)
-        self.delg_w = _array(weights.del_goal, np.float64)
-        self.bw_entry_w = _array(weights.backward, np.float64)
-        self.fw_entry_w = _array(weights.forward, np.float64)
-        self.cf_entry_w = _array(weights.conflict, np.float64)
+        self.precondition_weight = _array(weights.pre, np.float64)
+        self.added_goal_weight = _array(weights.add_goal, np.float64)
+        self.deleted_goal_weight = _array(weights.del_goal, np.float64)
+        self.backward_entry_weight = _array(weights.backward, np.float64)
+        self.forward_entry_weight = _array(weights.forward, np.float64)
+        self.conflict_entry_weight = _array(weights.conflict, np.float64)
         # a rule weighing a pair once has one weight per kind of link (`Rule.pair_weight`)
-        self.bw_once = float(self.bw_entry_w[0]) if len(self.bw_entry_w) else 1.0
-        self.fw_once = float(self.fw_entry_w[0]) if len(self.fw_entry_w) else 0.0
-        self.cf_once = float(self.cf_entry_w[0]) if len(self.cf_entry_w) else 0.0
+        self.backward_pair_weight = float(self.backward_entry_weight[0]) if len(self.backward_entry_weight) else 1.0
+        self.forward_pair_weight = float(self.forward_entry_weight[0]) if len(self.forward_entry_weight) else 0.0
+        self.conflict_pair_weight = float(self.conflict_entry_weight[0]) if len(self.conflict_entry_weight) else 0.0
         self.linear_conflicts = spec.conflict == "linear"
+        self._sensor_drive = SENSOR_DRIVES[spec.sensor_drive]
+        self._pair_weights = PAIR_WEIGHTS[spec.pair_weight]
+        self._conflicts = CONFLICTS[spec.conflict]
+        self._goal_drive = GOAL_DRIVES[spec.goal_loss]
         # Static edges, in the order of spec/semantics.md section 3: predecessor links
         # (holder -> adder), successor links (adder -> holder), then linear conflictors.
-        sources = [self.pa_need, self.pa_give] + ([self.pd_need] if self.linear_conflicts else [])
-        targets = [self.pa_give, self.pa_need] + ([self.pd_give] if self.linear_conflicts else [])
-        self.edge_src = np.concatenate(sources)
-        self.edge_dst = np.concatenate(targets)
+        conflictors = self.linear_conflicts
+        sources = [self.enabling_holder, self.enabling_other] + ([self.conflicting_holder] if conflictors else [])
+        targets = [self.enabling_other, self.enabling_holder] + ([self.conflicting_other] if conflictors else [])
+        self.link_source = np.concatenate(sources)
+        self.link_target = np.concatenate(targets)
         if spec.goal_loss == "wanted":   # one sum: gains, then the losses as negative weights
-            self.goal_b = np.concatenate([self.addg_b, self.delg_b])
-            self.goal_g = np.concatenate([self.addg_g, self.delg_g])
-            self.goal_w = np.concatenate([self.addg_w, -self.delg_w])
+            self.goal_entry_behavior = np.concatenate([self.added_goal_behavior, self.deleted_goal_behavior])
+            self.goal_entry_goal = np.concatenate([self.added_goal, self.deleted_goal])
+            self.goal_entry_weight = np.concatenate([self.added_goal_weight, -self.deleted_goal_weight])
 
     # --- per truth pattern ----------------------------------------------------------------
 
     def executable(self, truths: np.ndarray) -> np.ndarray:
         """A behavior is executable when none of its preconditions is false."""
-        return _sum_by(self.pre_b, truths.astype(np.float64)[self.pre_s], self.n_behaviors) == self.n_pre
+        true_pre = _sum_by(self.precondition_behavior, truths.astype(np.float64)[self.precondition_sensor],
+                           self.n_behaviors)
+        return true_pre == self.n_preconditions
 
     def links(self, truths: np.ndarray) -> TickLinks:
-        """The links and Δ1 for one sensor-truth pattern (``truths``: bool[S]).
+        """The links and Δ1 for one sensor-truth pattern (``truths``: bool[S]), each part by
+        the function of the rule's kind of term (`SENSOR_DRIVES`, `PAIR_WEIGHTS`,
+        `CONFLICTS`).
 
         Every static pair is kept, an inactive one with weight 0: masking the edge lists
         every tick cost more than the zero terms (which leave every sum unchanged, to the
         bit) cost in the rounds.
         """
-        B = self.n_behaviors
-        spec = self.spec
         true = truths.astype(np.float64)
-        false = 1.0 - true
-        true_pre = _sum_by(self.pre_b, true[self.pre_s], B)
-        executable = true_pre == self.n_pre
-        if spec.sensor_drive == "count":
-            state_drive = self.phi * true_pre
-        else:
-            state_drive = _sum_by(self.pre_b, true[self.pre_s] * self.pre_w, B)
-        if spec.pair_weight == "once":
-            # a pair's link counts once: its first shared sensor's weight while any counts
-            backward = (_sum_by(self.pa_entry_pair, false[self.pa_entry_prop], self.n_pa) > 0).astype(np.float64)
-            forward = backward * executable[self.pa_give] * self.fw_once
-            if self.bw_once != 1.0:
-                backward *= self.bw_once
-            conflicting = _sum_by(self.pd_entry_pair, true[self.pd_entry_prop], self.n_pd) > 0
-            if self.linear_conflicts:
-                weight = np.concatenate([backward, forward, np.where(conflicting, -self.cf_once, 0.0)])
-                return TickLinks(executable, state_drive, self.edge_src, self.edge_dst, weight)
-            take = np.where(conflicting, self.cf_once, 0.0)
-        else:
-            backward = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop] * self.bw_entry_w, self.n_pa)
-            forward = _sum_by(self.pa_entry_pair, false[self.pa_entry_prop] * self.fw_entry_w,
-                              self.n_pa) * executable[self.pa_give]
-            take = _sum_by(self.pd_entry_pair, true[self.pd_entry_prop] * self.cf_entry_w, self.n_pd)
-            conflicting = take != 0.0
-        if self.linear_conflicts:
-            weight = np.concatenate([backward, forward, np.where(conflicting, -take, 0.0)])
-            return TickLinks(executable, state_drive, self.edge_src, self.edge_dst, weight)
-        weight = np.concatenate([backward, forward])
-        mutual = (self.pd_reverse >= 0) & (take[np.maximum(self.pd_reverse, 0)] > 0) if self.n_pd else take > 0
-        return TickLinks(executable, state_drive, self.edge_src, self.edge_dst, weight,
-                         self.pd_need, self.pd_give, take, mutual)
+        true_pre = _sum_by(self.precondition_behavior, true[self.precondition_sensor], self.n_behaviors)
+        executable = true_pre == self.n_preconditions
+        state_drive = self._sensor_drive(self, true, true_pre)
+        weights = self._pair_weights(self, true, 1.0 - true, executable)
+        return self._conflicts(self, executable, state_drive, weights)
 
     # --- per tick and per round -----------------------------------------------------------
 
@@ -187,25 +169,15 @@ class Topology:
         return want
 
     def goal_drive(self, goals: np.ndarray) -> np.ndarray:
-        """Δ2: gain from the goals a behavior adds, loss for the goals it deletes.
-
-        mkc: γ·W(g) per added goal, −δ·W(g) per deleted goal (a goal still wanted
-        pushes away behaviors that would undo it).  maes89: γ·W(g)/#A(g)/#a(b) per added
-        goal, −δ·(1 − G(g))/#U(g)/#d(b) per deleted goal (achieved goals are protected).
-        W is the goal's drive (`wanted`): G, or 1 for a permanent goal.
-        """
-        B = self.n_behaviors
-        want = self.wanted(goals)
-        if self.spec.goal_loss == "wanted":
-            return _sum_by(self.goal_b, self.goal_w * want[self.goal_g], B)
-        gain = _sum_by(self.addg_b, self.addg_w * want[self.addg_g], B)
-        loss = _sum_by(self.delg_b, self.delg_w * (1.0 - goals[self.delg_g]), B)
-        return gain - loss
+        """Δ2: gain from the goals a behavior adds, loss for the goals it deletes, by the
+        rule's kind of goal loss (`GOAL_DRIVES`).  W is the goal's drive (`wanted`): G, or 1
+        for a permanent goal."""
+        return self._goal_drive(self, goals)
 
     def internal(self, activation: np.ndarray, links: TickLinks) -> np.ndarray:
         """Δ3: what the other behaviors' activations ``activation`` spread into each behavior."""
         B = self.n_behaviors
-        delta = _sum_by(links.dst, links.weight * activation[links.src], B)
+        delta = _sum_by(links.target, links.weight * activation[links.source], B)
         if len(links.inhibitor):
             giver = activation[links.inhibitor]
             holder = activation[links.inhibited]
@@ -213,3 +185,91 @@ class Topology:
             taken[links.inhibit_mutual & (giver < holder - TIE_TOLERANCE * holder)] = 0.0
             delta -= _sum_by(links.inhibited, taken, B)
         return delta
+
+
+# --- the kinds of terms, one function each, keyed by the names the rules use (`bndsl.rules.Rule`)
+
+def _count_drive(t: Topology, true: np.ndarray, true_pre: np.ndarray) -> np.ndarray:
+    """Δ1 = φ · the number of true preconditions."""
+    return t.phi * true_pre
+
+
+def _weighted_drive(t: Topology, true: np.ndarray, true_pre: np.ndarray) -> np.ndarray:
+    """Δ1 = the sum of the true preconditions' weights."""
+    return _sum_by(t.precondition_behavior, true[t.precondition_sensor] * t.precondition_weight, t.n_behaviors)
+
+
+SENSOR_DRIVES = {"count": _count_drive, "weighted": _weighted_drive}
+
+
+@dataclass(frozen=True)
+class PairWeights:
+    """One tick's weight per enabling pair (backward: holder into adder; forward: adder
+    into holder) and per conflicting pair (``take``, and whether its link is active)."""
+
+    backward: np.ndarray
+    forward: np.ndarray
+    take: np.ndarray
+    conflicting: np.ndarray
+
+
+def _pairs_once(t: Topology, true: np.ndarray, false: np.ndarray, executable: np.ndarray) -> PairWeights:
+    """A pair's link counts once: its first shared sensor's weight while any sensor counts."""
+    backward = (_sum_by(t.enabling_entry_pair, false[t.enabling_entry_sensor], t.n_enabling) > 0).astype(np.float64)
+    forward = backward * executable[t.enabling_other] * t.forward_pair_weight
+    if t.backward_pair_weight != 1.0:
+        backward *= t.backward_pair_weight
+    conflicting = _sum_by(t.conflicting_entry_pair, true[t.conflicting_entry_sensor], t.n_conflicting) > 0
+    return PairWeights(backward, forward, np.where(conflicting, t.conflict_pair_weight, 0.0), conflicting)
+
+
+def _pairs_per_sensor(t: Topology, true: np.ndarray, false: np.ndarray, executable: np.ndarray) -> PairWeights:
+    """A pair's link weighs the sum of the weights of its shared sensors that count."""
+    backward = _sum_by(t.enabling_entry_pair, false[t.enabling_entry_sensor] * t.backward_entry_weight, t.n_enabling)
+    forward = _sum_by(t.enabling_entry_pair, false[t.enabling_entry_sensor] * t.forward_entry_weight,
+                      t.n_enabling) * executable[t.enabling_other]
+    take = _sum_by(t.conflicting_entry_pair, true[t.conflicting_entry_sensor] * t.conflict_entry_weight,
+                   t.n_conflicting)
+    return PairWeights(backward, forward, take, take != 0.0)
+
+
+PAIR_WEIGHTS = {"once": _pairs_once, "per_sensor": _pairs_per_sensor}
+
+
+def _linear_conflicts(t: Topology, executable: np.ndarray, state_drive: np.ndarray, w: PairWeights) -> TickLinks:
+    """A conflictor link adds −weight · a(holder) to the deleter: one more linear edge."""
+    weight = np.concatenate([w.backward, w.forward, np.where(w.conflicting, -w.take, 0.0)])
+    return TickLinks(executable, state_drive, t.link_source, t.link_target, weight)
+
+
+def _stronger_takes(t: Topology, executable: np.ndarray, state_drive: np.ndarray, w: PairWeights) -> TickLinks:
+    """The deleter loses min(a(holder) · weight, a(deleter)), nothing when the link is
+    mutual and the holder is the weaker: nonlinear, so its own lists."""
+    weight = np.concatenate([w.backward, w.forward])
+    take = w.take
+    if t.n_conflicting:
+        mutual = (t.conflicting_reverse >= 0) & (take[np.maximum(t.conflicting_reverse, 0)] > 0)
+    else:
+        mutual = take > 0
+    return TickLinks(executable, state_drive, t.link_source, t.link_target, weight,
+                     t.conflicting_holder, t.conflicting_other, take, mutual)
+
+
+CONFLICTS = {"linear": _linear_conflicts, "stronger_takes": _stronger_takes}
+
+
+def _goals_wanted(t: Topology, goals: np.ndarray) -> np.ndarray:
+    """mkc: γ·W(g) per added goal, −δ·W(g) per deleted goal, in one sum (a goal still
+    wanted pushes away behaviors that would undo it)."""
+    return _sum_by(t.goal_entry_behavior, t.goal_entry_weight * t.wanted(goals)[t.goal_entry_goal], t.n_behaviors)
+
+
+def _goals_achieved(t: Topology, goals: np.ndarray) -> np.ndarray:
+    """maes89: γ·W(g)/#A(g)/#a(b) per added goal, −δ·(1 − G(g))/#U(g)/#d(b) per deleted
+    goal (achieved goals are protected)."""
+    gain = _sum_by(t.added_goal_behavior, t.added_goal_weight * t.wanted(goals)[t.added_goal], t.n_behaviors)
+    loss = _sum_by(t.deleted_goal_behavior, t.deleted_goal_weight * (1.0 - goals[t.deleted_goal]), t.n_behaviors)
+    return gain - loss
+
+
+GOAL_DRIVES = {"wanted": _goals_wanted, "achieved": _goals_achieved}

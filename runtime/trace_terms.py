@@ -55,11 +55,11 @@ def tick_terms(interpreter: Interpreter, before: State, truths: np.ndarray, goal
     wanted = np.zeros(B, dtype=bool)
     wanted[explained] = True
     for round_number in range(rounds):
-        into = wanted[links.dst] & (links.weight != 0.0)
+        into = wanted[links.target] & (links.weight != 0.0)
         for edge in np.flatnonzero(into).tolist():
-            key = (names[int(links.src[edge])], kinds[edge])
-            amount = float(links.weight[edge] * activation[links.src[edge]])
-            target = int(links.dst[edge])
+            key = (names[int(links.source[edge])], kinds[edge])
+            amount = float(links.weight[edge] * activation[links.source[edge]])
+            target = int(links.target[edge])
             total[target][key] = total[target].get(key, 0.0) + amount
             if round_number == 0:
                 first[target][key] = first[target].get(key, 0.0) + amount
@@ -91,10 +91,10 @@ def tick_terms(interpreter: Interpreter, before: State, truths: np.ndarray, goal
 
 def _edge_kinds(topology) -> list[str]:
     """The link type of every linear edge, in `Topology`'s edge order: predecessor links
-    (needer -> giver), successor links (giver -> needer), then mkc's conflictors."""
-    kinds = ["predecessor"] * topology.n_pa + ["successor"] * topology.n_pa
-    if topology.rule == "mkc":
-        kinds += ["conflictor"] * topology.n_pd
+    (holder -> adder), successor links (adder -> holder), then linear conflictors."""
+    kinds = ["predecessor"] * topology.n_enabling + ["successor"] * topology.n_enabling
+    if topology.linear_conflicts:
+        kinds += ["conflictor"] * topology.n_conflicting
     return kinds
 
 
@@ -114,10 +114,10 @@ def _delta1(interpreter: Interpreter, links, truths: np.ndarray, behavior: int) 
     topology = interpreter.topology
     sensors = interpreter.sensor_names
     result: dict[str, float] = {}
-    for entry in np.flatnonzero(topology.pre_b == behavior).tolist():
-        sensor = int(topology.pre_s[entry])
+    for entry in np.flatnonzero(topology.precondition_behavior == behavior).tolist():
+        sensor = int(topology.precondition_sensor[entry])
         if truths[sensor]:
-            weight = topology.phi if topology.rule == "mkc" else float(topology.pre_w[entry])
+            weight = topology.phi if topology.spec.sensor_drive == "count" else float(topology.precondition_weight[entry])
             result[sensors[sensor]] = result.get(sensors[sensor], 0.0) + weight
     return result
 
@@ -129,12 +129,15 @@ def _delta2(interpreter: Interpreter, goals: np.ndarray, behavior: int) -> dict[
     want = topology.wanted(goals)
     if topology.spec.goal_loss == "wanted":
         entries = [(int(g), float(w) * float(want[g]))
-                   for b, g, w in zip(topology.goal_b, topology.goal_g, topology.goal_w) if b == behavior]
+                   for b, g, w in zip(topology.goal_entry_behavior, topology.goal_entry_goal, topology.goal_entry_weight)
+                   if b == behavior]
     else:
         entries = [(int(g), float(w) * float(want[g]))
-                   for b, g, w in zip(topology.addg_b, topology.addg_g, topology.addg_w) if b == behavior]
+                   for b, g, w in zip(topology.added_goal_behavior, topology.added_goal, topology.added_goal_weight)
+                   if b == behavior]
         entries += [(int(g), -float(w) * (1.0 - float(goals[g])))
-                    for b, g, w in zip(topology.delg_b, topology.delg_g, topology.delg_w) if b == behavior]
+                    for b, g, w in zip(topology.deleted_goal_behavior, topology.deleted_goal, topology.deleted_goal_weight)
+                    if b == behavior]
     for g, amount in entries:
         result[names[g]] = result.get(names[g], 0.0) + amount
     return result
