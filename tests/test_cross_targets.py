@@ -24,11 +24,12 @@ from bndsl import codegen
 from bndsl.runtime.trace import format_record, run_trace
 from cross_targets import (BARE_METAL_TARGETS, HOST_TARGETS, LINUX_TARGETS, STRICT, Case, Target, build_corpus, corpus_sources,
                            run_corpus)
+from example_files import has_c_engine
 from test_conformance import CASES, CORPUS, load_case
 
 RULES = ("mkc", "maes89")
 CROSS_CASES = [Case(name, bndsl.load(CORPUS / name / "network.bn"), rule, CORPUS / name / "inputs.jsonl")
-               for name in CASES for rule in RULES]
+               for name in CASES if has_c_engine(CORPUS / name / "network.bn") for rule in RULES]
 GUARANTEES = re.compile(r"/\* The arithmetic this file needs.*?#endif\n(?=#if INT_MAX)", re.S)
 
 
