@@ -281,6 +281,9 @@ class EbnEngine(PythonBackend):
             "relevance", "v, s", ["return [" + ", ".join(relevances) + "]"], f"<{network.name} relevance>")
         self._assigned = [tuple(network.outputs[a.output].name for a in b.actions) for b in network.behaviors]
         self._relevant = any(g.relevance is not None for g in network.goals)
+        self._importance_list = self._importance.tolist()
+        self._goal_expressions = self._goal_expr_index.tolist()
+        self._goal_sensors = list(zip(self._goal_sensor_index.tolist(), self._goal_sensor_target.tolist()))
         self._state_sensors = [i for i, sensor in enumerate(network.sensors) if sensor.is_state]
         self._template = [0.0 if sensor.truth else False for sensor in network.sensors]
         order = list(network.sensor_order)
@@ -316,12 +319,12 @@ class EbnEngine(PythonBackend):
         return current
 
     def _goals(self, values: tuple, current: list, truths: np.ndarray) -> np.ndarray:
-        goals = np.zeros(self._n_goals)
-        if len(self._goal_expr_index):
-            goals[self._goal_expr_index] = self._goal_fn(values, current)
-        if len(self._goal_sensor_index):
-            goals[self._goal_sensor_index] = 1.0 - truths[self._goal_sensor_target]
-        return goals
+        goals = [0.0] * self._n_goals
+        for j, value in zip(self._goal_expressions, self._goal_fn(values, current) if self._goal_expressions else ()):
+            goals[j] = value
+        for j, s in self._goal_sensors:
+            goals[j] = 1.0 - current[s]
+        return np.array(goals, dtype=np.float64)
 
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Sensor truths τ (float64[S] in [0, 1]) and the goals' activations (float64[G])."""
@@ -334,7 +337,8 @@ class EbnEngine(PythonBackend):
         if not self._relevant:
             return self._importance
         sensors = current if current is not None else self._sensor_list(truths)
-        return self._importance * np.array(self._relevance_fn(values, sensors), dtype=np.float64)
+        return np.array([i * r for i, r in zip(self._importance_list, self._relevance_fn(values, sensors))],
+                        dtype=np.float64)
 
     # --- the tick -------------------------------------------------------------------------
 
@@ -474,16 +478,19 @@ class EbnEngine(PythonBackend):
         return (index,)
 
     def successor(self, state: EbnState, spread: EbnSpread, behavior) -> EbnState:
-        running = self._running_set(spread, behavior)
+        return self._after(state, spread, self._running_set(spread, behavior))
+
+    def _after(self, state: EbnState, spread: EbnSpread, running: tuple[int, ...]) -> EbnState:
+        """The state after ``running`` ran in ``spread``'s tick: its resources back at θ,
+        the other requested ones lowered (the round's own result for its own set)."""
         after = spread.thresholds_after if running == spread.running else self._next_thresholds(
             spread.thresholds.tolist(), spread.requested.tolist(), running)
-        thresholds = np.array(after, dtype=np.float64)
         return EbnState(spread.activation.copy(), state.theta, spread.counts.copy(), spread.tick,
-                        spread.goal_activation.copy(), thresholds)
+                        spread.goal_activation.copy(), np.array(after, dtype=np.float64))
 
     def commit(self, state: EbnState, spread: EbnSpread, behavior) -> EbnTickResult:
         running = self._running_set(spread, behavior)
-        new = self.successor(state, spread, behavior)
+        new = self._after(state, spread, running)
         state.activation, state.counts, state.tick = new.activation, new.counts, new.tick
         state.goal_activation, state.thresholds = new.goal_activation, new.thresholds
         selected = running[0] if running else None

@@ -43,12 +43,18 @@ def round_source(links, beta: float, sequential: bool, transfer: tuple[float, fl
 
     for k in range(B):
         for g in range(G):
-            best = f"n{k}_{g}"
-            lines.append(f"{best} = GT[{k * G + g}] or 0.0" if (k, g) in has_goal_term else f"{best} = 0.0")
+            best = f"n{k}_{g}"          # the value so far, and m its magnitude
+            if (k, g) in has_goal_term:
+                lines.append(f"{best} = GT[{k * G + g}] or 0.0")
+                lines.append(f"m = {best} if {best} >= 0.0 else -{best}")
+            else:
+                lines.append(f"{best} = 0.0")
+                lines.append("m = 0.0")
             for entry in links.rows_of[k]:
                 source = int(links.link_source[entry])
                 lines.append(f"v = F[{entry}] * {spread_from(source, g, k)} * X[{entry}]")
-                lines.append(f"if _abs(v) > _abs({best}): {best} = v")
+                lines.append(f"w = v if v >= 0.0 else -v")
+                lines.append(f"if w > m: {best} = v; m = w")
     cells = ", ".join(f"n{k}_{g}" for k in range(B) for g in range(G))
     sums = []
     for k in range(B):
