@@ -133,6 +133,8 @@ def make_interpreter(network: ir.Network, backend: str):
         raise InputError(f"backend `{backend}` is not available: {c_backend.unavailable_reason()}")
     try:
         return Interpreter(network, backend="c")
+    except ValueError as exc:        # no engine of this backend for the network's rule (ebn)
+        raise UsageError(str(exc)) from None
     except (RuntimeError, OSError) as exc:
         raise InputError(f"backend `{backend}`: {exc}") from None
 
