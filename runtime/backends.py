@@ -4,10 +4,11 @@ A backend turns a checked network and a sequence of input mappings into trace re
 (`runtime.trace`), so `bnc step --backend NAME` and the conformance runner
 (`tests/test_conformance.py`) treat every backend alike.  An entry is
 ``"module:function"``, imported only when used; the function is called as
-``function(network, records, rule, engine) -> iterator of trace records`` with records
+``function(network, records, rule, engine, real) -> iterator of trace records`` with records
 already checked by the Python interpreter's input validation.  ``engine`` forces one of the
 backend's `ENGINES` (None: the backend chooses by the network's size), so every variant
-can be run by name whatever the network.  A backend module may define
+can be run by name whatever the network; ``real`` is the precision (`bndsl.reals`, None:
+double), which only the variants in `tick_backend.FLOAT_ENGINES` honour.  A backend module may define
 ``available() -> bool`` (e.g. "a C compiler is installed"); a backend whose module does
 not exist yet, or whose `available()` is false, is reported as unavailable and the
 conformance runner skips it.
@@ -67,7 +68,7 @@ def trace_lines(name: str) -> TraceRunner:
     runner = backend(name)
     module = importlib.import_module(BACKENDS[name].partition(":")[0])
     return getattr(module, "run_trace_lines", None) or (
-        lambda *args: (format_record(record) for record in runner(*args)))
+        lambda *args, **options: (format_record(record) for record in runner(*args, **options)))
 
 
 def unavailable_reason(name: str) -> str | None:

@@ -131,15 +131,15 @@ def generator_fingerprint() -> str:
 
 
 def executable(network: ir.Network, rule: str | None = None, extra_flags: Sequence[str] = (),
-               engine: str | None = None) -> Path:
-    """The compiled `bnc step` driver of ``network`` (``engine``: `codegen.generate`'s).
+               engine: str | None = None, real: str | None = None) -> Path:
+    """The compiled `bnc step` driver of ``network`` (``engine``, ``real``: `codegen.generate`'s).
 
     A driver built before is found without generating its C again: an index in the cache,
     keyed by the network's IR (its repr: frozen dataclasses of tuples, strings and numbers),
     the options, the compiler and `generator_fingerprint`, names the build; generating is a
     tenth of `bnc step --backend c` on a 200-behavior network."""
     cc = compiler()
-    key = hashlib.sha256(repr((network, rule, engine, tuple(extra_flags), cc, generator_fingerprint())).encode())
+    key = hashlib.sha256(repr((network, rule, engine, real, tuple(extra_flags), cc, generator_fingerprint())).encode())
     index = cache_dir() / "index" / key.hexdigest()[:32]
     try:
         built = Path(index.read_text(encoding="utf-8"))
@@ -147,7 +147,8 @@ def executable(network: ir.Network, rule: str | None = None, extra_flags: Sequen
             return built
     except OSError:
         pass
-    built = build(codegen.generate(network, main=True, plan=False, rule=rule, engine=engine), "exe", extra_flags)
+    built = build(codegen.generate(network, main=True, plan=False, rule=rule, engine=engine, real=real),
+                  "exe", extra_flags)
     try:
         index.parent.mkdir(parents=True, exist_ok=True)
         partial = index.with_name(f"{index.name}.{os.getpid()}")
@@ -173,10 +174,11 @@ def _input_line(record: Mapping[str, Any]) -> str:
 
 
 def stream_lines(network: ir.Network, lines: Iterable[str], rule: str | None = None,
-                 extra_flags: Sequence[str] = (), engine: str | None = None) -> Iterator[str]:
+                 extra_flags: Sequence[str] = (), engine: str | None = None,
+                 real: str | None = None) -> Iterator[str]:
     """The trace lines the compiled driver prints for input ``lines``, as it prints them
     (a thread feeds the driver while the caller reads, so neither side waits on a full pipe)."""
-    binary = executable(network, rule, extra_flags, engine)
+    binary = executable(network, rule, extra_flags, engine, real)
     process = subprocess.Popen([str(binary)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, bufsize=1 << 16)
 
@@ -214,22 +216,22 @@ def stream_lines(network: ir.Network, lines: Iterable[str], rule: str | None = N
 
 
 def run_lines(network: ir.Network, lines: Iterable[str], rule: str | None = None,
-              extra_flags: Sequence[str] = (), engine: str | None = None) -> list[str]:
+              extra_flags: Sequence[str] = (), engine: str | None = None, real: str | None = None) -> list[str]:
     """All trace lines of `stream_lines`."""
-    return list(stream_lines(network, lines, rule, extra_flags, engine))
+    return list(stream_lines(network, lines, rule, extra_flags, engine, real))
 
 
 def run_trace_lines(network: ir.Network, records: Iterable[Mapping[str, Any]],
-                    rule: str | None = None, engine: str | None = None) -> Iterator[str]:
+                    rule: str | None = None, engine: str | None = None, real: str | None = None) -> Iterator[str]:
     """The trace lines of the compiled network, streamed as the driver prints them (the
     same bytes as the Python backend's `format_record`)."""
-    return stream_lines(network, (_input_line(r) for r in records), rule, engine=engine)
+    return stream_lines(network, (_input_line(r) for r in records), rule, engine=engine, real=real)
 
 
 def run_trace(network: ir.Network, records: Iterable[Mapping[str, Any]],
-              rule: str | None = None, engine: str | None = None) -> Iterator[dict[str, Any]]:
+              rule: str | None = None, engine: str | None = None, real: str | None = None) -> Iterator[dict[str, Any]]:
     """The C backend of `runtime.backends`: trace records of the compiled network, streamed."""
-    for line in run_trace_lines(network, records, rule, engine):
+    for line in run_trace_lines(network, records, rule, engine, real):
         yield json.loads(line)
 
 
@@ -248,9 +250,9 @@ class CompiledNetwork:
     """
 
     def __init__(self, network: ir.Network, rule: str | None = None, plan: bool = True,
-                 extra_flags: Sequence[str] = (), engine: str | None = None):
+                 extra_flags: Sequence[str] = (), engine: str | None = None, real: str | None = None):
         self.network = network
-        self.generated = codegen.generate(network, plan=plan, rule=rule, engine=engine)
+        self.generated = codegen.generate(network, plan=plan, rule=rule, engine=engine, real=real)
         self.path = build(self.generated, "shared", extra_flags)
         self.lib = ctypes.CDLL(str(self.path))
         self.prefix = prefix = self.generated.context.prefix
@@ -319,9 +321,10 @@ class CBackend:
 
     name = "c"
 
-    def __init__(self, network: ir.Network, rule: str, topology: Any = None, engine: str | None = None):
+    def __init__(self, network: ir.Network, rule: str, topology: Any = None, engine: str | None = None,
+                 real: str | None = None):
         self.network = network
-        self.compiled = c = CompiledNetwork(network, rule, engine=engine)
+        self.compiled = c = CompiledNetwork(network, rule, engine=engine, real=real)
         self.engine = c.generated.context.engine
         self._theta = float(network.params.theta)
         self._work, self._inputs, self._outputs = c.buffer("state"), c.buffer("inputs"), c.buffer("outputs")

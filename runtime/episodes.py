@@ -30,17 +30,18 @@ settings (None otherwise), returns the episode's `Watcher` or None."""
 
 def run_episode(network: ir.Network, world_name: str, seed: int, *, plan: bool = False, max_ticks: int = 1000,
                 until: str | None = None, world_options: dict[str, str] | None = None,
-                watch: Watch | None = None):
+                watch: Watch | None = None, real: str | None = None):
     """``(record, world)``: one closed-loop run of ``network`` in a fresh ``world_name``
     world (`create_world`) seeded ``seed``, until the goals hold, ``until`` is selected,
     ``max_ticks`` pass or the world ends it.  With ``plan`` the network's plan block (its
     defaults if it has none) drives the planner.  ``watch`` sees every tick and every
-    search tree (the figures and traces of the first trials)."""
+    search tree (the figures and traces of the first trials); ``real`` is the
+    interpreter's precision (None: double)."""
     from bndsl.runtime.runner import run
     from bndsl.runtime.worlds import create_world
 
     world = create_world(world_name, network, world_options or {})
-    interpreter = Interpreter(network)
+    interpreter = Interpreter(network, real=real)
     settings = network.plan or ir.Plan()
     watcher = watch(world, interpreter, settings if plan else None) if watch is not None else None
     record = run(network, world, interpreter=interpreter, plan=settings, planning=plan, seed=seed,

@@ -49,6 +49,7 @@ class Shared:
     world_options: tuple[tuple[str, str], ...]
     max_ticks: int
     until: str | None
+    real: str = "double"
 
 
 def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any]:
@@ -69,7 +70,8 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
 
     started = time.perf_counter()
     record, world = run_episode(network, shared.world, seed, plan=bool(arm), max_ticks=shared.max_ticks,
-                                until=shared.until, world_options=dict(shared.world_options), watch=watch)
+                                until=shared.until, world_options=dict(shared.world_options), watch=watch,
+                                real=shared.real)
     pictures, trace = (watched[0].pictures, watched[0].trace) if watched else (None, None)
     if trace is not None:
         trace.close()              # the header of a run of no tick, a world's own last state
@@ -124,7 +126,8 @@ def _first_trial_trace(network: ir.Network, interpreter, world, plan: ir.Plan | 
     from bndsl.runtime.trace_run import RunTrace, run_settings
 
     run = run_settings(shared.world, seed, plan, shared.max_ticks, shared.until, dict(shared.world_options),
-                       backend="py", rule=interpreter.rule, trial=0, condition=CONDITIONS[arm])
+                       backend="py", rule=interpreter.rule, trial=0, condition=CONDITIONS[arm],
+                       **({"real": shared.real} if shared.real != "double" else {}))
     trace = RunTrace(ListSink(), network, interpreter, world, shared.world, command="experiment", run=run,
                      plan=plan)
     return trace
@@ -206,11 +209,12 @@ def _location(values: list[float]) -> dict[str, Any]:
 
 def run_experiment(network: ir.Network, *, trials: int, seed: int, executor, world: str = "khepera",
                    max_ticks: int = DEFAULT_MAX_TICKS, world_options: dict[str, str] | None = None,
-                   until: str | None = None,
+                   until: str | None = None, real: str = "double",
                    progress: Callable[[dict], None] | None = None) -> ExperimentResult:
     """Run both conditions of ``trials`` trials on ``executor`` (`runtime.execution`).
 
-    ``until`` None takes the world's `default_until`."""
+    ``until`` None takes the world's `default_until`; ``real`` is the interpreter's
+    precision (`bndsl.reals`)."""
     from bndsl.runtime.execution import Task, task_seed
     from bndsl.runtime.worlds import create_world
 
@@ -218,10 +222,10 @@ def run_experiment(network: ir.Network, *, trials: int, seed: int, executor, wor
     if until is None:
         until = create_world(world, network, dict(options)).default_until
     config = {"network": network.name, "source": network.source, "world": world, "trials": trials,
-              "seed": seed, "max_ticks": max_ticks, "world_options": dict(options), "until": until,
+              "seed": seed, "max_ticks": max_ticks, "world_options": dict(options), "until": until, "real": real,
               "plan": asdict(network.plan or ir.Plan()) | {"score": _describe_score(network)}}
     result = ExperimentResult(config)
-    shared = Shared(network, world, options, max_ticks, until)
+    shared = Shared(network, world, options, max_ticks, until, real)
     tasks = [Task(f"bn-experiment-{network.name}-{seed}-{trial}-{CONDITIONS[arm]}", (arm, trial, task_seed(seed, trial)))
              for trial in range(trials) for arm in (0, 1)]
     for outcome in executor.run(trial_task, shared, tasks):

@@ -23,7 +23,9 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, Mapping, Sequence
 
-from bndsl import ir
+import numpy as np
+
+from bndsl import ir, reals
 
 INF = math.inf
 NAN = math.nan
@@ -97,6 +99,32 @@ RUNTIME_GLOBALS: dict[str, Any] = {
     "_clip": clip_goal,
 }
 
+
+def _float32_divide(a, b):
+    """`ieee_divide` in float32: both operands rounded to float32 (literals are already)."""
+    return np.float32(ieee_divide(np.float32(a), np.float32(b)))
+
+
+def _float32_sum(values):
+    """`sequential_sum` from a float32 zero: each addition rounds to float32."""
+    total = np.float32(0.0)
+    for x in values:
+        total = total + x
+    return total
+
+
+FLOAT_GLOBALS: dict[str, Any] = {
+    **RUNTIME_GLOBALS,
+    "_R": np.float32,
+    "_div": _float32_divide,
+    "_sum": _float32_sum,
+    "_float": lambda value: float(np.float32(value)),
+    "_INF": np.float32(INF),
+    "_NAN": np.float32(NAN),
+}
+"""The helpers of float code: the same rules over numpy float32 values.  ``_float`` (the
+cast of outputs and of counted bools) gives a Python float holding a float32 value."""
+
 _CALLS = {"min": "_min", "max": "_max", "sum": "_sum", "any": "_any", "all": "_all"}
 
 
@@ -110,12 +138,30 @@ def real_literal(value: float) -> str:
     return repr(float(value))
 
 
-def to_python(expr: ir.Expr) -> str:
+def float32_literal(value: float) -> str:
+    """A float32 constant: the nearest float32 to ``value``, as numpy's scalar."""
+    if value != value or value in (INF, -INF):
+        return real_literal(value)
+    return f"_R({repr(float(value))})"
+
+
+def to_python(expr: ir.Expr, real: str = reals.DOUBLE) -> str:
     """Python source for ``expr`` over ``v`` (inputs) and ``s`` (sensor truths).
 
     Real-typed results are floats, bool-typed results are bools, in every case
-    (``sum`` of a bool array counts its true elements as 1.0 each).
+    (``sum`` of a bool array counts its true elements as 1.0 each).  With ``real`` float
+    the code runs over numpy float32 values (`FLOAT_GLOBALS`): its literals are float32
+    constants, so every operation rounds to float32 as C's float arithmetic does.
     """
+    literal = real_literal if real == reals.DOUBLE else float32_literal
+
+    def to_python(expr: ir.Expr) -> str:
+        return _emit(expr, to_python, literal)
+    return to_python(expr)
+
+
+def _emit(expr: ir.Expr, to_python: Callable[[ir.Expr], str], real_literal: Callable[[float], str]) -> str:
+    """One node of `to_python`, the children through ``to_python``."""
     if isinstance(expr, ir.Const):
         if expr.type.base == ir.BOOL:
             return "True" if expr.value else "False"
@@ -168,20 +214,24 @@ def _is_bool_array(args: tuple[ir.Expr, ...]) -> bool:
     return any(a.type.base == ir.BOOL for a in args)
 
 
-def compile_function(name: str, params: str, body_lines: list[str], filename: str) -> Callable:
-    """Compile ``def name(params): body`` with the runtime helpers as its globals."""
+def compile_function(name: str, params: str, body_lines: list[str], filename: str,
+                     real: str = reals.DOUBLE) -> Callable:
+    """Compile ``def name(params): body`` with the runtime helpers (of precision ``real``)
+    as its globals."""
     source = f"def {name}({params}):\n" + "".join(f"    {line}\n" for line in body_lines or ["pass"])
-    namespace: dict[str, Any] = dict(RUNTIME_GLOBALS)
+    namespace: dict[str, Any] = dict(RUNTIME_GLOBALS if real == reals.DOUBLE else FLOAT_GLOBALS)
     exec(compile(source, filename, "exec"), namespace)
     function = namespace[name]
     function.__source__ = source  # kept for debugging and for tests that read the code
     return function
 
 
-def compile_expression(expr: ir.Expr) -> Callable[[Sequence[Any], Sequence[bool]], Any]:
-    """``f(v, s)`` computing ``expr`` (v: input values by index, s: sensor truths)."""
+def compile_expression(expr: ir.Expr, real: str = reals.DOUBLE) -> Callable[[Sequence[Any], Sequence[bool]], Any]:
+    """``f(v, s)`` computing ``expr`` (v: input values by index, s: sensor truths) in
+    precision ``real``."""
     cast = "_bool" if expr.type.base == ir.BOOL else "_float"
-    return compile_function("expression", "v, s", [f"return {cast}({to_python(expr)})"], "<bn expression>")
+    return compile_function("expression", "v, s", [f"return {cast}({to_python(expr, real)})"], "<bn expression>",
+                            real)
 
 
 def evaluate(expr: ir.Expr, network: ir.Network, inputs: Mapping[str, Any],

@@ -28,7 +28,7 @@ from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence
 
 import numpy as np
 
-from bndsl import ir, rules
+from bndsl import ir, reals, rules
 from bndsl.runtime.inputs import FLOAT_ONLY, InputValueError, convert_count, convert_value
 from bndsl.runtime.spreading import Topology
 from bndsl.runtime.tick import Spread, State, TickResult
@@ -41,11 +41,18 @@ class Interpreter:
     """Runs one network's ticks; see the module docstring for the shape."""
 
     def __init__(self, network: ir.Network, rule: str | None = None, engine: str | None = None,
-                 backend: str = "py"):
+                 backend: str = "py", real: str | None = None):
         """``backend``: ``"py"`` or ``"c"`` (`tick_backend.TICK_BACKENDS`); ``engine`` one
         of its variants (`backends.ENGINES`: ``numpy``/``compiled`` for py,
         ``general``/``unrolled`` for c), whatever the network's size; None lets the backend
-        choose by size.  ValueError for an engine the backend does not have."""
+        choose by size.  ``real``: the precision of every real value, ``"double"`` (None)
+        or ``"float"`` (`bndsl.reals`; float32 states, inputs rounded to float).
+        ValueError for an engine the backend does not have or that cannot run ``real``."""
+        self.real = real = reals.check(real)
+        self._float = real == reals.FLOAT
+        self.dtype = np.float32 if self._float else np.float64
+        self._theta = self.dtype(reals.rounding(real)(network.params.theta)) if self._float \
+            else float(network.params.theta)
         self.network = network
         self.params = params = network.params
         self.rule = rules.get(rule or params.rule).name
@@ -54,7 +61,7 @@ class Interpreter:
             raise ValueError("max_rounds must be at least 1")
         if not params.gamma > 0:
             raise ValueError("gamma must be positive: the internal links are scaled by phi/gamma and delta/gamma")
-        self.topology = None if rules.is_ebn(self.rule) else Topology(network, self.rule)
+        self.topology = None if rules.is_ebn(self.rule) else Topology(network, self.rule, real)
         self.behavior_names = tuple(b.name for b in network.behaviors)
         self.sensor_names = tuple(s.name for s in network.sensors)
         self.goal_names = tuple(g.name for g in network.goals)
@@ -72,7 +79,7 @@ class Interpreter:
         delete = [np.array(sorted(set(b.del_sensors)), dtype=np.intp) for b in network.behaviors]
         self._effects = list(zip(add, delete))
         self._strips = network.params.state == "strips"
-        self.backend: TickBackend = open_backend(backend, network, self.rule, self.topology, engine)
+        self.backend: TickBackend = open_backend(backend, network, self.rule, self.topology, engine, real)
         self.engine = self.backend.engine
         self.ebn = self.backend if rules.is_ebn(self.rule) else None
         """Rule ebn's engine (`runtime.ebn.EbnEngine`), which also owns that rule's states
@@ -86,7 +93,7 @@ class Interpreter:
         """All activations zero, θ at its initial value, counts from the program's `init`."""
         if self.ebn is not None:
             return self.ebn.initial_state()
-        return State(np.zeros(len(self.behavior_names)), float(self.params.theta), self._init_counts.copy(), 0)
+        return State(np.zeros(len(self.behavior_names), dtype=self.dtype), self._theta, self._init_counts.copy(), 0)
 
     def index(self, behavior: int | str) -> int:
         """A behavior's index from its name or index."""
@@ -134,7 +141,15 @@ class Interpreter:
                 if index is None:
                     raise InputValueError(f"unknown input `{key}`")
                 overrides[index] = convert_count(key, value)
-        return tuple(values), overrides
+        return (self._round_inputs(values) if self._float else tuple(values)), overrides
+
+    def _round_inputs(self, values: Sequence[Any]) -> tuple:
+        """Float runs: every real input value rounded to a numpy float32 (C's ``(float)``;
+        beyond the largest float, ±inf)."""
+        with np.errstate(over="ignore"):
+            return tuple(np.float32(value) if kind == ir.REAL and size is None
+                         else tuple(np.asarray(value, dtype=np.float32)) if kind == ir.REAL else value
+                         for value, (_, kind, size) in zip(values, self._input_specs))
 
     def trusted_values(self, inputs: Mapping[str, Any]) -> tuple:
         """The input values of ``inputs`` in declaration order, *without* any check.
@@ -146,9 +161,10 @@ class Interpreter:
         (arrays as tuples rather than lists, which the compiled code reads alike), so the
         planner skips its per-call type checks, some 1.3 us per call on the Khepera
         inputs; it runs four times per tree node.  Anything else goes through
-        `convert_inputs`.
+        `convert_inputs`.  Float runs round the real values to float32 as `convert_inputs` does.
         """
-        return self._pick_inputs(inputs)
+        values = self._pick_inputs(inputs)
+        return self._round_inputs(values) if self._float else values
 
     def controller(self, behavior: int | str | None, trusted: bool = False) -> Callable[[Mapping[str, Any]], dict]:
         """``behavior``'s `do` block, as the backend runs it, as a function ``inputs ->
@@ -157,7 +173,8 @@ class Interpreter:
         per-call checks add up)."""
         if behavior is None or not trusted:
             return lambda inputs: self.outputs(behavior, inputs)
-        index, pick, outputs, counts = self.index(behavior), self._pick_inputs, self.backend.outputs, self._init_counts
+        index, outputs, counts = self.index(behavior), self.backend.outputs, self._init_counts
+        pick = self.trusted_values if self._float else self._pick_inputs
         return lambda inputs: outputs(index, pick(inputs), counts)
 
     # --- the tick -------------------------------------------------------------------------
@@ -196,7 +213,7 @@ class Interpreter:
         if self.ebn is not None:     # truths in [0, 1]
             return self.ebn.spread_evaluated(state, truths, goals, state.counts if counts is None else counts, values)
         truths = np.asarray(truths, dtype=bool)      # the pattern cache keys on a bool array's bytes
-        goals = np.asarray(goals, dtype=np.float64)
+        goals = np.asarray(goals, dtype=self.dtype)
         return self.backend.spread_evaluated(state, truths, goals, state.counts if counts is None else counts, values)
 
     def successor(self, state: State, spread: Spread, behavior: int | str | None) -> State:
@@ -217,7 +234,7 @@ class Interpreter:
             if self.params.reset_winner:
                 activation[index] = 0.0
             if self.params.reset_theta:
-                theta = float(self.params.theta)
+                theta = self._theta
         return State(activation, theta, spread.counts.copy(), spread.tick)
 
     def commit(self, state: State, spread: Spread, behavior: int | str | None) -> TickResult:

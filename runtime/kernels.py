@@ -45,7 +45,10 @@ def numpy_loop(topology: Topology, links: TickLinks, activation: np.ndarray, the
         candidates &= executable
         if candidates.any():
             found = np.flatnonzero(candidates)
-            return activation, theta, theta, rounds, select(found.tolist(), activation[found].tolist(), theta)
+            # float64 values as Python floats (faster); float32 ones as numpy scalars, so
+            # that the tie rule's arithmetic stays in float32
+            values = activation[found].tolist() if activation.dtype == np.float64 else list(activation[found])
+            return activation, theta, theta, rounds, select(found.tolist(), values, theta)
         checked = theta
         theta = theta * decay
     return activation, checked, theta, max_rounds, None
@@ -54,10 +57,16 @@ def numpy_loop(topology: Topology, links: TickLinks, activation: np.ndarray, the
 def spread_round(topology: Topology, links: TickLinks, activation: np.ndarray, drive: np.ndarray,
                  cap: float) -> np.ndarray:
     """One round: a' = max(0, a + (Δ1 + Δ2) + Δ3), then scaled down to a total of ``cap``
-    (π·N).  ``np.maximum(x, 0.0)`` also turns -0.0 into 0.0."""
+    (π·N).  ``np.maximum(x, 0.0)`` also turns -0.0 into 0.0.  In float32 (``cap`` a
+    numpy float32) the total and the scale stay numpy float32 scalars."""
     raw = activation + drive
     raw += topology.internal(activation, links)
     np.maximum(raw, 0.0, out=raw)
+    if raw.dtype != np.float64:
+        total = np.cumsum(raw)[-1] if len(raw) else raw.dtype.type(0.0)
+        if total > cap:
+            raw *= cap / total
+        return raw
     total = float(np.cumsum(raw)[-1]) if len(raw) else 0.0   # left to right, as the generated code and C
     if total > cap:
         raw *= cap / total

@@ -185,7 +185,8 @@ class Planner:
         # the counts an observation without any stands on: the root state's, set by `build`
         self._no_counts = interpreter.initial_state().counts
         if self.score_mode == SCORE_EXPRESSION:
-            self._score_fn = expressions.compile_expression(self.plan_settings.score)
+            self._score_fn = expressions.compile_expression(self.plan_settings.score,
+                                                            getattr(interpreter, "real", "double"))
         self.learned: dict[Hashable, float] = {}
         """Distance-to-goal lower bounds the best-first searches of this run learned, by
         model key (`bndsl.runtime.search`)."""

@@ -12,7 +12,7 @@ from typing import Callable
 
 import numpy as np
 
-from bndsl import ir
+from bndsl import ir, reals
 from bndsl.runtime import expressions, kernels
 from bndsl.runtime.spreading import TickLinks, Topology
 from bndsl.runtime.tick import Spread, State
@@ -29,18 +29,32 @@ change: both kernels compute the same bits."""
 
 class PythonBackend:
     """The ``py`` backend: engine ``compiled`` (generated kernels) or ``numpy``; None
-    chooses generated code up to `kernels.SMALL_NETWORK` behaviors and numpy above."""
+    chooses generated code up to `kernels.SMALL_NETWORK` behaviors and numpy above.  In
+    float (``real``, `bndsl.reals`) only the numpy engine runs: float32 arrays and numpy
+    float32 scalars in the loop and the expressions (``topology`` built in float too)."""
 
     name = "py"
+    real = reals.DOUBLE
+    dtype = np.float64
+    _float = False
+    """The precision (`bndsl.reals`): double unless the constructor is given float."""
 
-    def __init__(self, network: ir.Network, rule: str, topology: Topology, engine: str | None = None):
+    def __init__(self, network: ir.Network, rule: str, topology: Topology, engine: str | None = None,
+                 real: str = reals.DOUBLE):
         params = network.params
         self.network = network
         self.topology = topology
+        self.real = real = reals.check(real)
+        self._float = real == reals.FLOAT
+        self.dtype = np.float32 if self._float else np.float64
+        rounded = reals.rounding(real)
         self._max_rounds = params.max_rounds
-        self._cap = float(params.pi) * len(network.behaviors)
-        self._decay = float(params.theta_decay)
-        self._compiled = engine == "compiled" or (engine is None and len(network.behaviors) <= kernels.SMALL_NETWORK)
+        # the C computes cap as π · (real)N and θ·decay in the same precision
+        self._cap = self.dtype(rounded(params.pi)) * self.dtype(len(network.behaviors)) if self._float \
+            else float(params.pi) * len(network.behaviors)
+        self._decay = self.dtype(rounded(params.theta_decay)) if self._float else float(params.theta_decay)
+        self._compiled = not self._float and (
+            engine == "compiled" or (engine is None and len(network.behaviors) <= kernels.SMALL_NETWORK))
         self.engine = "compiled" if self._compiled else "numpy"
         self._link_cache: dict[bytes, tuple] = {}
         self._cache_entries = max(8, min(_LINK_CACHE_ENTRIES,
@@ -52,7 +66,15 @@ class PythonBackend:
 
     def _compile(self, network: ir.Network) -> None:
         """Compile sensors, goals and `do` blocks once into Python functions."""
-        to_py = expressions.to_python
+        real = self.real
+
+        def to_py(expr: ir.Expr) -> str:
+            return expressions.to_python(expr, real)
+
+        def compile_function(name: str, params: str, lines: list[str], filename: str):
+            function = expressions.compile_function(name, params, lines, filename, real)
+            return function if real == reals.DOUBLE else _quiet(function)
+        rounded = reals.rounding(real)
         order = list(network.sensor_order)
         self._computed = np.array(order, dtype=np.intp)
         reads_sensors = any(expressions.reads_sensor(network.sensors[i].expr) for i in order) or any(
@@ -69,10 +91,10 @@ class PythonBackend:
         self._all_computed = len(order) == len(network.sensors) and len(order) > 0
         returned = sorted(order) if self._all_computed else order
         lines.append("return [" + ", ".join(f"x{i}" for i in returned) + "]")
-        self._sensor_fn = expressions.compile_function("sensors", "v, s", lines, f"<{network.name} sensors>")
+        self._sensor_fn = compile_function("sensors", "v, s", lines, f"<{network.name} sensors>")
         goal_exprs = [(j, g) for j, g in enumerate(network.goals) if g.expr is not None]
         self._goal_expr_index = np.array([j for j, _ in goal_exprs], dtype=np.intp)
-        self._goal_fn = expressions.compile_function(
+        self._goal_fn = compile_function(
             "goals", "v, s", ["return [" + ", ".join(f"_clip({to_py(g.expr)})" for _, g in goal_exprs) + "]"],
             f"<{network.name} goals>")
         sensor_goals = [(j, g.sensor) for j, g in enumerate(network.goals) if g.expr is None]
@@ -81,7 +103,7 @@ class PythonBackend:
         self._n_sensors = len(network.sensors)
         self._n_goals = len(network.goals)
         self._all_goal_exprs = len(goal_exprs) == len(network.goals) and len(goal_exprs) > 0
-        self._defaults = {o.name: (bool(o.default) if o.type.base == ir.BOOL else float(o.default))
+        self._defaults = {o.name: (bool(o.default) if o.type.base == ir.BOOL else rounded(o.default))
                           for o in network.outputs}
         self._do = []
         self._do_reads_sensors = []
@@ -93,7 +115,7 @@ class PythonBackend:
                 cast = "_bool" if output.type.base == ir.BOOL else "_float"
                 values[output.name] = f"{cast}({to_py(assign.expr)})"
             body = ["return {" + ", ".join(f"{name!r}: {code}" for name, code in values.items()) + "}"]
-            self._do.append(expressions.compile_function(f"do_{k}", "v, s", body, f"<{behavior.name} do>"))
+            self._do.append(compile_function(f"do_{k}", "v, s", body, f"<{behavior.name} do>"))
             self._do_reads_sensors.append(any(expressions.reads_sensor(a.expr) for a in behavior.actions))
 
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -107,8 +129,8 @@ class PythonBackend:
                 truths[self._computed] = self._sensor_fn(values, s)
         if self._all_goal_exprs:
             s = truths.tolist() if self._needs_truth_list else None
-            return truths, np.array(self._goal_fn(values, s), dtype=np.float64)
-        goals = np.zeros(self._n_goals)
+            return truths, np.array(self._goal_fn(values, s), dtype=self.dtype)
+        goals = np.zeros(self._n_goals, dtype=self.dtype)
         if len(self._goal_expr_index):
             s = truths.tolist() if self._needs_truth_list else None
             goals[self._goal_expr_index] = self._goal_fn(values, s)
@@ -147,9 +169,11 @@ class PythonBackend:
             activation = np.array(values_after, dtype=np.float64)
         else:
             drive = links.state_drive + self.topology.goal_drive(goals)
+            activation, theta = state.activation, state.theta
+            if self._float:       # a host may hand over a state it made in double
+                activation, theta = np.asarray(activation, dtype=self.dtype), self.dtype(theta)
             activation, theta, theta_after, rounds, winner = kernels.numpy_loop(
-                self.topology, links, state.activation, state.theta, drive, self._cap, self._decay,
-                self._max_rounds)
+                self.topology, links, activation, theta, drive, self._cap, self._decay, self._max_rounds)
         return Spread(state.tick + 1, theta, theta_after, rounds, activation, links.executable, winner,
                       truths, goals, counts, values)
 
@@ -162,3 +186,13 @@ class PythonBackend:
         if truths is None:
             truths = self.evaluate(values, counts)[0]
         return self._do[behavior](values, truths.tolist())
+
+
+def _quiet(function: Callable) -> Callable:
+    """``function(v, s)`` without numpy's warnings: float32 code overflows to inf and
+    divides by zero as C does, silently."""
+    def run(v, s):
+        with np.errstate(all="ignore"):
+            return function(v, s)
+    run.__source__ = getattr(function, "__source__", "")
+    return run

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bndsl import ir, linkplan, rules
+from bndsl import ir, linkplan, reals, rules
 from bndsl.runtime.selection import TIE_TOLERANCE
 
 RULES = rules.NAMES
@@ -36,10 +36,20 @@ _EMPTY_F = np.zeros(0, dtype=np.float64)
 
 def _sum_by(index: np.ndarray, weights: np.ndarray, length: int) -> np.ndarray:
     """float64[length]: ``weights`` summed by ``index`` (`np.bincount`, which returns
-    int64 for an empty index; the spreading arithmetic needs floats throughout)."""
+    int64 for an empty index; the spreading arithmetic needs floats throughout).
+    ``bincount`` adds in float64 from 0.0 in entry order: the sums of a double network,
+    and counts (exact in any precision); a float network's real sums are `_sum_by_float32`."""
     if len(index):
         return np.bincount(index, weights=weights, minlength=length)
     return np.zeros(length)
+
+
+def _sum_by_float32(index: np.ndarray, weights: np.ndarray, length: int) -> np.ndarray:
+    """float32[length]: ``weights`` summed by ``index`` from 0.0 in entry order, each
+    addition in float32 (`np.add.at` is unbuffered: it adds one entry after the other)."""
+    total = np.zeros(length, dtype=np.float32)
+    np.add.at(total, index, weights)
+    return total
 
 
 def _array(values, dtype=np.intp) -> np.ndarray:
@@ -75,14 +85,22 @@ class Topology:
     """The static link structure of one network under one rule, built once from the link
     plan (`bndsl.linkplan`) and the rule's weights (`bndsl.rules`).
 
-    Entries are unique per behavior (a proposition listed twice counts once).
+    Entries are unique per behavior (a proposition listed twice counts once).  ``real``
+    (`bndsl.reals`) is the precision of every weight and term: float64 arrays for double,
+    float32 for float, with the same operations in the same order (`sum_real`).
     """
 
-    def __init__(self, network: ir.Network, rule: str):
+    def __init__(self, network: ir.Network, rule: str, real: str = reals.DOUBLE):
         self.spec = spec = rules.get(rule)
         self.rule = spec.name
+        self.real = reals.check(real)
+        self.dtype = dtype = np.float32 if real == reals.FLOAT else np.float64
+        self.sum_real = _sum_by_float32 if real == reals.FLOAT else _sum_by
+        """The sum by index of real terms, in the network's precision."""
         p = network.params
-        self.phi, self.gamma, self.delta = float(p.phi), float(p.gamma), float(p.delta)
+        rounded = reals.rounding(real)
+        self.phi = dtype(rounded(p.phi))
+        self.gamma, self.delta = rounded(p.gamma), rounded(p.delta)
         self.plan = plan = linkplan.derive(network)
         self.n_behaviors = B = plan.n_behaviors
         self.n_sensors = plan.n_sensors
@@ -106,17 +124,18 @@ class Topology:
         self.conflicting_first_entry = _array(linkplan.first_entries(plan.conflicting))
         self.n_enabling, self.n_conflicting = len(self.enabling_holder), len(self.conflicting_holder)
         self.n_preconditions = np.bincount(self.precondition_behavior, minlength=B).astype(np.float64)
-        weights = spec.weights(plan, p)
-        self.precondition_weight = _array(weights.pre, np.float64)
-        self.added_goal_weight = _array(weights.add_goal, np.float64)
-        self.deleted_goal_weight = _array(weights.del_goal, np.float64)
-        self.backward_entry_weight = _array(weights.backward, np.float64)
-        self.forward_entry_weight = _array(weights.forward, np.float64)
-        self.conflict_entry_weight = _array(weights.conflict, np.float64)
+        weights = spec.weights_in(plan, p, self.real)
+        self.precondition_weight = _array(weights.pre, dtype)
+        self.added_goal_weight = _array(weights.add_goal, dtype)
+        self.deleted_goal_weight = _array(weights.del_goal, dtype)
+        self.backward_entry_weight = _array(weights.backward, dtype)
+        self.forward_entry_weight = _array(weights.forward, dtype)
+        self.conflict_entry_weight = _array(weights.conflict, dtype)
         # a rule weighing a pair once has one weight per kind of link (`Rule.pair_weight`)
-        self.backward_pair_weight = float(self.backward_entry_weight[0]) if len(self.backward_entry_weight) else 1.0
-        self.forward_pair_weight = float(self.forward_entry_weight[0]) if len(self.forward_entry_weight) else 0.0
-        self.conflict_pair_weight = float(self.conflict_entry_weight[0]) if len(self.conflict_entry_weight) else 0.0
+        self.backward_pair_weight = dtype(self.backward_entry_weight[0] if len(self.backward_entry_weight) else 1.0)
+        self.forward_pair_weight = dtype(self.forward_entry_weight[0] if len(self.forward_entry_weight) else 0.0)
+        self.conflict_pair_weight = dtype(self.conflict_entry_weight[0] if len(self.conflict_entry_weight) else 0.0)
+        self.zero = dtype(0.0)
         self.linear_conflicts = spec.conflict == "linear"
         self._sensor_drive = SENSOR_DRIVES[spec.sensor_drive]
         self._pair_weights = PAIR_WEIGHTS[spec.pair_weight]
@@ -151,7 +170,7 @@ class Topology:
         every tick cost more than the zero terms (which leave every sum unchanged, to the
         bit) cost in the rounds.
         """
-        true = truths.astype(np.float64)
+        true = truths.astype(self.dtype)     # 0/1: counts of them are exact in float64 sums
         true_pre = _sum_by(self.precondition_behavior, true[self.precondition_sensor], self.n_behaviors)
         executable = true_pre == self.n_preconditions
         state_drive = self._sensor_drive(self, true, true_pre)
@@ -164,7 +183,7 @@ class Topology:
         """The goals' drive (`linkplan.wanted`): G, with 1 for each permanent goal."""
         if not self.permanent_goals:
             return goals
-        want = np.array(goals, dtype=np.float64)
+        want = np.array(goals, dtype=self.dtype)
         want[list(self.permanent_goals)] = 1.0
         return want
 
@@ -177,13 +196,13 @@ class Topology:
     def internal(self, activation: np.ndarray, links: TickLinks) -> np.ndarray:
         """Δ3: what the other behaviors' activations ``activation`` spread into each behavior."""
         B = self.n_behaviors
-        delta = _sum_by(links.target, links.weight * activation[links.source], B)
+        delta = self.sum_real(links.target, links.weight * activation[links.source], B)
         if len(links.inhibitor):
             giver = activation[links.inhibitor]
             holder = activation[links.inhibited]
             taken = np.minimum(giver * links.inhibit_weight, holder)
             taken[links.inhibit_mutual & (giver < holder - TIE_TOLERANCE * holder)] = 0.0
-            delta -= _sum_by(links.inhibited, taken, B)
+            delta -= self.sum_real(links.inhibited, taken, B)
         return delta
 
 
@@ -191,12 +210,12 @@ class Topology:
 
 def _count_drive(t: Topology, true: np.ndarray, true_pre: np.ndarray) -> np.ndarray:
     """Δ1 = φ · the number of true preconditions."""
-    return t.phi * true_pre
+    return t.phi * true_pre.astype(t.dtype)
 
 
 def _weighted_drive(t: Topology, true: np.ndarray, true_pre: np.ndarray) -> np.ndarray:
     """Δ1 = the sum of the true preconditions' weights."""
-    return _sum_by(t.precondition_behavior, true[t.precondition_sensor] * t.precondition_weight, t.n_behaviors)
+    return t.sum_real(t.precondition_behavior, true[t.precondition_sensor] * t.precondition_weight, t.n_behaviors)
 
 
 SENSOR_DRIVES = {"count": _count_drive, "weighted": _weighted_drive}
@@ -215,21 +234,22 @@ class PairWeights:
 
 def _pairs_once(t: Topology, true: np.ndarray, false: np.ndarray, executable: np.ndarray) -> PairWeights:
     """A pair's link counts once: its first shared sensor's weight while any sensor counts."""
-    backward = (_sum_by(t.enabling_entry_pair, false[t.enabling_entry_sensor], t.n_enabling) > 0).astype(np.float64)
+    backward = (_sum_by(t.enabling_entry_pair, false[t.enabling_entry_sensor], t.n_enabling) > 0).astype(t.dtype)
     forward = backward * executable[t.enabling_other] * t.forward_pair_weight
     if t.backward_pair_weight != 1.0:
         backward *= t.backward_pair_weight
     conflicting = _sum_by(t.conflicting_entry_pair, true[t.conflicting_entry_sensor], t.n_conflicting) > 0
-    return PairWeights(backward, forward, np.where(conflicting, t.conflict_pair_weight, 0.0), conflicting)
+    return PairWeights(backward, forward, np.where(conflicting, t.conflict_pair_weight, t.zero), conflicting)
 
 
 def _pairs_per_sensor(t: Topology, true: np.ndarray, false: np.ndarray, executable: np.ndarray) -> PairWeights:
     """A pair's link weighs the sum of the weights of its shared sensors that count."""
-    backward = _sum_by(t.enabling_entry_pair, false[t.enabling_entry_sensor] * t.backward_entry_weight, t.n_enabling)
-    forward = _sum_by(t.enabling_entry_pair, false[t.enabling_entry_sensor] * t.forward_entry_weight,
-                      t.n_enabling) * executable[t.enabling_other]
-    take = _sum_by(t.conflicting_entry_pair, true[t.conflicting_entry_sensor] * t.conflict_entry_weight,
-                   t.n_conflicting)
+    backward = t.sum_real(t.enabling_entry_pair, false[t.enabling_entry_sensor] * t.backward_entry_weight,
+                          t.n_enabling)
+    forward = t.sum_real(t.enabling_entry_pair, false[t.enabling_entry_sensor] * t.forward_entry_weight,
+                         t.n_enabling) * executable[t.enabling_other]
+    take = t.sum_real(t.conflicting_entry_pair, true[t.conflicting_entry_sensor] * t.conflict_entry_weight,
+                      t.n_conflicting)
     return PairWeights(backward, forward, take, take != 0.0)
 
 
@@ -238,7 +258,7 @@ PAIR_WEIGHTS = {"once": _pairs_once, "per_sensor": _pairs_per_sensor}
 
 def _linear_conflicts(t: Topology, executable: np.ndarray, state_drive: np.ndarray, w: PairWeights) -> TickLinks:
     """A conflictor link adds −weight · a(holder) to the deleter: one more linear edge."""
-    weight = np.concatenate([w.backward, w.forward, np.where(w.conflicting, -w.take, 0.0)])
+    weight = np.concatenate([w.backward, w.forward, np.where(w.conflicting, -w.take, t.zero)])
     return TickLinks(executable, state_drive, t.link_source, t.link_target, weight)
 
 
@@ -261,14 +281,14 @@ CONFLICTS = {"linear": _linear_conflicts, "stronger_takes": _stronger_takes}
 def _goals_wanted(t: Topology, goals: np.ndarray) -> np.ndarray:
     """mkc: γ·W(g) per added goal, −δ·W(g) per deleted goal, in one sum (a goal still
     wanted pushes away behaviors that would undo it)."""
-    return _sum_by(t.goal_entry_behavior, t.goal_entry_weight * t.wanted(goals)[t.goal_entry_goal], t.n_behaviors)
+    return t.sum_real(t.goal_entry_behavior, t.goal_entry_weight * t.wanted(goals)[t.goal_entry_goal], t.n_behaviors)
 
 
 def _goals_achieved(t: Topology, goals: np.ndarray) -> np.ndarray:
     """maes89: γ·W(g)/#A(g)/#a(b) per added goal, −δ·(1 − G(g))/#U(g)/#d(b) per deleted
     goal (achieved goals are protected)."""
-    gain = _sum_by(t.added_goal_behavior, t.added_goal_weight * t.wanted(goals)[t.added_goal], t.n_behaviors)
-    loss = _sum_by(t.deleted_goal_behavior, t.deleted_goal_weight * (1.0 - goals[t.deleted_goal]), t.n_behaviors)
+    gain = t.sum_real(t.added_goal_behavior, t.added_goal_weight * t.wanted(goals)[t.added_goal], t.n_behaviors)
+    loss = t.sum_real(t.deleted_goal_behavior, t.deleted_goal_weight * (1.0 - goals[t.deleted_goal]), t.n_behaviors)
     return gain - loss
 
 

@@ -56,16 +56,31 @@ list-walking loop and the written-out loop of small networks (mkc only)."""
 
 ENGINE_NAMES: tuple[str, ...] = tuple(name for names in ENGINES.values() for name in names)
 
+FLOAT_ENGINES: dict[str, tuple[str, ...]] = {
+    "py": ("numpy",),
+    "c": ("general", "unrolled"),
+}
+"""The variants that compute in float (`--real float`): numpy float32 arrays in the numpy
+loop, C's float in both C loops.  The generated Python kernels compute in Python floats
+(doubles), so they run double only."""
 
-def check_engine(backend_name: str, engine: str | None, rule: str | None) -> None:
+
+def check_engine(backend_name: str, engine: str | None, rule: str | None, real: str | None = None) -> None:
     """ValueError when ``engine`` is not a variant of backend ``backend_name`` for
     ``rule`` (the written-out C loop exists only for rules that have one; rule ebn runs on
-    the variants its registry entry names), or when the backend has none for ``rule``."""
+    the variants its registry entry names), or when the backend has none for ``rule``, or
+    none for precision ``real`` (`FLOAT_ENGINES`; rule ebn runs in double only)."""
     spec = rules.get(rule)
     if rules.is_ebn(rule) and not any(e in spec.engines for e in ENGINES.get(backend_name, ())):
         raise ValueError(f"backend `{backend_name}` has no engine for rule `{spec.name}`")
+    if real not in (None, "double") and rules.is_ebn(rule):
+        raise ValueError(f"rule `{spec.name}` runs in double only (no --real {real})")
     if engine is None:
         return
+    if real not in (None, "double") and engine in ENGINES.get(backend_name, ()) \
+            and engine not in FLOAT_ENGINES.get(backend_name, ()):
+        raise ValueError(f"engine `{engine}` of backend `{backend_name}` computes in double only "
+                         f"(with --real {real}: {', '.join(FLOAT_ENGINES.get(backend_name, ()))})")
     if engine not in ENGINES.get(backend_name, ()):
         raise ValueError(f"engine `{engine}` is not one of backend `{backend_name}` "
                          f"(expected one of {', '.join(ENGINES.get(backend_name, ()))})")
@@ -104,14 +119,15 @@ class TickBackend(Protocol):
 
 
 def open_backend(name: str, network: ir.Network, rule: str, topology: Topology,
-                 engine: str | None) -> TickBackend:
+                 engine: str | None, real: str = "double") -> TickBackend:
     """The backend called ``name`` for ``network`` under ``rule``; ``engine`` forces one of
-    its variants (None: it chooses by the network's size).  ValueError for a name or
-    engine that does not exist."""
+    its variants (None: it chooses by the network's size and the precision ``real``).
+    ValueError for a name or engine that does not exist or cannot compute in ``real``."""
     if name not in TICK_BACKENDS:
         raise ValueError(f"unknown backend `{name}` (expected one of {', '.join(TICK_BACKENDS)})")
-    check_engine(name, engine, rule)
+    check_engine(name, engine, rule, real)
     module_name, _, attribute = RULE_BACKENDS.get((name, rules.get(rule).name), TICK_BACKENDS[name]).partition(":")
     factory = getattr(importlib.import_module(module_name), attribute)
-    return factory(network, rule, topology, engine)
+    # a backend that runs double only (check_engine refused float for it) takes no ``real``
+    return factory(network, rule, topology, engine, **({} if real == "double" else {"real": real}))
 

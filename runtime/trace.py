@@ -100,10 +100,11 @@ def format_record(record: Mapping[str, Any]) -> str:
 
 
 def run_trace(network: ir.Network, records: Iterable[Mapping[str, Any]],
-              rule: str | None = None, engine: str | None = None) -> Iterator[dict[str, Any]]:
+              rule: str | None = None, engine: str | None = None, real: str | None = None) -> Iterator[dict[str, Any]]:
     """The Python backend: trace records of ``network`` run on ``records`` (input mappings),
-    by ``engine`` (``numpy`` or ``compiled``; None: by the network's size)."""
-    interpreter = Interpreter(network, rule, engine=engine)
+    by ``engine`` (``numpy`` or ``compiled``; None: by the network's size) in precision
+    ``real`` (None: double)."""
+    interpreter = Interpreter(network, rule, engine=engine, real=real)
     state = interpreter.initial_state()
     for inputs in records:
         yield trace_record(interpreter, interpreter.tick(state, inputs))

@@ -32,11 +32,8 @@ STRICT = ("-Wall", "-Wextra", "-Werror", "-pedantic")
 
 
 # GNU C at -O3: the mode in which GCC contracts a * b + c into fused multiply-adds unless
-# the source says otherwise.  GCC 12 at -O3 also warns that maes89's conflict_mutual[i]
-# could be written one past its end, for i up to a count it cannot see is bounded by the
-# array's length: that warning is off.
+# the source says otherwise; with -Werror, the generated code is warning-free there too.
 OPTIMIZED = ("-std=gnu11", "-O3")
-GCC_OPTIMIZED = (*OPTIMIZED, "-Wno-stringop-overflow")
 
 
 @dataclass(frozen=True)
@@ -49,7 +46,7 @@ class Target:
     cc: str
     machine: tuple[str, ...] = ()
     runner: tuple[str, ...] = ()
-    mode: tuple[str, ...] = GCC_OPTIMIZED
+    mode: tuple[str, ...] = OPTIMIZED
     bare_metal = False
 
     def missing(self) -> list[str]:
@@ -124,7 +121,7 @@ LINUX_TARGETS = (
 )
 HOST_TARGETS = (
     Target("gcc-native", "this machine, gcc -march=native", "gcc", ("-march=native",)),
-    Target("clang-native", "this machine, clang -march=native", "clang", ("-march=native",), mode=OPTIMIZED),
+    Target("clang-native", "this machine, clang -march=native", "clang", ("-march=native",)),
 )
 # Bare metal: Cortex-M4 with its single-precision FPU (doubles in software either way) and
 # Cortex-M3 without one, as QEMU's MPS2 boards AN386 and AN385 emulate them.
@@ -139,16 +136,17 @@ BARE_METAL_TARGETS = (
 
 @dataclass(frozen=True)
 class Case:
-    """One network in one dialect over one input file; ``prefix`` is its C name."""
+    """One network in one dialect and precision over one input file; ``prefix`` is its C name."""
 
     name: str
     network: ir.Network
     rule: str
     inputs: Path
+    real: str = "double"
 
     @property
     def prefix(self) -> str:
-        return f"{self.name}_{self.rule}"
+        return f"{self.name}_{self.rule}" + ("" if self.real == "double" else f"_{self.real}")
 
 
 def _dispatcher(prefixes: Sequence[str]) -> str:
@@ -203,7 +201,8 @@ def corpus_sources(cases: Sequence[Case], transform=lambda name, text: text, bar
         harness = None
         if bare_metal:
             harness = cortex_m.input_table(network, input_rows(network, _records(case.inputs)))
-        generated = codegen.generate(network, main=not bare_metal, plan=False, rule=case.rule, harness=harness)
+        generated = codegen.generate(network, main=not bare_metal, plan=False, rule=case.rule, harness=harness,
+                                     real=case.real)
         for name, text in generated.files.items():
             if name in ("main.c", "harness.c"):
                 role = "driver" if name == "main.c" else "harness"

@@ -28,14 +28,24 @@ from example_files import has_c_engine
 from test_conformance import CASES, CORPUS, load_case
 
 RULES = ("mkc", "maes89")
-CROSS_CASES = [Case(name, bndsl.load(CORPUS / name / "network.bn"), rule, CORPUS / name / "inputs.jsonl")
+NETWORKS = {name: bndsl.load(CORPUS / name / "network.bn") for name in CASES}
+CROSS_CASES = [Case(name, NETWORKS[name], rule, CORPUS / name / "inputs.jsonl")
                for name in CASES if has_c_engine(CORPUS / name / "network.bn") for rule in RULES]
 GUARANTEES = re.compile(r"/\* The arithmetic this file needs.*?#endif\n(?=#if INT_MAX)", re.S)
 
 
+FLOAT_CASES = [Case(name, NETWORKS[name], rule, CORPUS / name / "inputs.jsonl", "float")
+               for name, rule in (("khepera_recording", "mkc"), ("conflict_maes89", "maes89"), ("ieee", "mkc"))]
+"""A few cases in float (`--real float`): the Khepera recording, maes89's conflicts, and
+infinities and nan in the expressions."""
+FLOAT_TARGETS = (LINUX_TARGETS[2], *BARE_METAL_TARGETS)
+"""Big-endian s390x, and the Cortex-M4 whose FPU has single precision only (the target
+float is for) and the Cortex-M3 without an FPU (float in software)."""
+
+
 def interpreter_lines(case: Case) -> list[str]:
     _, inputs, _ = load_case(case.name)
-    return [format_record(record) for record in run_trace(case.network, inputs, case.rule)]
+    return [format_record(record) for record in run_trace(case.network, inputs, case.rule, real=case.real)]
 
 
 @pytest.fixture(scope="module")
@@ -68,6 +78,18 @@ def require(target: Target) -> None:
 def board_sources() -> dict[str, str]:
     """The corpus as Cortex-M harnesses, their inputs compiled in."""
     return corpus_sources(CROSS_CASES, bare_metal=True)
+
+
+@pytest.mark.parametrize("target", FLOAT_TARGETS, ids=lambda t: t.name)
+def test_float_cases_trace_the_interpreters_float_bytes(target: Target):
+    """`--real float` on a big-endian target and on both Cortex-M boards: the C float
+    arithmetic gives the numpy float32 engine's trace, byte for byte."""
+    require(target)
+    sources = corpus_sources(FLOAT_CASES, bare_metal=target.bare_metal)
+    traces = run_corpus(target, build_corpus(target, sources), FLOAT_CASES)
+    wrong = {case.prefix: diff for case in FLOAT_CASES
+             if (diff := first_difference(traces[case.prefix], interpreter_lines(case))) is not None}
+    assert not wrong, f"{target.name} ({target.description}): " + "; ".join(f"{p}: {d}" for p, d in wrong.items())
 
 
 @pytest.mark.parametrize("target", LINUX_TARGETS + HOST_TARGETS + BARE_METAL_TARGETS, ids=lambda t: t.name)

@@ -51,7 +51,6 @@ def _environment() -> jinja2.Environment:
     env.filters["comment"] = _comment
     env.filters["wrap"] = _wrap
     env.filters["at_least_one"] = lambda n: max(int(n), 1)
-    env.filters["ctype"] = lambda base: "int" if base == ir.BOOL else "double"
     return env
 
 
@@ -86,16 +85,19 @@ def _int_needed(ctx: Context) -> int:
 
 
 def generate(network: ir.Network, *, main: bool = False, plan: bool = True, rule: str | None = None,
-             harness: cortex_m.InputTable | None = None, engine: str | None = None) -> Generated:
+             harness: cortex_m.InputTable | None = None, engine: str | None = None,
+             real: str | None = None) -> Generated:
     """C sources for ``network``; ``main`` adds the `bnc step`-compatible driver,
     ``plan=False`` leaves the behavior search tree out even when the program has a plan,
     ``rule`` overrides the program's spreading dialect, ``harness`` adds the bare-metal
     Cortex-M harness over that input table with its start-up and linker script, ``engine``
-    forces the threshold loop (``general`` or ``unrolled``; None: by the network's size)."""
-    ctx = build_context(network, plan=plan, rule=rule, engine=engine)
+    forces the threshold loop (``general`` or ``unrolled``; None: by the network's size),
+    ``real`` the precision of `real` values (``double``, None, or ``float``: `bndsl.reals`)."""
+    ctx = build_context(network, plan=plan, rule=rule, engine=engine, real=real)
     env = _environment()
+    # ``real``: the C type of `real` values; ``lit``: the suffix a literal of that type takes
     values = {"ctx": ctx, "P": ctx.prefix, "PU": ctx.PREFIX, "guard": f"{ctx.PREFIX}_H",
-              "int_needed": _int_needed(ctx)}
+              "int_needed": _int_needed(ctx), "real": ctx.real_ctype, "lit": ctx.real_suffix}
     files = {
         f"{ctx.prefix}.h": env.get_template("network.h.j2").render(values),
         f"{ctx.prefix}.c": env.get_template("network.c.j2").render(values),

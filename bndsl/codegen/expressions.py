@@ -1,7 +1,7 @@
 """Typed IR expressions → C99 expressions.
 
 Every IR node becomes one fully parenthesized C expression, so C's precedence never
-matters.  ``real`` is ``double`` with IEEE-754 semantics, exactly as in the interpreter
+matters.  ``real`` is ``double`` (or ``float``) with IEEE-754 semantics, exactly as in the interpreter
 (``x / 0`` is ±inf or nan, comparisons with nan are false, ``!=`` true); ``bool`` is an
 ``int`` that is 0 or 1.  ``and``/``or`` become ``&&``/``||``: expressions have no side
 effects, so short-circuiting gives the values of evaluating both sides.
@@ -18,8 +18,8 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Callable, Iterator
 
-from bndsl import ir
-from bndsl.codegen.numbers import c_bool, c_double
+from bndsl import ir, reals
+from bndsl.codegen.numbers import c_bool, c_real
 
 
 TREE_LIMIT = 16
@@ -60,11 +60,14 @@ class ExpressionEmitter:
 
     ``input_member(i)`` is the C lvalue of input *i* (``in->ir``), ``sensor(i)`` the C
     expression of sensor *i*'s truth in the current tick, ``prefix`` the network's
-    identifier prefix used for the helpers' names."""
+    identifier prefix used for the helpers' names, ``real`` the precision of `real`
+    values (`bndsl.reals`: ``float`` gives float literals and ``fabsf``)."""
 
     def __init__(self, prefix: str, inputs: tuple[ir.Input, ...], input_member: Callable[[int], str],
-                 sensor: Callable[[int], str]) -> None:
+                 sensor: Callable[[int], str], real: str = reals.DOUBLE) -> None:
         self.prefix = prefix
+        self.real = real
+        self.ctype = reals.C_TYPES[real]
         self.inputs = inputs
         self.input_member = input_member
         self.sensor = sensor
@@ -84,7 +87,7 @@ class ExpressionEmitter:
         for func, arg in calls:
             first.setdefault((func, arg.index), arg)
         shared = [key for key in first if times[key] > 1]
-        reductions = [SharedReduction("int" if func in ("any", "all") else "double", f"reduced{n}",
+        reductions = [SharedReduction("int" if func in ("any", "all") else self.ctype, f"reduced{n}",
                                       self._array_call(func, first[(func, index)]))
                       for n, (func, index) in enumerate(shared)]
         self._shared = {key: r.local for key, r in zip(shared, reductions)}
@@ -97,9 +100,9 @@ class ExpressionEmitter:
         return getattr(self, f"visit_{type(expr).__name__}")(expr)
 
     def emit_real(self, expr: ir.Expr) -> str:
-        """``expr`` as a double (a bool counts as 1.0 or 0.0)."""
+        """``expr`` as a real (a bool counts as 1.0 or 0.0)."""
         text = self.emit(expr)
-        return f"((double){text})" if expr.type.base == ir.BOOL else text
+        return f"(({self.ctype}){text})" if expr.type.base == ir.BOOL else text
 
     def _helper(self, name: str) -> str:
         self.helpers.add(name)
@@ -110,7 +113,7 @@ class ExpressionEmitter:
     def visit_Const(self, expr: ir.Const) -> str:
         if expr.type.base == ir.BOOL:
             return c_bool(bool(expr.value))
-        return c_double(float(expr.value))
+        return c_real(float(expr.value), self.real)
 
     def visit_InputRef(self, expr: ir.InputRef) -> str:
         if expr.type.is_array:
@@ -158,7 +161,7 @@ class ExpressionEmitter:
     def visit_Call(self, expr: ir.Call) -> str:
         func, args = expr.func, expr.args
         if func == "abs":
-            return f"fabs({self.emit_real(args[0])})"
+            return f"{'fabs' if self.real == reals.DOUBLE else 'fabsf'}({self.emit_real(args[0])})"
         if len(args) == 1 and args[0].type.is_array:
             return self._array_call(func, args[0])
         if func in ("min", "max"):
@@ -167,7 +170,7 @@ class ExpressionEmitter:
                 text = f"{self._helper(func + '2')}({text}, {self.emit_real(arg)})"
             return text
         if func == "sum":
-            return "(0.0 + " + " + ".join(self.emit_real(a) for a in args) + ")"
+            return f"({c_real(0.0, self.real)} + " + " + ".join(self.emit_real(a) for a in args) + ")"
         if func in ("any", "all"):
             joiner = " || " if func == "any" else " && "
             return "(" + joiner.join(self.emit(a) for a in args) + ")"

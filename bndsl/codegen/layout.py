@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 CTYPES = {
     "double": ctypes.c_double,
+    "float": ctypes.c_float,
     "int": ctypes.c_int,
     "long": ctypes.c_long,
     "unsigned char": ctypes.c_ubyte,

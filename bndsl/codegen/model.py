@@ -15,12 +15,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from bndsl import ir, linkplan, rules
+from bndsl import ir, linkplan, reals, rules
 from bndsl.codegen import tables as tbl
 from bndsl.codegen.expressions import ExpressionEmitter, SharedReduction
 from bndsl.codegen.layout import Field, Table, index_ctype, struct_size
 from bndsl.codegen.names import Namer, c_prefix, c_string, json_key, member_names, sanitize
-from bndsl.codegen.numbers import c_bool, c_double
+from bndsl.codegen.numbers import c_bool, c_real
 from bndsl.codegen.plan import PlanContext, build_plan
 from bndsl.linkplan import LinkPlan
 from bndsl.rules import Rule
@@ -151,6 +151,17 @@ class Context:
     """Every weight of the rule's tables is finite (`_weight_facts`)."""
     plan: PlanContext | None = None
     permanent_goals: tuple[int, ...] = ()
+    real: str = reals.DOUBLE
+    """The precision of `real` values (`bndsl.reals`): their C type is `real_ctype`."""
+
+    @property
+    def real_ctype(self) -> str:
+        return reals.C_TYPES[self.real]
+
+    @property
+    def real_suffix(self) -> str:
+        """The suffix of a literal of the real type (``f`` for float)."""
+        return reals.C_SUFFIXES[self.real]
 
     @property
     def engine(self) -> str:
@@ -201,44 +212,45 @@ LOCAL_SENSORS = 256
 stack: at most this many bytes) and copy them into the state once."""
 
 
-def _weight_facts(rule: Rule, links: LinkPlan, params: ir.Params) -> tuple[bool, bool]:
+def _weight_facts(rule: Rule, links: LinkPlan, params: ir.Params, real: str) -> tuple[bool, bool]:
     """Whether every weight of a rule with tables is finite, and whether every link weight
     is finite and positive (then a sum of such weights over a nonempty set is positive, so
     a link is listed exactly when one of its sensors counts).  Decided from the numbers;
     a rule whose weights are its parameters prints no table and needs neither."""
     if rule.pair_weight == "once":
         return True, True
-    w = rule.weights(links, params)
+    w = rule.weights_in(links, params, real)
     link_weights = w.backward + w.forward + w.conflict
     finite = all(math.isfinite(v) for v in w.pre + w.add_goal + w.del_goal + link_weights)
     return finite, all(0.0 < v < math.inf for v in link_weights)
 
 
-def _ctype(base: str) -> str:
-    return "int" if base == ir.BOOL else "double"
+def _ctype(base: str, real: str) -> str:
+    return "int" if base == ir.BOOL else reals.C_TYPES[real]
 
 
 def _state_fields(rule: Rule, nb: int, ns: int, ng: int, n_enable: int, n_conflict: int,
-                  pair_type: str, permanent: bool) -> list[Field]:
+                  pair_type: str, permanent: bool, real: str) -> list[Field]:
     """The members of `NAME_state`, in order (the header prints them, the report sizes them)."""
+    R = reals.C_TYPES[real]
     state_fields = [
-        Field("double", "activation", nb, "a: after the last round, or after the commit's reset"),
-        Field("double", "committed_activation", None, "the committed behavior's activation before its reset"),
-        Field("double", "theta", None, "the threshold the next tick starts from"),
-        Field("double", "theta_compared", None, "the threshold the last round was compared with"),
-        Field("double", "theta_after", None, "the threshold after the last spread's loop"),
-        Field("double", "goal", ng, "goal activations of the last perception"),
-        *([Field("double", "want", ng, "the goals' drive: goal, or 1 for a permanent goal")] if permanent else []),
-        Field("double", "drive", nb, "delta1 + delta2 of this tick"),
-        Field("double", "internal", nb, "scratch: delta3 of the round being computed"),
+        Field(R, "activation", nb, "a: after the last round, or after the commit's reset"),
+        Field(R, "committed_activation", None, "the committed behavior's activation before its reset"),
+        Field(R, "theta", None, "the threshold the next tick starts from"),
+        Field(R, "theta_compared", None, "the threshold the last round was compared with"),
+        Field(R, "theta_after", None, "the threshold after the last spread's loop"),
+        Field(R, "goal", ng, "goal activations of the last perception"),
+        *([Field(R, "want", ng, "the goals' drive: goal, or 1 for a permanent goal")] if permanent else []),
+        Field(R, "drive", nb, "delta1 + delta2 of this tick"),
+        Field(R, "internal", nb, "scratch: delta3 of the round being computed"),
     ]
     if rule.conflict == "stronger_takes":
-        state_fields.append(Field("double", "inhibition", nb, "scratch: activation taken by conflictors"))
+        state_fields.append(Field(R, "inhibition", nb, "scratch: activation taken by conflictors"))
     if rule.pair_weight == "per_sensor":
         state_fields += [
-            Field("double", "backward_weight", n_enable, "per enabling pair: its backward link's weight this tick"),
-            Field("double", "forward_weight", n_enable, "per enabling pair: its forward link's weight this tick"),
-            Field("double", "take_weight", n_conflict, "per conflicting pair: its conflictor link's weight this tick"),
+            Field(R, "backward_weight", n_enable, "per enabling pair: its backward link's weight this tick"),
+            Field(R, "forward_weight", n_enable, "per enabling pair: its forward link's weight this tick"),
+            Field(R, "take_weight", n_conflict, "per conflicting pair: its conflictor link's weight this tick"),
         ]
     state_fields += [
         Field("long", "tick", None, "ticks committed since init"),
@@ -267,7 +279,7 @@ def _state_fields(rule: Rule, nb: int, ns: int, ng: int, n_enable: int, n_confli
     return state_fields
 
 
-def drive_rows(plan: LinkPlan, prefix: str) -> DriveRows:
+def drive_rows(plan: LinkPlan, prefix: str, real: str = reals.DOUBLE) -> DriveRows:
     """What the written-out drive of a small network (`drive_unrolled.c.j2`) spells out:
     per behavior its preconditions (deduplicated, in index order, as the semantics count
     them) and its delta2, the sum from 0.0 of gamma * G over added goals, then -delta * G
@@ -276,7 +288,7 @@ def drive_rows(plan: LinkPlan, prefix: str) -> DriveRows:
     PU = prefix.upper()
     behaviors = []
     for k in range(plan.n_behaviors):
-        text = "0.0"
+        text = c_real(0.0, real)
         for term in ([f"{PU}_GAMMA * g[{j}]" for j in plan.add_goals[k]]
                      + [f"(-{PU}_DELTA) * g[{j}]" for j in plan.del_goals[k]]):   # g: the goals' want
             text = f"({text} + {term})"
@@ -293,10 +305,12 @@ ENGINES = ("general", "unrolled")
 
 
 def build_context(network: ir.Network, plan: bool = True, rule: str | None = None,
-                  engine: str | None = None) -> Context:
+                  engine: str | None = None, real: str | None = None) -> Context:
     """Everything the templates need for ``network`` (``plan=False`` leaves the tree out;
     ``rule`` overrides the program's spreading dialect, as `bnc step --rule` does;
-    ``engine`` forces one of `ENGINES`, None chooses by the network's size)."""
+    ``engine`` forces one of `ENGINES`, None chooses by the network's size; ``real`` is
+    the precision of `real` values, `bndsl.reals`, None for double)."""
+    real = reals.check(real)
     spec = rules.get(rule or network.params.rule)
     rule = spec.name
     if engine not in (None, *ENGINES):
@@ -322,16 +336,16 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     input_names = [i.name for i in network.inputs]
     members = member_names(input_names)
     inputs = [InputItem(i, inp.name, members[i], json_key(inp.name), c_string(inp.name),
-                        base=inp.type.base, size=inp.type.size, ctype=_ctype(inp.type.base))
+                        base=inp.type.base, size=inp.type.size, ctype=_ctype(inp.type.base, real))
               for i, inp in enumerate(network.inputs)]
     out_members = member_names([o.name for o in network.outputs])
     outputs = [OutputItem(i, o.name, out_members[i], json_key(o.name), c_string(o.name),
-                          base=o.type.base, ctype=_ctype(o.type.base),
-                          default=c_bool(bool(o.default)) if o.type.base == ir.BOOL else c_double(float(o.default)))
+                          base=o.type.base, ctype=_ctype(o.type.base, real),
+                          default=c_bool(bool(o.default)) if o.type.base == ir.BOOL else c_real(o.default, real))
                for i, o in enumerate(network.outputs)]
 
     emitter = ExpressionEmitter(prefix, network.inputs, lambda i: f"in->{inputs[i].ident}",
-                                lambda i: f"sensor[{sensors[i].ident}]")
+                                lambda i: f"sensor[{sensors[i].ident}]", real)
     order = list(network.sensor_order)
     shared = emitter.share([network.sensors[i].expr for i in order] + [g.expr for g in network.goals if g.expr is not None])
     sensor_code = [Computed(i, sensors[i].ident, emitter.emit(network.sensors[i].expr)) for i in order]
@@ -341,7 +355,8 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
             emitter.helpers.add("clip01")
             goal_code.append(Computed(j, goals[j].ident, f"{prefix}_clip01({emitter.emit_real(g.expr)})"))
         else:
-            goal_code.append(Computed(j, goals[j].ident, f"(sensor[{sensors[g.sensor].ident}] ? 0.0 : 1.0)"))
+            goal_code.append(Computed(j, goals[j].ident, f"(sensor[{sensors[g.sensor].ident}] ? "
+                                                         f"{c_real(0.0, real)} : {c_real(1.0, real)})"))
     emitter.stop_sharing()
     actions = []
     for b in network.behaviors:
@@ -351,25 +366,26 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
 
     p = network.params
     params = Params(
-        phi=c_double(p.phi), gamma=c_double(p.gamma), delta=c_double(p.delta),
-        theta=c_double(p.theta), pi=c_double(p.pi), theta_decay=c_double(p.theta_decay),
+        phi=c_real(p.phi, real), gamma=c_real(p.gamma, real), delta=c_real(p.delta, real),
+        theta=c_real(p.theta, real), pi=c_real(p.pi, real), theta_decay=c_real(p.theta_decay, real),
         max_rounds=str(int(p.max_rounds)), reset_theta=c_bool(p.reset_theta),
         reset_winner=c_bool(p.reset_winner),
     )
     nb, ns, ng = len(behaviors), len(sensors), len(goals)
     n_enable, n_conflict = len(links.enabling), len(links.conflicting)
     pair_type = index_ctype(max(n_enable, n_conflict, 1))
-    state_fields = _state_fields(spec, nb, ns, ng, n_enable, n_conflict, pair_type, bool(links.permanent_goals))
+    state_fields = _state_fields(spec, nb, ns, ng, n_enable, n_conflict, pair_type, bool(links.permanent_goals),
+                                 real)
     unrolled = engine == "unrolled" or (engine is None and spec.written_out and nb <= UNROLL_BEHAVIORS
                                         and n_enable + n_conflict <= UNROLL_PAIRS)
     tables = tbl.written_out_tables(links, prefix) if unrolled else (
-        tbl.spreading_tables(links, prefix) + tbl.weight_tables(links, spec, p, prefix))
+        tbl.spreading_tables(links, prefix) + tbl.weight_tables(links, spec, p, prefix, real))
     input_fields = [Field(i.ctype, i.ident, i.size, f"input `{i.name}`") for i in inputs]
     output_fields = [Field(o.ctype, o.ident, None, f"output `{o.name}`") for o in outputs]
     init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
 
     plan_context = build_plan(network, links, prefix, emitter) if plan else None
-    finite_weights, positive_weights = _weight_facts(spec, links, p)
+    finite_weights, positive_weights = _weight_facts(spec, links, p, real)
     return Context(prefix=prefix, PREFIX=PREFIX, network=network, source=network.source,
                    behaviors=behaviors, sensors=sensors, goals=goals, inputs=inputs, outputs=outputs,
                    state_sensors=state_sensors, sensor_code=sensor_code, goal_code=goal_code,
@@ -380,9 +396,9 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    behavior_type=index_ctype(max(nb - 1, 0)), pair_type=pair_type,
                    unrolled=unrolled, local_perception=ns <= LOCAL_SENSORS,
                    shared_reductions=shared, trees=emitter.trees,
-                   drive_rows=drive_rows(links, prefix) if unrolled else None,
+                   drive_rows=drive_rows(links, prefix, real) if unrolled else None,
                    enable_multi=tbl.has_several(links.enabling), conflict_multi=tbl.has_several(links.conflicting),
                    n_goal_behaviors=len(links.goal_behaviors),
                    add_goals=any(links.add_goals), del_goals=any(links.del_goals),
                    positive_weights=positive_weights, finite_weights=finite_weights,
-                   permanent_goals=links.permanent_goals)
+                   permanent_goals=links.permanent_goals, real=real)

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import math
 
+from bndsl import reals
+
 
 def c_double(value: float) -> str:
     """A C expression of type double equal to ``value`` bit for bit (sign of zero included)."""
@@ -23,6 +25,19 @@ def c_double(value: float) -> str:
     if "e" not in text and "." not in text:  # repr always has one of them; belt and braces
         text += ".0"
     return f"({text})" if text.startswith("-") else text
+
+
+def c_real(value: float, real: str = reals.DOUBLE) -> str:
+    """A C expression of the `real` type of precision ``real`` (`bndsl.reals`) equal to
+    ``value`` rounded to that precision: for float, the ``repr`` of the rounded value
+    (widened to double, so exact) with the ``f`` suffix, and ``HUGE_VALF`` for infinity."""
+    if real == reals.DOUBLE:
+        return c_double(value)
+    value = reals.to_float32(float(value))
+    if math.isinf(value):
+        return "HUGE_VALF" if value > 0 else "(-HUGE_VALF)"
+    text = c_double(value)
+    return text if text == "NAN" else text.replace(")", "f)") if text.startswith("(") else text + "f"
 
 
 def c_bool(value: bool) -> str:

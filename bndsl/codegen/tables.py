@@ -9,9 +9,9 @@ are *active* depends on their sensors' truth in a tick, which the generated code
 
 from __future__ import annotations
 
-from bndsl import ir, linkplan
+from bndsl import ir, linkplan, reals
 from bndsl.codegen.layout import Table, index_ctype
-from bndsl.codegen.numbers import c_double
+from bndsl.codegen.numbers import c_real
 from bndsl.linkplan import LinkPlan, Pair
 from bndsl.rules import Rule
 
@@ -61,8 +61,9 @@ def has_several(found: tuple[Pair, ...]) -> bool:
     return any(len(p.shared) > 1 for p in found)
 
 
-def doubles(prefix: str, name: str, values, comment: str) -> Table:
-    return Table("double", f"{prefix}_{name}", tuple(c_double(v) for v in values), comment)
+def reals_table(prefix: str, name: str, values, comment: str, real: str = reals.DOUBLE) -> Table:
+    """A table of `real` values in precision ``real`` (`bndsl.reals`)."""
+    return Table(reals.C_TYPES[real], f"{prefix}_{name}", tuple(c_real(v, real) for v in values), comment)
 
 
 def written_out_tables(plan: LinkPlan, prefix: str) -> list[Table]:
@@ -90,32 +91,37 @@ def spreading_tables(plan: LinkPlan, prefix: str) -> list[Table]:
     ]
 
 
-def weight_tables(plan: LinkPlan, rule: Rule, params: ir.Params, prefix: str) -> list[Table]:
+def weight_tables(plan: LinkPlan, rule: Rule, params: ir.Params, prefix: str,
+                  real: str = reals.DOUBLE) -> list[Table]:
     """The rule's weights for a rule whose link weights differ per entry (``per_sensor``):
     per precondition, per goal entry, and per pair the first step of its weight's sum
     (``0.0 + w``, in the same IEEE arithmetic as the interpreter), with the per-sensor
     weights only where some pair shares several sensors.  A rule whose weights are its
-    parameters (``once``) prints them as macros instead, and gets no table."""
+    parameters (``once``) prints them as macros instead, and gets no table.  The weights
+    are computed in precision ``real``, as the interpreter computes them."""
     if rule.pair_weight == "once":
         return []
-    w = rule.weights(plan, params)
+    w = rule.weights_in(plan, params, real)
+
+    def table(prefix: str, name: str, values, comment: str) -> Table:
+        return reals_table(prefix, name, values, comment, real)
     enable_first, conflict_first = linkplan.first_entries(plan.enabling), linkplan.first_entries(plan.conflicting)
     per_sensor = []
     if has_several(plan.enabling):
-        per_sensor += [doubles(prefix, "enable_backward_weight", w.backward, "backward weight per shared sensor"),
-                       doubles(prefix, "enable_forward_weight", w.forward, "forward weight per shared sensor")]
+        per_sensor += [table(prefix, "enable_backward_weight", w.backward, "backward weight per shared sensor"),
+                       table(prefix, "enable_forward_weight", w.forward, "forward weight per shared sensor")]
     if has_several(plan.conflicting):
-        per_sensor.append(doubles(prefix, "conflict_weight", w.conflict, "conflictor weight per shared sensor"))
+        per_sensor.append(table(prefix, "conflict_weight", w.conflict, "conflictor weight per shared sensor"))
     n_conflict = len(plan.conflicting)
     return [
-        doubles(prefix, "pre_weight", w.pre, "weight of a true precondition"),
-        *([doubles(prefix, "add_goal_weight", w.add_goal, "weight per added goal")] if w.add_goal else []),
-        *([doubles(prefix, "del_goal_weight", w.del_goal, "weight per deleted goal")] if w.del_goal else []),
-        doubles(prefix, "enable_backward_first", [0.0 + w.backward[i] for i in enable_first],
+        table(prefix, "pre_weight", w.pre, "weight of a true precondition"),
+        *([table(prefix, "add_goal_weight", w.add_goal, "weight per added goal")] if w.add_goal else []),
+        *([table(prefix, "del_goal_weight", w.del_goal, "weight per deleted goal")] if w.del_goal else []),
+        table(prefix, "enable_backward_first", [0.0 + w.backward[i] for i in enable_first],
                 "per enabling pair: 0.0 + its first shared sensor's backward weight"),
-        doubles(prefix, "enable_forward_first", [0.0 + w.forward[i] for i in enable_first],
+        table(prefix, "enable_forward_first", [0.0 + w.forward[i] for i in enable_first],
                 "per enabling pair: 0.0 + its first shared sensor's forward weight"),
-        doubles(prefix, "conflict_take_first", [0.0 + w.conflict[i] for i in conflict_first],
+        table(prefix, "conflict_take_first", [0.0 + w.conflict[i] for i in conflict_first],
                 "per conflicting pair: 0.0 + its first shared sensor's weight"),
         *per_sensor,
         Table(index_ctype(n_conflict), f"{prefix}_conflict_reverse",

@@ -10,16 +10,23 @@ deleter has, and only the stronger of two mutual conflictors takes.
 
 from __future__ import annotations
 
+from typing import Callable
+
 from bndsl import ir
-from bndsl.expressions import ieee_divide as div
+from bndsl.expressions import ieee_divide
 from bndsl.linkplan import LinkPlan
 from bndsl.rules.rule import Rule, Weights
 
 
-def weights(plan: LinkPlan, params: ir.Params) -> Weights:
+def weights(plan: LinkPlan, params: ir.Params, rounded: Callable[[float], float] = float) -> Weights:
     """Maes's divisors folded into one weight per entry, each a chain of IEEE divisions
-    in the order written above, so every engine uses the same bits."""
-    phi, gamma, delta = float(params.phi), float(params.gamma), float(params.delta)
+    in the order written above, so every engine uses the same bits; ``rounded`` rounds
+    the parameters and every quotient to the precision the network runs in (`bndsl.reals`)."""
+    phi, gamma, delta = rounded(params.phi), rounded(params.gamma), rounded(params.delta)
+
+    def div(a: float, b: float) -> float:
+        return rounded(ieee_divide(a, b))
+
     ratio, loss_ratio = div(phi, gamma), div(delta, gamma)
     return Weights(
         pre=tuple(div(div(phi, plan.needers[s]), plan.pre_size[k]) for k, row in enumerate(plan.pre) for s in row),

@@ -7,22 +7,26 @@ whatever the number of shared sensors: predecessor 1, successor φ/γ, conflicto
 
 from __future__ import annotations
 
+from typing import Callable
+
 from bndsl import ir
 from bndsl.expressions import ieee_divide
 from bndsl.linkplan import LinkPlan, pair_entries
 from bndsl.rules.rule import Rule, Weights
 
 
-def weights(plan: LinkPlan, params: ir.Params) -> Weights:
-    phi, gamma, delta = float(params.phi), float(params.gamma), float(params.delta)
+def weights(plan: LinkPlan, params: ir.Params, rounded: Callable[[float], float] = float) -> Weights:
+    """The weights of the paper's rule, the parameters and φ/γ, δ/γ rounded by ``rounded``
+    to the precision the network runs in (`bndsl.reals`)."""
+    phi, gamma, delta = rounded(params.phi), rounded(params.gamma), rounded(params.delta)
     n_enable = len(pair_entries(plan.enabling)[0])
     return Weights(
         pre=tuple(phi for row in plan.pre for _ in row),
         add_goal=tuple(gamma for row in plan.add_goals for _ in row),
         del_goal=tuple(delta for row in plan.del_goals for _ in row),
         backward=(1.0,) * n_enable,
-        forward=(ieee_divide(phi, gamma),) * n_enable,
-        conflict=(ieee_divide(delta, gamma),) * len(pair_entries(plan.conflicting)[0]),
+        forward=(rounded(ieee_divide(phi, gamma)),) * n_enable,
+        conflict=(rounded(ieee_divide(delta, gamma)),) * len(pair_entries(plan.conflicting)[0]),
     )
 
 

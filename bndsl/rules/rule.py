@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from bndsl import ir
+from bndsl import ir, reals
 from bndsl.linkplan import LinkPlan
 
 
@@ -48,6 +48,7 @@ class Rule:
     gains) or ``"achieved"`` (Δ2 = (Σ gains) − (Σ weight · (1 − G)): protected goals).
     ``c_template``: the template holding the rule's C drive and Δ3.
     ``written_out``: small networks may get the C drive and loop written out.
+    ``weights`` may take ``rounded=`` (a rounding to float, `bndsl.reals`) to run in float.
     """
 
     name: str
@@ -61,3 +62,10 @@ class Rule:
     written_out: bool = False
     engine: str = "threshold"
     """The tick it runs: the threshold loop of spec/semantics.md section 2."""
+
+    def weights_in(self, plan: LinkPlan, params: ir.Params, real: str) -> Weights:
+        """The weights in precision ``real`` (`bndsl.reals`): a rule's ``weights`` takes a
+        ``rounded`` function for float and computes every quotient in that precision."""
+        if real == reals.DOUBLE:
+            return self.weights(plan, params)
+        return self.weights(plan, params, rounded=reals.rounding(real))

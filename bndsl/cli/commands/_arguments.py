@@ -117,6 +117,15 @@ def add_backend_option(parser: argparse.ArgumentParser) -> None:
                         help="py: the Python interpreter (default); c: the network compiled to C")
 
 
+def add_real_option(parser: argparse.ArgumentParser) -> None:
+    """``--real``: the precision of the network's real values (`bndsl.reals`)."""
+    from bndsl.reals import DOUBLE, REALS
+
+    parser.add_argument("--real", choices=REALS, default=DOUBLE,
+                        help="precision of every real value: double (default) or float, IEEE single "
+                             "precision as on FPUs without double (the py backend runs it on engine numpy)")
+
+
 def add_layout_option(parser: argparse.ArgumentParser) -> None:
     """``--layout``, the same in every world command (``-W`` comes with ``--world``)."""
     parser.add_argument("--layout", help="the world's layout (shorthand for -W layout=LAYOUT), e.g. khepera's "

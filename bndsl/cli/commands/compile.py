@@ -1,4 +1,4 @@
-"""`bnc compile FILE -o DIR [--main] [--no-plan] [--rule R] [--report] [--target T]`: C99.
+"""`bnc compile FILE -o DIR [--main] [--no-plan] [--rule R] [--report] [--target T] [--real R]`: C99.
 
 Writes ``DIR/NAME.h`` and ``DIR/NAME.c`` (and with ``--main`` ``DIR/main.c``, a driver
 printing the trace lines of `bnc step`); `spec/c_backend.md` documents the generated API.
@@ -13,7 +13,7 @@ import argparse
 import sys
 
 from bndsl import codegen, rules
-from bndsl.cli.commands._arguments import output_directory
+from bndsl.cli.commands._arguments import add_real_option, output_directory
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.codegen import cortex_m
 from bndsl.codegen.report import render
@@ -35,6 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                              "a bare-metal program printing the trace through semihosting")
     parser.add_argument("--inputs", metavar="IN.jsonl",
                         help="with --target cortex-m: the records the harness runs (default: one tick of zeros)")
+    add_real_option(parser)
     parser.set_defaults(func=run)
 
 
@@ -58,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     if args.target == "cortex-m":
         harness = _harness_table(network, args.inputs)
     generated = codegen.generate(network, main=args.main, plan=not args.no_plan, rule=args.rule,
-                                 harness=harness)
+                                 harness=harness, real=args.real)
     if args.output is not None:
         try:
             written = generated.write(args.output)

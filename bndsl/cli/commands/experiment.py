@@ -19,7 +19,8 @@ from pathlib import Path
 
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
-from bndsl.cli.commands._arguments import add_layout_option, add_out_option, add_seed_option, positive
+from bndsl.cli.commands._arguments import (add_layout_option, add_out_option, add_real_option, add_seed_option,
+                                           positive)
 from bndsl.cli.commands._world import add_world_arguments, open_world
 
 
@@ -48,6 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--versus", metavar="FILE2",
                         help="compare FILE with a second program for the same world instead, both without "
                              "planning (selections, ticks, collisions; runtime/experiment_versus.py)")
+    add_real_option(parser)
     add_execution_options(parser)
     parser.set_defaults(func=run)
 
@@ -115,7 +117,7 @@ def _experiment(args: argparse.Namespace, network, options: dict[str, str], unti
     try:
         with open_executor_from_args(args, requires=("bndsl.runtime.experiment", world_module(args.world))) as executor:
             result = run_experiment(network, trials=args.trials, seed=args.seed, executor=executor, world=args.world,
-                                    max_ticks=max_ticks, world_options=options, until=until,
+                                    max_ticks=max_ticks, world_options=options, until=until, real=args.real,
                                     progress=(lambda _trial: progress.update(1)) if progress else None)
     finally:
         if progress is not None:

@@ -24,8 +24,8 @@ import sys
 
 from bndsl import ir
 from bndsl.cli.errors import InputError, UsageError
-from bndsl.cli.commands._arguments import (add_backend_option, add_layout_option, add_seed_option, output_file,
-                                           positive, setting)
+from bndsl.cli.commands._arguments import (add_backend_option, add_layout_option, add_real_option, add_seed_option,
+                                           output_file, positive, setting)
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
 from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options, world_failed
 from bndsl.settings import PLAN
@@ -61,6 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--timing", action="store_true",
                         help="add `timing` (wall-clock ms per planning decision) to the --json summary")
     add_backend_option(parser)
+    add_real_option(parser)
     add_plan_overrides(parser)
     add_layout_option(parser)
     parser.set_defaults(func=run)
@@ -117,14 +118,17 @@ def world_options(args: argparse.Namespace) -> dict[str, str]:
     return options
 
 
-def make_interpreter(network: ir.Network, backend: str):
+def make_interpreter(network: ir.Network, backend: str, real: str | None = None):
     """The interpreter of ``backend``: ``py``, or ``c`` (its ticks and `do` blocks computed
     by the compiled network, `runtime.c_backend.CBackend`), so runs, planning included,
     drive either."""
     from bndsl.runtime.interpreter import Interpreter
 
     if backend == "py":
-        return Interpreter(network)
+        try:
+            return Interpreter(network, real=real)
+        except ValueError as exc:    # a rule that runs in double only (ebn) under --real float
+            raise UsageError(str(exc)) from None
     try:
         from bndsl.runtime import c_backend
     except ImportError as exc:
@@ -132,8 +136,8 @@ def make_interpreter(network: ir.Network, backend: str):
     if not c_backend.available():
         raise InputError(f"backend `{backend}` is not available: {c_backend.unavailable_reason()}")
     try:
-        return Interpreter(network, backend="c")
-    except ValueError as exc:        # no engine of this backend for the network's rule (ebn)
+        return Interpreter(network, backend="c", real=real)
+    except ValueError as exc:        # no engine of this backend for the network's rule (ebn), or its precision
         raise UsageError(str(exc)) from None
     except (RuntimeError, OSError) as exc:
         raise InputError(f"backend `{backend}`: {exc}") from None
@@ -154,7 +158,7 @@ def run(args: argparse.Namespace) -> int:
     from bndsl.runtime.runner import WorldFailure, run as run_network
     from bndsl.runtime.worlds import WorldError
 
-    interpreter = make_interpreter(network, args.backend)
+    interpreter = make_interpreter(network, args.backend, args.real)
     plan = plan_settings(network, args)
     trace, live = _trace(args, network, interpreter, world, plan)
     progress = _progress(args.max_ticks)
@@ -274,7 +278,8 @@ def _trace(args, network, interpreter, world, plan):
         sinks.append(live)
         print(f"viewer: {live.url}", file=sys.stderr, flush=True)
     run = run_settings(args.world, args.seed, plan if args.plan else None, args.max_ticks, args.until,
-                       world_options(args), backend=args.backend, rule=getattr(interpreter, "rule", None))
+                       world_options(args), backend=args.backend, rule=getattr(interpreter, "rule", None),
+                       **({"real": args.real} if args.real != "double" else {}))
     trace = RunTrace(_Tee(sinks, files), network, interpreter, world, args.world, command="run", run=run,
                      terms=args.terms, plan=plan if args.plan else None)
     return trace, live

@@ -1,4 +1,4 @@
-"""`bnc step FILE --inputs IN.jsonl [--rule mkc|maes89] [--pretty] [--backend py|c]`.
+"""`bnc step FILE --inputs IN.jsonl [--rule mkc|maes89] [--pretty] [--backend py|c] [--real double|float]`.
 
 Runs a network tick by tick on recorded inputs and prints the trace
 (`spec/trace.schema.json`): one JSON line per tick, or with ``--pretty`` a table for
@@ -20,7 +20,7 @@ from typing import Any, Iterator
 from bndsl import rules
 from bndsl.runtime.backends import ENGINE_NAMES
 from bndsl.frontend import check_file
-from bndsl.cli.commands._arguments import add_backend_option
+from bndsl.cli.commands._arguments import add_backend_option, add_real_option
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.diagnostics import render_all
 
@@ -37,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--engine", choices=ENGINE_NAMES,
                         help="force one engine variant of the backend: numpy or compiled (py), general or "
                              "unrolled (c); default: chosen by the network's size")
+    add_real_option(parser)
     parser.set_defaults(func=run)
 
 
@@ -53,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         runner = backend(args.backend)
         rules.check_override(network.params.rule, args.rule)
-        check_engine(args.backend, args.engine, args.rule or network.params.rule)
+        check_engine(args.backend, args.engine, args.rule or network.params.rule, args.real)
     except (BackendUnavailable, ValueError) as exc:
         raise UsageError(str(exc)) from None
     interpreter = Interpreter(network, args.rule)
@@ -61,14 +62,15 @@ def run(args: argparse.Namespace) -> int:
     with tempfile.TemporaryFile("w+", encoding="utf-8") as trace:
         if args.pretty:
             sink = PrettySink(trace, interpreter)
-            for record in runner(network, records, args.rule, args.engine):
+            for record in runner(network, records, args.rule, args.engine, real=args.real):
                 sink.write(record)
             sink.flush()
         else:             # the lines as the backend writes them: the C driver's are not reparsed
             # after the header, with no backend in it: every backend prints the same bytes
-            header = header_record(network, "step", {"inputs": args.inputs, "rule": interpreter.rule})
+            header = header_record(network, "step", {"inputs": args.inputs, "rule": interpreter.rule,
+                                                     **({"real": args.real} if args.real != "double" else {})})
             trace.write(format_record(header) + "\n")
-            for line in trace_lines(args.backend)(network, records, args.rule, args.engine):
+            for line in trace_lines(args.backend)(network, records, args.rule, args.engine, real=args.real):
                 trace.write(line + "\n")
         trace.seek(0)
         shutil.copyfileobj(trace, sys.stdout, 1 << 16)
