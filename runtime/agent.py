@@ -39,16 +39,17 @@ class AgentStep:
 
 class Agent:
     """A behavior network with its state: ``Agent(path_or_network, rule=None, engine=None,
-    backend="py")`` (``backend="c"`` runs its ticks in the compiled network)."""
+    backend="py", real=None)`` (``backend="c"`` runs its ticks in the compiled network;
+    ``real="float"`` in single precision, `bndsl.reals`)."""
 
     def __init__(self, network: ir.Network | str | Path, rule: str | None = None, engine: str | None = None,
-                 backend: str = "py"):
+                 backend: str = "py", real: str | None = None):
         if not isinstance(network, ir.Network):
             from bndsl import frontend
 
             network = frontend.load(network)
         self.network = network
-        self.interpreter = Interpreter(network, rule, engine=engine, backend=backend)
+        self.interpreter = Interpreter(network, rule, engine=engine, backend=backend, real=real)
         self.state: State = self.interpreter.initial_state()
 
     @classmethod

@@ -117,3 +117,13 @@ def test_bnc_compile_real_float_writes_float_c(tmp_path):
     source = (tmp_path / "khepera.c").read_text()
     assert "typedef float khepera_real;" in header and "float left;" in header
     assert "1e-9f * best" in source and "#define KHEPERA_PHI 20.0f" in source
+
+
+def test_the_agent_runs_in_float():
+    from bndsl import Agent
+
+    agent = Agent("spec/conformance/chain/network.bn", real="float")
+    assert agent.interpreter.real == "float" and agent.state.activation.dtype.name == "float32"
+    network, inputs, _ = load_case("chain")
+    selected = [agent.step(record).selected for record in inputs]
+    assert selected == [json.loads(line)["selected"] for line in python_lines(network, inputs)]
