@@ -643,3 +643,14 @@ def test_a_driver_built_before_is_found_without_generating_its_c(monkeypatch):
     assert c_backend.executable(network) == built
     with pytest.raises(AssertionError, match="generated again"):
         c_backend.executable(dataclasses.replace(network, name="echo_other"))
+
+
+def test_a_reduction_several_sensors_read_is_computed_once():
+    """Khepera's sensors read max(ir) twice: the emitter shares it as one local, chosen from
+    the IR (not by rewriting emitted text); the `do` blocks still call the helper."""
+    generated = codegen.generate(bndsl.load(ROOT / "examples" / "khepera.bn"))
+    (shared,) = generated.context.shared_reductions
+    assert (shared.ctype, shared.local, shared.call) == ("double", "reduced0", "khepera_max_array8(in->ir)")
+    text = generated.files["khepera.c"]
+    assert text.count(shared.call) == 1 and text.count(shared.local) == 3
+    assert all(shared.call not in c.code for c in generated.context.sensor_code + generated.context.goal_code)
