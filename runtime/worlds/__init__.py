@@ -263,8 +263,10 @@ class BoundWorld:
         self.name = name
         check_inputs(network, getattr(world, "inputs", {}) or {}, name)
         self._declared = tuple(i.name for i in network.inputs)
+        self._declared_names = frozenset(self._declared)     # observe compares against it every tick
         self._counts = tuple(network.init)
         self._act_selected = _accepts_selected(world.act)
+        self._done = getattr(world, "done", None)            # looked up once: the run loop asks every tick
         self.static = bool(getattr(world, "static", False))
         self.ticks_per_step = max(1, int(getattr(world, "ticks_per_step", 1)))
         self.default_until = getattr(world, "default_until", None)
@@ -299,7 +301,7 @@ class BoundWorld:
             inputs, counts = raw.inputs, raw.counts or self._counts
         else:
             inputs, counts = raw, self._counts
-        if inputs.keys() != set(self._declared) or len(inputs) != len(self._declared):
+        if inputs.keys() != self._declared_names:
             missing = [name for name in self._declared if name not in inputs]
             if missing:
                 raise WorldError(f"world `{self.name}`: observe() gave no value for `{missing[0]}`")
@@ -313,7 +315,8 @@ class BoundWorld:
             self._call("act", self.world.act, outputs)
 
     def stop_reason(self) -> str | None:
-        reason = self._hook("done")
+        done = self._done
+        reason = None if done is None else self._call("done", done)
         if reason is None or reason is False:
             return None
         return reason if isinstance(reason, str) else "done"
