@@ -263,7 +263,8 @@ CATALOGUE: dict[str, CodeInfo] = {
         '`resource`, `uses` and the settings `beta`, `theta_reduction`, `order`, `concurrent`, '
         '`transfer`, `sigma`, `gain` belong to `rule = ebn` (extended behavior networks); '
         '`phi`, `pi`, `theta_decay`, `reset_theta` and `reset_winner` belong to the threshold '
-        'loop of `mkc` and `maes89`, which ebn does not run.',
+        'loop of `mkc` and `maes89`, which ebn does not run, and so do `permanent` goals (an ebn '
+        "goal's pull is its importance times its relevance, achieved or not).",
         'Add `rule = ebn` to the `params` block, or remove the construct or setting.'),
     "BN0602": CodeInfo(
         "error", 'units not a positive whole number',

@@ -472,6 +472,9 @@ class _Checker:
             importance = 1.0 if importance is None else importance
         if decl.relevance is not None and self._ebn_only(decl.relevance, "`relevance`"):
             relevance = self._truth(decl.relevance, f"the relevance of goal `{decl.name.id}`")
+        if decl.permanent and self.ebn:
+            self.sink.error("BN0601", decl.name.span, f"`permanent` goal `{decl.name.id}` has no meaning under `rule = ebn`",
+                            hint="an ebn goal pulls by its importance times its relevance, achieved or not")
         if decl.expr is None:
             return ir.Goal(decl.name.id, None, self.symbols[decl.name.id].index, decl.permanent,
                            importance=importance, relevance=relevance)

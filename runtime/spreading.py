@@ -180,7 +180,8 @@ class Topology:
     # --- per tick and per round -----------------------------------------------------------
 
     def wanted(self, goals: np.ndarray) -> np.ndarray:
-        """The goals' drive (`linkplan.wanted`): G, with 1 for each permanent goal."""
+        """The goals' drive (spec/semantics.md section 2, step 3): G, with 1 for each
+        permanent goal."""
         if not self.permanent_goals:
             return goals
         want = np.array(goals, dtype=self.dtype)

@@ -72,7 +72,7 @@ EXAMPLES: dict[str, tuple[str, ...]] = {
     "BN0504": ("061_init_listed_twice",),
     "BN0505": ("150_strips_init_count",),
     "BN0506": ("160_permanent_goal_expression",),
-    "BN0601": ("180_ebn_construct_under_mkc", "181_threshold_setting_under_ebn"),
+    "BN0601": ("180_ebn_construct_under_mkc", "181_threshold_setting_under_ebn", "161_permanent_goal_under_ebn"),
     "BN0602": ("182_negative_units",),
     "BN0603": ("183_probability_outside_unit",),
     "BN0604": ("184_uses_not_a_resource",),
