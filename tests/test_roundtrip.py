@@ -378,6 +378,15 @@ def test_program_files_round_trip(path):
     assert_round_trip(path.read_text(encoding="utf-8"), str(path))
 
 
+@pytest.mark.parametrize("path", PROGRAM_FILES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_program_files_are_canonically_formatted(path):
+    """The programs we ship are the ones users copy: `bnc fmt --check` passes on each."""
+    source = path.read_text(encoding="utf-8")
+    program, diagnostics = parse(source, str(path))
+    assert not diagnostics
+    assert format_program(program, source) == source, f"run `bnc fmt --write {path.relative_to(ROOT)}`"
+
+
 def _corpus_without_syntax_errors() -> list[tuple[Path, str]]:
     files = []
     for path in sorted((ROOT / "tests" / "diagnostics").glob("*.bn")):
