@@ -198,6 +198,16 @@ def test_scheduler_results_equal_local_results(cluster, reference, tmp_path):
     assert (tmp_path / "dask" / "sweep.png").stat().st_size > 0
 
 
+def wait_for_rows(csv_path: Path, lines: int, timeout: float) -> None:
+    """Until the running sweep has written ``lines`` lines of ``csv_path`` (header
+    included), or ``timeout`` seconds: the signal tests interrupt a sweep mid-way."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if csv_path.exists() and len(csv_path.read_text().splitlines()) >= lines:
+            return
+        time.sleep(0.02)
+
+
 def test_sigterm_cancels_the_sweeps_futures_on_the_cluster(cluster, tmp_path):
     """SIGTERM to a `bnc sweep` on Dask: exit 143, and the scheduler is left with no task."""
     from distributed import Client
@@ -208,11 +218,7 @@ def test_sigterm_cancels_the_sweeps_futures_on_the_cluster(cluster, tmp_path):
                "--scheduler", cluster.scheduler_address, "--connect-timeout", "60"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and not (out / "results.csv").exists():
-            time.sleep(0.05)
-        while time.monotonic() < deadline and len((out / "results.csv").read_text().splitlines()) < 3:
-            time.sleep(0.05)
+        wait_for_rows(out / "results.csv", 3, timeout=90)
         process.send_signal(signal.SIGTERM)
         _, stderr = process.communicate(timeout=60)
     finally:
@@ -357,12 +363,7 @@ def test_ctrl_c_on_the_command_line_then_resume(reference, tmp_path):
                "--workers", "1"]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            csv_path = out / "results.csv"
-            if csv_path.exists() and len(csv_path.read_text().splitlines()) >= 3:
-                break
-            time.sleep(0.02)
+        wait_for_rows(out / "results.csv", 3, timeout=60)
         process.send_signal(signal.SIGINT)
         _, stderr = process.communicate(timeout=60)
     finally:
