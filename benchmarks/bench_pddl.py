@@ -3,8 +3,9 @@
 Every instance is imported with `bnc import` and run in the symbolic world with the
 settings the importer writes, at most 100 selections: once the network alone, once with
 `--plan`.  The optimum is our breadth-first search (`shortest_plan`, up to 150,000
-states) and, when the optional `pyperplan` is installed (`.venv/bin/pip install -e '.[test,bench]'`, which keeps the editable install; GPL,
-so only run here as a separate program, never imported), pyperplan's breadth-first search
+states) and, when the optional `pyperplan` is installed (`.venv/bin/pip install -e
+'.[test,bench]'`, which keeps the editable install; GPL, so only run here as a separate
+program, never imported), pyperplan's breadth-first search
 as an independent check (on the domains without equality and negative preconditions,
 which it does not read: `strips_only`).  A planned run whose trees use more than two
 minutes of CPU is cut off (`cut`).  Times are CPU time of this process per decision (one tree built)
