@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from bndsl import ir
+from bndsl import ir, rules
 from bndsl.runtime.interpreter import Interpreter, TickResult
 from bndsl.runtime.trace import TraceSink, header_record, trace_record
 from bndsl.runtime.trace_world import world_scene, world_state
@@ -38,6 +38,10 @@ class RunTrace:
     def __init__(self, sink: TraceSink, network: ir.Network, interpreter: Any, world: Any, world_name: str,
                  *, command: str = "run", run: Mapping[str, Any] | None = None, terms: bool = False,
                  plan: ir.Plan | None = None):
+        """``terms``: replay every tick term by term (`runtime.trace_terms`), in the run's own
+        precision; ValueError under rule ebn, whose ticks have no such terms."""
+        if terms and rules.is_ebn(getattr(interpreter, "rule", None)):
+            raise ValueError("rule `ebn` has no Δ1, Δ2 and Δ3 terms to trace")
         self.sink = sink
         self.network = network
         self.interpreter = interpreter
@@ -46,7 +50,8 @@ class RunTrace:
         self.decision: int | None = None
         self.sensor_names = tuple(s.name for s in network.sensors)
         self.goal_names = tuple(g.name for g in network.goals)
-        self.explainer = Interpreter(network, getattr(interpreter, "rule", None)) if terms else None
+        self.explainer = Interpreter(network, getattr(interpreter, "rule", None),
+                                     real=getattr(interpreter, "real", None)) if terms else None
         self.before = self.explainer.initial_state() if self.explainer is not None else None
         self._pending: dict | None = None
         self._header = (command, run, world_name)

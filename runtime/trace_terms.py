@@ -117,7 +117,8 @@ def _delta1(interpreter: Interpreter, links, truths: np.ndarray, behavior: int) 
     for entry in np.flatnonzero(topology.precondition_behavior == behavior).tolist():
         sensor = int(topology.precondition_sensor[entry])
         if truths[sensor]:
-            weight = topology.phi if topology.spec.sensor_drive == "count" else float(topology.precondition_weight[entry])
+            weight = float(topology.phi) if topology.spec.sensor_drive == "count" \
+                else float(topology.precondition_weight[entry])
             result[sensors[sensor]] = result.get(sensors[sensor], 0.0) + weight
     return result
 

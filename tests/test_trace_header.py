@@ -90,6 +90,27 @@ def test_khepera_trace_has_scene_pose_and_terms_that_replay_the_tick(tmp_path, c
     assert max(steps) <= 5.5
 
 
+def test_float_runs_replay_their_terms_in_float(tmp_path, capsys):
+    """--real float --terms: the replay runs in the run's precision, so it ends on the
+    float tick's activations, and every number in the record is plain JSON."""
+    path = tmp_path / "f.jsonl"
+    assert main(["run", KHEPERA, "--world", "khepera", "--seed", "3", "--max-ticks", "20", "--real", "float",
+                 "--trace", str(path), "--terms"]) == 0
+    capsys.readouterr()
+    ticks = [r for r in records(path) if "record" not in r]
+    assert len(ticks) == 20
+    for record in ticks:
+        assert record["terms"]["final"] == list(record["activation"].values())
+
+
+def test_terms_under_rule_ebn_is_a_usage_error(tmp_path, capsys):
+    path = tmp_path / "e.jsonl"
+    assert main(["run", str(ROOT / "examples" / "khepera_ebn.bn"), "--world", "khepera", "--max-ticks", "3",
+                 "--trace", str(path), "--terms"]) == 2
+    assert "rule `ebn` has none" in capsys.readouterr().err
+    assert not path.exists()
+
+
 def test_first_round_terms_sum_to_the_interpreters_terms():
     from bndsl.frontend import check_file
     from bndsl.runtime.interpreter import Interpreter

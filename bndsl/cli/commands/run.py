@@ -22,7 +22,7 @@ import dataclasses
 import json
 import sys
 
-from bndsl import ir
+from bndsl import ir, rules
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.cli.commands._arguments import (add_backend_option, add_layout_option, add_real_option, add_seed_option,
                                            output_file, positive, setting)
@@ -260,6 +260,9 @@ def _trace(args, network, interpreter, world, plan):
         if args.terms:
             raise UsageError("--terms needs --trace or --view")
         return None, None
+    if args.terms and rules.is_ebn(getattr(interpreter, "rule", None)):
+        raise UsageError("--terms explains a tick by its Δ1, Δ2 and Δ3 terms; rule `ebn` has none "
+                         "(its activation is a sum of per-goal maxima): leave --terms out")
     from bndsl.runtime.trace import JsonLinesSink
     from bndsl.runtime.trace_run import RunTrace, run_settings
 
