@@ -31,3 +31,11 @@ def test_plan_json_prints_the_recorded_bytes(name, capsys):
     assert re.search(r'\n  "ms": [0-9.]+,\n', out)
     masked = re.sub(r'"ms": [0-9.e+-]+', '"ms": 0.0', out)
     assert masked == (ROOT / "tests" / "plan_json" / f"{name}.json").read_text(encoding="utf-8")
+
+
+def test_inputs_naming_a_file_without_the_at_sign_says_how_to_read_it(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "in.jsonl").write_text(json.dumps(KHEPERA_INPUTS) + "\n")
+    assert main(["plan", str(ROOT / "examples" / "khepera.bn"), "--inputs", "in.jsonl"]) == 1
+    assert "write --inputs @in.jsonl" in capsys.readouterr().err
+    assert main(["plan", str(ROOT / "examples" / "khepera.bn"), "--depth", "2", "--inputs", "@in.jsonl"]) == 0

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 from pathlib import Path
 from typing import Any
 
@@ -174,7 +175,8 @@ def parse_inputs(network: ir.Network, text: str) -> dict[str, Any]:
     try:
         data = parse_line(text.rstrip("\r\n"))
     except InputValueError as exc:
-        raise InputError(f"--inputs: {exc}") from None
+        hint = f" (to read the file `{text}`, write --inputs @{text})" if os.path.isfile(text) else ""
+        raise InputError(f"--inputs: {exc}{hint}") from None
     if not isinstance(data, dict):
         raise InputError("--inputs must be a JSON object mapping input names to values")
     return data
