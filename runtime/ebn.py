@@ -275,19 +275,16 @@ class EbnEngine(PythonBackend):
         self._reduction = float(params.theta_reduction)
         self._sequential = params.order == "sequential"
         self._importance = np.array([g.importance for g in network.goals], dtype=np.float64)
-        relevances = [f"_clip({expressions.to_python(g.relevance)})" if g.relevance is not None else "1.0"
-                      for g in network.goals]
-        self._relevance_fn = expressions.compile_function(
-            "relevance", "v, s", ["return [" + ", ".join(relevances) + "]"], f"<{network.name} relevance>")
+        self._goals_and_strengths = expressions.compile_function(
+            "goals_and_strengths", "v, s", _goals_and_strengths_source(network), f"<{network.name} goals>")
         self._assigned = [tuple(network.outputs[a.output].name for a in b.actions) for b in network.behaviors]
-        self._relevant = any(g.relevance is not None for g in network.goals)
-        self._importance_list = self._importance.tolist()
-        self._goal_expressions = self._goal_expr_index.tolist()
-        self._goal_sensors = list(zip(self._goal_sensor_index.tolist(), self._goal_sensor_target.tolist()))
         self._state_sensors = [i for i, sensor in enumerate(network.sensors) if sensor.is_state]
         self._template = [0.0 if sensor.truth else False for sensor in network.sensors]
         order = list(network.sensor_order)
         self._sensor_order = sorted(order) if self._all_computed else order
+        self._whole_list = self._all_computed and not self._state_sensors
+        self._indices = range(len(network.behaviors))
+        self._any_do_reads_sensors = any(self._do_reads_sensors)
         compiled = engine == "compiled" or (engine is None and len(network.behaviors) <= SMALL_NETWORK)
         self.engine = "compiled" if compiled else "numpy"
         transfer = (float(params.gain), float(params.sigma)) if params.transfer else None
@@ -307,47 +304,36 @@ class EbnEngine(PythonBackend):
 
     def _current(self, values: tuple, counts: np.ndarray) -> list:
         """Every sensor's value as expressions read it (bools; reals for truth sensors)."""
+        current = list(self._template)
+        if self._whole_list:              # every sensor computed, returned in index order
+            return self._sensor_fn(values, current)
         if self._state_sensors:
-            current = list(self._template)
             for i, c in zip(self._state_sensors, counts[self._state_sensors].tolist()):
                 current[i] = c > 0
-        else:
-            current = list(self._template)
         if self._sensor_order:
             for i, value in zip(self._sensor_order, self._sensor_fn(values, current)):
                 current[i] = value
         return current
 
-    def _goals(self, values: tuple, current: list, truths: np.ndarray) -> np.ndarray:
-        goals = [0.0] * self._n_goals
-        for j, value in zip(self._goal_expressions, self._goal_fn(values, current) if self._goal_expressions else ()):
-            goals[j] = value
-        for j, s in self._goal_sensors:
-            goals[j] = 1.0 - current[s]
-        return np.array(goals, dtype=np.float64)
-
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Sensor truths τ (float64[S] in [0, 1]) and the goals' activations (float64[G])."""
         current = self._current(values, counts)
-        truths = np.array(current, dtype=np.float64)
-        return truths, self._goals(values, current, truths)
+        goals, _ = self._goals_and_strengths(values, current)
+        return np.array(current, dtype=np.float64), np.array(goals, dtype=np.float64)
 
     def strengths(self, values: tuple, truths: np.ndarray, current: list | None = None) -> np.ndarray:
         """Each goal's strength ι · r (``current``: the sensors as `_current` gives them)."""
-        if not self._relevant:
-            return self._importance
         sensors = current if current is not None else self._sensor_list(truths)
-        return np.array([i * r for i, r in zip(self._importance_list, self._relevance_fn(values, sensors))],
-                        dtype=np.float64)
+        return np.array(self._goals_and_strengths(values, sensors)[1], dtype=np.float64)
 
     # --- the tick -------------------------------------------------------------------------
 
     def spread(self, state: EbnState, values: tuple, counts: np.ndarray) -> EbnSpread:
         """The tick's rounds from ``state`` on converted input ``values`` and ``counts``."""
         current = self._current(values, counts)
-        truths = np.array(current, dtype=np.float64)
-        return self.spread_evaluated(state, truths, self._goals(values, current, truths), counts, values,
-                                     self.strengths(values, truths, current))
+        goals, strengths = self._goals_and_strengths(values, current)
+        return self._spread(state, np.array(current, dtype=np.float64), current, np.array(goals, dtype=np.float64),
+                            strengths, counts, values)
 
     def spread_evaluated(self, state: EbnState, truths, goals, counts=None, values: tuple = (),
                          strengths: np.ndarray | None = None) -> EbnSpread:
@@ -358,45 +344,17 @@ class EbnEngine(PythonBackend):
         goals = np.asarray(goals, dtype=np.float64)
         if strengths is None:
             strengths = self.strengths(values, truths)
-        links = self.links
-        thresholds = state.thresholds.tolist()
-        running: tuple[int, ...] = ()
-        requested: list[bool] = [False] * len(thresholds)
-        tested = thresholds
-        rounds = 0
-        if self._round is not None:            # the written-out round, over lists
-            B, G = len(self.behavior_names), len(self.goal_names)
-            P, a = state.goal_activation.ravel().tolist(), state.activation.tolist()
-            e, GT, F, X = self._prepare(truths.tolist(), strengths.tolist())
-            executability = np.array(e, dtype=np.float64)
-            for rounds in range(1, self.params.max_rounds + 1):
-                P, a = self._round(P, a, GT, F, X)
-                value = [x * y for x, y in zip(e, a)]
-                tested = thresholds
-                running, requested = self._grant(value, sorted(range(B), key=value.__getitem__, reverse=True), tested)
-                thresholds = self._next_thresholds(tested, requested, running)
-                if running:
-                    break
-            activation, per_goal = np.array(a, dtype=np.float64), np.array(P, dtype=np.float64).reshape(B, G)
+        strengths = np.asarray(strengths, dtype=np.float64)
+        return self._spread(state, truths, truths.tolist(), goals, strengths.tolist(), counts, values)
+
+    def _spread(self, state: EbnState, truths: np.ndarray, truth_list: list, goals: np.ndarray,
+                strengths: list[float], counts, values: tuple) -> EbnSpread:
+        if self._round is not None:
+            rounds, running, tested, requested, thresholds, activation, per_goal, executability = \
+                self._written_out_rounds(state, truth_list, strengths)
         else:
-            executability = links.executability(truths)
-            terms = links.goal_terms(truths, strengths)
-            factor, ex = links.link_factors(truths)
-            active = active_links(links, factor, ex)
-            activation, per_goal = state.activation, state.goal_activation
-            for rounds in range(1, self.params.max_rounds + 1):
-                per_goal = self._spread_goals(per_goal, terms, factor, ex, active)
-                total = np.zeros(len(activation))
-                for g in range(per_goal.shape[1]):
-                    total = total + per_goal[:, g]
-                activation = activation * self._beta + total
-                value = executability * activation
-                tested = thresholds
-                order = np.lexsort((np.arange(len(value)), -value)).tolist()
-                running, requested = self._grant(value.tolist(), order, tested)
-                thresholds = self._next_thresholds(tested, requested, running)
-                if running:
-                    break
+            rounds, running, tested, requested, thresholds, activation, per_goal, executability = \
+                self._numpy_rounds(state, truths, np.array(strengths, dtype=np.float64))
         theta = min(tested) if tested else EXECUTION_FLOOR
         return EbnSpread(state.tick + 1, theta, theta, rounds, activation, executability > 0.0,
                          running[0] if running else None, truths, goals,
@@ -404,6 +362,48 @@ class EbnEngine(PythonBackend):
                          running=running, executability=executability, goal_activation=per_goal,
                          thresholds=np.array(tested, dtype=np.float64), requested=np.array(requested, dtype=bool),
                          thresholds_after=tuple(thresholds))
+
+    def _written_out_rounds(self, state: EbnState, truths: list, strengths: list[float]):
+        """The rounds of the written-out engine (`runtime.ebn_kernels`), over lists."""
+        P, a = state.goal_activation.ravel().tolist(), state.activation.tolist()
+        e, GT, F, X = self._prepare(truths, strengths)
+        thresholds = tested = state.thresholds.tolist()
+        running: tuple[int, ...] = ()
+        requested: list[bool] = [False] * len(thresholds)
+        rounds, indices, grant, round_ = 0, self._indices, self._grant, self._round
+        for rounds in range(1, self.params.max_rounds + 1):
+            P, a, value = round_(P, a, e, GT, F, X)
+            tested = thresholds
+            running, requested = grant(value, sorted(indices, key=value.__getitem__, reverse=True), tested)
+            thresholds = self._next_thresholds(tested, requested, running)
+            if running:
+                break
+        return (rounds, running, tested, requested, thresholds, np.array(a, dtype=np.float64),
+                np.array(P, dtype=np.float64).reshape(state.goal_activation.shape), np.array(e, dtype=np.float64))
+
+    def _numpy_rounds(self, state: EbnState, truths: np.ndarray, strengths: np.ndarray):
+        """The rounds of the numpy engine, vectorized over the link entries."""
+        links = self.links
+        executability = links.executability(truths)
+        terms = links.goal_terms(truths, strengths)
+        factor, ex = links.link_factors(truths)
+        active = active_links(links, factor, ex)
+        activation, per_goal = state.activation, state.goal_activation
+        thresholds = tested = state.thresholds.tolist()
+        running: tuple[int, ...] = ()
+        requested: list[bool] = [False] * len(thresholds)
+        rounds = 0
+        for rounds in range(1, self.params.max_rounds + 1):
+            per_goal = self._spread_goals(per_goal, terms, factor, ex, active)
+            activation = activation * self._beta + goal_sums(per_goal)
+            value = executability * activation
+            tested = thresholds
+            order = np.lexsort((np.arange(len(value)), -value)).tolist()
+            running, requested = self._grant(value.tolist(), order, tested)
+            thresholds = self._next_thresholds(tested, requested, running)
+            if running:
+                break
+        return rounds, running, tested, requested, thresholds, activation, per_goal, executability
 
     def _spread_goals(self, previous: np.ndarray, terms: np.ndarray, factor: np.ndarray, ex: np.ndarray,
                       active: ActiveLinks | None = None) -> np.ndarray:
@@ -478,35 +478,37 @@ class EbnEngine(PythonBackend):
         return (index,)
 
     def successor(self, state: EbnState, spread: EbnSpread, behavior) -> EbnState:
-        return self._after(state, spread, self._running_set(spread, behavior))
+        running = self._running_set(spread, behavior)
+        return EbnState(spread.activation.copy(), state.theta, spread.counts.copy(), spread.tick,
+                        spread.goal_activation.copy(), self._thresholds_after(spread, running))
 
-    def _after(self, state: EbnState, spread: EbnSpread, running: tuple[int, ...]) -> EbnState:
-        """The state after ``running`` ran in ``spread``'s tick: its resources back at θ,
-        the other requested ones lowered (the round's own result for its own set)."""
+    def _thresholds_after(self, spread: EbnSpread, running: tuple[int, ...]) -> np.ndarray:
+        """The thresholds after ``running`` ran in ``spread``'s tick: its resources back at
+        θ, the other requested ones lowered (the round's own result for its own set)."""
         after = spread.thresholds_after if running == spread.running else self._next_thresholds(
             spread.thresholds.tolist(), spread.requested.tolist(), running)
-        return EbnState(spread.activation.copy(), state.theta, spread.counts.copy(), spread.tick,
-                        spread.goal_activation.copy(), np.array(after, dtype=np.float64))
+        return np.array(after, dtype=np.float64)
 
     def commit(self, state: EbnState, spread: EbnSpread, behavior) -> EbnTickResult:
         running = self._running_set(spread, behavior)
-        new = self._after(state, spread, running)
-        state.activation, state.counts, state.tick = new.activation, new.counts, new.tick
-        state.goal_activation, state.thresholds = new.goal_activation, new.thresholds
-        selected = running[0] if running else None
+        state.thresholds = self._thresholds_after(spread, running)
+        state.activation, state.counts, state.tick = spread.activation.copy(), spread.counts.copy(), spread.tick
+        state.goal_activation = spread.goal_activation.copy()
         return EbnTickResult(spread.tick, spread.theta, spread.theta_after, spread.rounds, spread.activation,
                              spread.executable, spread.winner, spread.truths, spread.goals, spread.counts,
-                             spread.values, selected, self.outputs_of(running, spread.values, spread.truths),
+                             spread.values, running[0] if running else None,
+                             self.outputs_of(running, spread.values, spread.truths),
                              running != spread.running, running=running, thresholds=spread.thresholds)
 
     def outputs_of(self, running, values: tuple, truths: np.ndarray) -> dict[str, float | bool]:
         """Defaults, then the outputs each running behavior's `do` block assigns, in grant
-        order (the checker keeps concurrent writers apart)."""
-        outputs = dict(self._defaults)
-        sensors = None
-        for k in running:
-            if self._do_reads_sensors[k] and sensors is None:
-                sensors = self._sensor_list(truths)
+        order (the checker keeps concurrent writers apart).  A `do` block returns every
+        output, the defaults where it assigns none, so the first one's result is the start."""
+        if not running:
+            return dict(self._defaults)
+        sensors = self._sensor_list(truths) if self._any_do_reads_sensors else None
+        outputs = self._do[running[0]](values, sensors)
+        for k in running[1:]:
             assigned = self._do[k](values, sensors)
             for name in self._assigned[k]:
                 outputs[name] = assigned[name]
@@ -530,10 +532,28 @@ class EbnEngine(PythonBackend):
         terms = links.goal_terms(truths, self.strengths(values, truths, current))
         factor, ex = links.link_factors(truths)
         per_goal = self._spread_goals(state.goal_activation, terms, factor, ex)
-        total = np.zeros(len(state.activation))
-        for g in range(per_goal.shape[1]):
-            total = total + per_goal[:, g]
-        return terms, per_goal, state.activation * self._beta + total
+        return terms, per_goal, state.activation * self._beta + goal_sums(per_goal)
+
+
+def goal_sums(per_goal: np.ndarray) -> np.ndarray:
+    """Each behavior's per-goal activations added left to right from 0.0, goal by goal."""
+    total = np.zeros(per_goal.shape[0])
+    for g in range(per_goal.shape[1]):
+        total = total + per_goal[:, g]
+    return total
+
+
+def _goals_and_strengths_source(network: ir.Network) -> list[str]:
+    """The body of ``goals_and_strengths(v, s) -> (goal activations, strengths ι · r)``:
+    a goal named after a sensor wants it, 1 − τ; a goal with an expression has its value
+    clipped to [0, 1]; the relevance r is clipped the same way, 1 without one."""
+    goals, strengths = [], []
+    for goal in network.goals:
+        goals.append(f"_clip({expressions.to_python(goal.expr)})" if goal.expr is not None else f"(1.0 - s[{goal.sensor}])")
+        importance = expressions.real_literal(float(goal.importance))
+        strengths.append(importance if goal.relevance is None
+                         else f"{importance} * _clip({expressions.to_python(goal.relevance)})")
+    return [f"return [{', '.join(goals)}], [{', '.join(strengths)}]"]
 
 
 def finite(state: EbnState) -> bool:

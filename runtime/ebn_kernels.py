@@ -21,11 +21,13 @@ def _transfer_code(value: str, gain: float, sigma: float) -> str:
 
 
 def round_source(links, beta: float, sequential: bool, transfer: tuple[float, float] | None) -> list[str]:
-    """The body of ``ebn_round(P, a, GT, F, X) -> (per-goal list, activation list)``.
+    """The body of ``ebn_round(P, a, e, GT, F, X) -> (per-goal list, activation list,
+    executability × activation list)``.
 
     ``P``: the previous per-goal activations, flat (behavior-major); ``a``: the previous
-    activations; ``GT``: the goal-link terms, flat, 0.0 where there is none; ``F``, ``X``:
-    per link entry its factor gain · (1 − τ) or gain · τ, and its expectation.
+    activations; ``e``: the executabilities; ``GT``: the goal-link terms, flat, 0.0 where
+    there is none; ``F``, ``X``: per link entry its factor gain · (1 − τ) or gain · τ, and
+    its expectation.
     """
     B, G = links.plan.n_behaviors, links.n_goals
     has_goal_term = set(zip(links.goal_target.tolist(), links.goal_goal.tolist()))
@@ -56,13 +58,14 @@ def round_source(links, beta: float, sequential: bool, transfer: tuple[float, fl
                 lines.append(f"w = v if v >= 0.0 else -v")
                 lines.append(f"if w > m: {best} = v; m = w")
     cells = ", ".join(f"n{k}_{g}" for k in range(B) for g in range(G))
-    sums = []
     for k in range(B):
         total = "0.0"
         for g in range(G):
             total = f"({total} + n{k}_{g})"
-        sums.append(f"a[{k}] * {real_literal(beta)} + {total}")
-    lines.append(f"return [{cells}], [{', '.join(sums)}]")
+        lines.append(f"a{k} = a[{k}] * {real_literal(beta)} + {total}")
+    activations = ", ".join(f"a{k}" for k in range(B))
+    values = ", ".join(f"e[{k}] * a{k}" for k in range(B))
+    lines.append(f"return [{cells}], [{activations}], [{values}]")
     return lines
 
 
@@ -103,7 +106,7 @@ def compile_round(links, beta: float, sequential: bool, transfer: tuple[float, f
     from bndsl.runtime.expressions import compile_function
 
     prepare = compile_function("ebn_prepare", "T, W", prepare_source(links), f"<{name} ebn terms>")
-    function = compile_function("ebn_round", "P, a, GT, F, X", round_source(links, beta, sequential, transfer),
+    function = compile_function("ebn_round", "P, a, e, GT, F, X", round_source(links, beta, sequential, transfer),
                                 f"<{name} ebn round>")
     function.__globals__["_exp"] = math.exp
     return prepare, function

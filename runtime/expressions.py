@@ -66,6 +66,16 @@ def nan_max(values: Sequence[float]) -> float:
     return _skipping_nan(max, values)
 
 
+def nan_min2(a: float, b: float) -> float:
+    """`nan_min` of two scalars without building a sequence (``ramp`` clamps with them)."""
+    return a if a <= b or b != b else b
+
+
+def nan_max2(a: float, b: float) -> float:
+    """`nan_max` of two scalars without building a sequence."""
+    return a if a >= b or b != b else b
+
+
 def sequential_sum(values: Sequence[float]) -> float:
     """Left-to-right sum starting from 0.0 (a C ``for`` loop), not Python's compensated sum."""
     total = 0.0
@@ -88,6 +98,8 @@ RUNTIME_GLOBALS: dict[str, Any] = {
     "_div": ieee_divide,
     "_min": nan_min,
     "_max": nan_max,
+    "_min2": nan_min2,
+    "_max2": nan_max2,
     "_sum": sequential_sum,
     "_abs": abs,
     "_any": any,
@@ -154,14 +166,18 @@ def to_python(expr: ir.Expr, real: str = reals.DOUBLE) -> str:
     constants, so every operation rounds to float32 as C's float arithmetic does.
     """
     literal = real_literal if real == reals.DOUBLE else float32_literal
+    double = real == reals.DOUBLE
 
     def to_python(expr: ir.Expr) -> str:
-        return _emit(expr, to_python, literal)
+        return _emit(expr, to_python, literal, double)
     return to_python(expr)
 
 
-def _emit(expr: ir.Expr, to_python: Callable[[ir.Expr], str], real_literal: Callable[[float], str]) -> str:
-    """One node of `to_python`, the children through ``to_python``."""
+def _emit(expr: ir.Expr, to_python: Callable[[ir.Expr], str], real_literal: Callable[[float], str],
+          double: bool = True) -> str:
+    """One node of `to_python`, the children through ``to_python``.  In double, a division
+    by a nonzero constant is Python's own (`ieee_divide` divides the same way); min and max
+    of two scalars call the two-argument helpers (no tuple per value)."""
     if isinstance(expr, ir.Const):
         if expr.type.base == ir.BOOL:
             return "True" if expr.value else "False"
@@ -184,6 +200,9 @@ def _emit(expr: ir.Expr, to_python: Callable[[ir.Expr], str], real_literal: Call
     if isinstance(expr, ir.Binary):
         left, right = to_python(expr.left), to_python(expr.right)
         if expr.op == "/":
+            if double and isinstance(expr.right, ir.Const) and expr.right.type.base != ir.BOOL \
+                    and float(expr.right.value) != 0.0 and float(expr.right.value) == float(expr.right.value):
+                return f"({left} / {right})"
             return f"_div({left}, {right})"
         if expr.op in ("+", "-", "*"):
             return f"({left} {expr.op} {right})"
@@ -200,6 +219,9 @@ def _emit(expr: ir.Expr, to_python: Callable[[ir.Expr], str], real_literal: Call
             return f"_abs({to_python(expr.args[0])})"
         if expr.func not in _CALLS:
             raise ValueError(f"unknown builtin {expr.func!r}")
+        if expr.func in ("min", "max") and len(expr.args) == 2 \
+                and not any(a.type.is_array for a in expr.args):
+            return f"{_CALLS[expr.func]}2({to_python(expr.args[0])}, {to_python(expr.args[1])})"
         if len(expr.args) == 1 and expr.args[0].type.is_array:
             values = to_python(expr.args[0])
         else:

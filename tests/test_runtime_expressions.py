@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 from bndsl import ir
 from oracle import clip, evaluate
-from bndsl.runtime.expressions import clip_goal, compile_expression, ieee_divide, nan_max, nan_min, sequential_sum
+from bndsl.runtime.expressions import (clip_goal, compile_expression, ieee_divide, nan_max, nan_max2, nan_min, nan_min2,
+                                       sequential_sum)
 from strategies import ARRAY, bool_exprs, real_exprs, real_values
 
 inputs = st.tuples(real_values, real_values, st.lists(real_values, min_size=ARRAY, max_size=ARRAY), st.booleans())
@@ -64,6 +65,24 @@ def test_min_max_skip_nan_and_keep_the_first_of_equals():
     assert math.isnan(nan_min([nan, nan]))
     assert math.copysign(1.0, nan_min([-0.0, 0.0])) == -1.0
     assert math.copysign(1.0, nan_max([0.0, -0.0])) == 1.0
+
+
+def test_two_argument_min_max_pick_what_the_sequence_forms_pick():
+    """The helpers `min(a, b)`/`max(a, b)` compile to, on nan, ±0.0, ±inf and equals."""
+    specials = [math.nan, -0.0, 0.0, 1.0, -1.0, math.inf, -math.inf, True, False]
+    for a in specials:
+        for b in specials:
+            assert same(nan_min2(a, b), nan_min([a, b])) and nan_min2(a, b) is nan_min([a, b]), (a, b)
+            assert same(nan_max2(a, b), nan_max([a, b])) and nan_max2(a, b) is nan_max([a, b]), (a, b)
+
+
+def test_division_by_a_constant_is_ieee_division():
+    """A nonzero constant divisor compiles to Python's division: the same value as
+    `ieee_divide` for every dividend, nan and the infinities included."""
+    for divisor in (-900.0, 3.0, 1e-310, math.inf):
+        for x in (0.0, -0.0, 1.0, -7.5, 1e308, math.inf, math.nan):
+            expr = ir.Binary("/", ir.Const(x, ir.REAL_T), ir.Const(divisor, ir.REAL_T), ir.REAL_T)
+            assert same(compile_expression(expr)((), ()), ieee_divide(x, divisor)), (x, divisor)
 
 
 def test_sum_is_left_to_right_not_compensated():
