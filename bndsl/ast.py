@@ -150,6 +150,8 @@ class GoalDecl:
     permanent: bool = False
     importance: Expr | None = None
     relevance: Expr | None = None
+    negated: bool = False
+    """``goal not NAME``: the goal of making sensor NAME false (rule ebn)."""
 
 
 @dataclass(frozen=True)
@@ -210,6 +212,8 @@ class Clause:
     """Per name of an add/del list, its `EffectOptions` (None: none given); empty otherwise."""
     uses: tuple[Use, ...] = ()
     """The entries of a ``uses`` clause."""
+    negated: tuple[bool, ...] = ()
+    """Per name of a ``pre`` list, whether it is written ``not NAME``; empty when none is."""
 
 
 @dataclass(frozen=True)

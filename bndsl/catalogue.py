@@ -193,7 +193,8 @@ CATALOGUE: dict[str, CodeInfo] = {
         'Keep one assignment (combine the values with `if` if needed).'),
     "BN0307": CodeInfo(
         "error", 'name listed twice in a clause',
-        'A name appears at most once in one `pre`, `add` or `del` list.',
+        'A name appears at most once in one `pre`, `add` or `del` list (in `pre`, `NAME` and '
+        '`not NAME` count as the same name).',
         'Delete the repetition.'),
     "BN0308": CodeInfo(
         "error", 'added and deleted by one behavior',
@@ -304,6 +305,20 @@ CATALOGUE: dict[str, CodeInfo] = {
         'one behavior is declared `output NAME : TYPE = DEFAULT uses R`, and every behavior '
         "that writes it holds more than half of R's units, so no two writers hold R at once.",
         'Declare the output with `uses R` and give each writer `uses R` (with enough units).'),
+    "BN0610": CodeInfo(
+        "error", 'negated proposition outside rule ebn',
+        'A precondition `not NAME` or a goal `goal not NAME` has truth 1 − τ: it needs the '
+        'truths in [0, 1] of `rule = ebn`, where the behaviors that delete NAME make it true '
+        'and those that add NAME make it false.  `mkc` and `maes89` link behaviors only through '
+        'propositions as they are named (a true precondition feeds its behavior, an added one '
+        'its successor), so a negation there would have no links.',
+        'Add `rule = ebn` to the `params` block, or declare a computed sensor for the negation '
+        '(`sensor no_NAME = not NAME`) and name that.'),
+    "BN0611": CodeInfo(
+        "error", 'negated goal with an expression',
+        '`goal not NAME` is the goal of making the sensor NAME false (its condition is `not '
+        'NAME`); the sensor decides it, so it takes no expression.',
+        'Write `goal not NAME` alone, or give a graded goal its own name: `goal NAME2 = EXPR`.'),
     "BN1001": CodeInfo(
         "warning", 'goal that no behavior adds',
         'Nothing can achieve the goal, so it spreads activation to no behavior.',

@@ -50,6 +50,11 @@ def _names_in(node) -> list[str]:
     return []
 
 
+def negated_goal_name(sensor: str) -> str:
+    """The name of ``goal not SENSOR`` in traces and tables: ``not_SENSOR``."""
+    return f"not_{sensor}"
+
+
 def check_program(program: ast.Program, filename: str = "<input>") -> tuple[ir.Network | None, list[Diagnostic]]:
     checker = _Checker(program, filename)
     network = checker.run()
@@ -63,6 +68,8 @@ class _Checker:
         self.sink = DiagnosticSink()
         self.symbols: dict[str, Symbol] = {}
         self.goal_names: dict[str, int] = {}
+        self.negated_goals: dict[int, int] = {}
+        """Per sensor, the index of the goal ``goal not SENSOR`` that makes it false."""
         self.exprs = ExpressionChecker(self.symbols, self.sink, program.broken_names)
         self._indices: dict[str, NameIndex] = {}
 
@@ -156,7 +163,7 @@ class _Checker:
                 if self._declare(decl.name, "const", len(self.const_decls), decl):
                     self.const_decls[decl.name.id] = decl
             elif kind is ast.GoalDecl:
-                if decl.expr is None or self._declare(decl.name, "goal", 0, decl):
+                if decl.expr is None or decl.negated or self._declare(decl.name, "goal", 0, decl):
                     goal_candidates.append(decl)
         self._goals(goal_candidates)
 
@@ -166,6 +173,7 @@ class _Checker:
         # -- pass 3: everything that reads expressions ----------------------------------
         params = self._settings(get(ast.ParamsBlock), PARAMS, "params")
         self.ebn = rules.is_ebn(params["rule"])
+        self.rule = params["rule"]
         # a params block that failed to parse may have named any rule: no rule errors then
         self.rule_unknown = ast.BROKEN_PARAMS in self.program.broken_names and not get(ast.ParamsBlock)
         self._rule_settings(params)
@@ -208,20 +216,26 @@ class _Checker:
         """Number the goals in source order; `goal NAME` must name a sensor (declared anywhere)."""
         self.goal_decls: list[ast.GoalDecl] = []
         for decl in decls:
-            name = decl.name.id
+            name = negated_goal_name(decl.name.id) if decl.negated else decl.name.id
+            if decl.negated and decl.expr is not None:
+                self.sink.error("BN0611", decl.name.span,
+                                f"`goal not {decl.name.id}` names the sensor it makes false and takes no expression",
+                                hint=f"write `goal not {decl.name.id}`, or `goal NAME = EXPR` for a graded goal")
+                continue
             if name in self.goal_names:
                 first = self.goal_decls[self.goal_names[name]]
                 self.sink.error("BN0103", decl.name.span, f"`{name}` is already declared as a goal",
                                 secondary=first.name.span, secondary_message="first declared here")
                 continue
-            symbol = self.symbols.get(name)
+            symbol = self.symbols.get(decl.name.id)
             if decl.expr is None and (symbol is None or symbol.kind != "sensor"):
-                if name not in self.program.broken_names:
-                    what = f"`{name}` is {KIND_WORDS[symbol.kind]}" if symbol else f"there is no sensor `{name}`"
+                if decl.name.id not in self.program.broken_names:
+                    written = f"not {decl.name.id}" if decl.negated else name
+                    what = f"`{decl.name.id}` is {KIND_WORDS[symbol.kind]}" if symbol else f"there is no sensor `{decl.name.id}`"
                     self.sink.error("BN0503", decl.name.span,
-                                    f"`goal {name}` without an expression must name a sensor, and {what}",
-                                    hint=self._suggest(name, "sensors", lambda: (d.name.id for d in self.sensor_decls))
-                                    or f"declare `sensor {name}` or give the goal an expression")
+                                    f"`goal {written}` without an expression must name a sensor, and {what}",
+                                    hint=self._suggest(decl.name.id, "sensors", lambda: (d.name.id for d in self.sensor_decls))
+                                    or f"declare `sensor {decl.name.id}` or give the goal an expression")
                 continue
             if decl.permanent and decl.expr is not None:
                 self.sink.error("BN0506", decl.name.span,
@@ -230,6 +244,8 @@ class _Checker:
                                      "an expression goal grades its own activation")
                 continue
             self.goal_names[name] = len(self.goal_decls)
+            if decl.negated:
+                self.negated_goals[symbol.index] = len(self.goal_decls)
             self.goal_decls.append(decl)
 
     def _constants(self) -> None:
@@ -369,6 +385,16 @@ class _Checker:
                         hint="add `rule = ebn` to the params block")
         return False
 
+    def _negation_needs_ebn(self, name: ast.Name, what: str) -> None:
+        """BN0610 at ``name`` unless the rule is `ebn`: under mkc and maes89 a proposition
+        is true or false and spreads through positive preconditions and goals only."""
+        if self.ebn or self.rule_unknown:
+            return
+        self.sink.error("BN0610", name.span, f"{what} needs `rule = ebn`: `{self.rule}` links behaviors "
+                        "through propositions as they are named, never negated",
+                        hint=f"add `rule = ebn` to the params block, or declare a sensor for the negation "
+                             f"(`sensor no_{name.id} = not {name.id}`) and name that")
+
     def _units(self, node: ast.Expr, what: str) -> int | None:
         """A constant positive integer of units (BN0602), or None after reporting it."""
         value = self.exprs.check(node, CONSTANT_KINDS)
@@ -475,9 +501,12 @@ class _Checker:
         if decl.permanent and self.ebn:
             self.sink.error("BN0601", decl.name.span, f"`permanent` goal `{decl.name.id}` has no meaning under `rule = ebn`",
                             hint="an ebn goal pulls by its importance times its relevance, achieved or not")
+        if decl.negated:
+            self._negation_needs_ebn(decl.name, f"`goal not {decl.name.id}`")
         if decl.expr is None:
-            return ir.Goal(decl.name.id, None, self.symbols[decl.name.id].index, decl.permanent,
-                           importance=importance, relevance=relevance)
+            return ir.Goal(negated_goal_name(decl.name.id) if decl.negated else decl.name.id, None,
+                           self.symbols[decl.name.id].index, decl.permanent,
+                           importance=importance, relevance=relevance, negated=decl.negated)
         expr = self.exprs.check(decl.expr, RUNTIME_KINDS)
         return ir.Goal(decl.name.id, expr if expr is not None else ir.Const(0.0, ir.REAL_T), None,
                        importance=importance, relevance=relevance)
@@ -496,16 +525,25 @@ class _Checker:
         return tuple(order)
 
     def _resolve_list(self, clause: ast.Clause, behavior: str):
-        """The sensors and goals a ``pre``/``add``/``del`` list names, each once."""
+        """The sensors and goals a ``pre``/``add``/``del`` list names, each once, and the
+        goals it reaches the other way (``goal not SENSOR``, which deleting the sensor
+        achieves and adding it undoes); for ``pre``, the sensors written ``not NAME``."""
         sensors: list[int] = []
         goals: list[int] = []
+        opposite: list[int] = []
+        negated: list[int] = []
         seen: dict[str, ast.Name] = {}
-        for name in clause.names:
+        seen_negated: set[str] = set()
+        for name, negation in zip(clause.names, clause.negated or [False] * len(clause.names)):
             if name.id in seen:
                 self.sink.error("BN0307", name.span, f"`{name.id}` is listed twice in `{clause.kind}`",
-                                secondary=seen[name.id].span, secondary_message="first listed here")
+                                secondary=seen[name.id].span, secondary_message="first listed here",
+                                hint=f"a precondition is `{name.id}` or `not {name.id}`, not both"
+                                if negation != (name.id in seen_negated) else None)
                 continue
             seen[name.id] = name
+            if negation:
+                seen_negated.add(name.id)
             symbol = self.symbols.get(name.id)
             if symbol is None:
                 if name.id not in self.program.broken_names:
@@ -528,13 +566,18 @@ class _Checker:
                 continue
             if symbol.kind == "sensor":
                 sensors.append(symbol.index)
+                if negation:
+                    self._negation_needs_ebn(name, f"the precondition `not {name.id}`")
+                    negated.append(symbol.index)
+                if clause.kind != "pre" and symbol.index in self.negated_goals:
+                    opposite.append(self.negated_goals[symbol.index])
             goal = self.goal_names.get(name.id)
             if goal is not None and clause.kind != "pre":
                 goals.append(goal)
-        return tuple(sensors), tuple(goals), seen
+        return tuple(sensors), tuple(goals), seen, tuple(opposite), tuple(negated)
 
     def _behavior(self, decl: ast.BehaviorDecl) -> ir.Behavior:
-        lists = {"pre": ((), (), {}), "add": ((), (), {}), "del": ((), (), {})}
+        lists = {"pre": ((), (), {}, (), ()), "add": ((), (), {}, (), ()), "del": ((), (), {}, (), ())}
         actions: list[ir.Assign] = []
         effects: list[ir.Effect] = []
         uses: tuple[tuple[int, int], ...] = ()
@@ -565,11 +608,12 @@ class _Checker:
             pre=lists["pre"][0],
             add_sensors=lists["add"][0],
             del_sensors=lists["del"][0],
-            add_goals=lists["add"][1],
-            del_goals=lists["del"][1],
+            add_goals=lists["add"][1] + lists["del"][3],
+            del_goals=lists["del"][1] + lists["add"][3],
             actions=tuple(actions),
             effects=tuple(effects),
             uses=uses,
+            pre_negated=lists["pre"][4],
         )
 
     def _effects(self, clause: ast.Clause) -> list[ir.Effect]:
@@ -764,6 +808,8 @@ class _Checker:
                 self.sink.warning("BN1002", decl.name.span, f"behavior `{behavior.name}` adds nothing",
                                   hint="without an `add` list it receives no activation from goals or successors")
             for s in behavior.pre:
+                if s in behavior.pre_negated:
+                    continue
                 sensor = network.sensors[s]
                 if sensor.is_state and s not in added_sensors and network.init[s] == 0:
                     clause = next(c for c in decl.clauses if c.kind == "pre")

@@ -219,8 +219,11 @@ class ExpressionChecker:
             return None
         want = ir.REAL_T if node.op == "-" else ir.BOOL_T
         if operand.type != want:
+            negating_a_truth = node.op == "not" and operand.type == ir.REAL_T
             self.sink.error("BN0201", node.operand.span,
-                            f"`{node.op}` needs a {want} operand, but this is {operand.type}")
+                            f"`{node.op}` needs a {want} operand, but this is {operand.type}",
+                            hint="to negate a truth (a real in [0, 1]) in an expression, write `1 - x`"
+                            if negating_a_truth else None)
             return None
         if isinstance(operand, ir.Const):
             return _real(-operand.value) if node.op == "-" else _bool(not operand.value)

@@ -333,9 +333,10 @@ class _Writer:
             wide = max((len(h) for h, i in zip(heads, items) if i.expr is not None), default=0)
             return self.group([(i, self.expression(f"sensor {h.ljust(wide)} = ", i.expr)
                                 if i.expr is not None else [f"sensor {h}"]) for h, i in zip(heads, items)], "")
-        wide = max((len(i.name.id) for i in items if i.expr is not None), default=0)
-        return self.group([(i, self._goal_options(self.expression(f"goal {i.name.id.ljust(wide)} = ", i.expr)
-                            if i.expr is not None else [f"goal {i.name.id}"], i)) for i in items], "")
+        heads = [("not " if i.negated else "") + i.name.id for i in items]
+        wide = max((len(h) for h, i in zip(heads, items) if i.expr is not None), default=0)
+        return self.group([(i, self._goal_options(self.expression(f"goal {h.ljust(wide)} = ", i.expr)
+                            if i.expr is not None else [f"goal {h}"], i)) for h, i in zip(heads, items)], "")
 
     def _with_uses(self, lines: list[str], resource: ast.Name | None) -> list[str]:
         return lines if resource is None else [*lines[:-1], f"{lines[-1]} uses {resource.id}"]
@@ -378,7 +379,9 @@ class _Writer:
             names = [u.name.id + (f" * {format_expr(u.units)}" if u.units is not None else "") for u in clause.uses]
             return self.group([(clause, _listed(f"{INDENT}uses ", names, "", 0, self.width))], INDENT)
         if clause.kind != "do":
-            names = [n.id + _effect_text(o) for n, o in zip(clause.names, clause.options or [None] * len(clause.names))]
+            names = [("not " if negated else "") + n.id + _effect_text(o) for n, o, negated in
+                     zip(clause.names, clause.options or [None] * len(clause.names),
+                         clause.negated or [False] * len(clause.names))]
             return self.group([(clause, _listed(f"{INDENT}{clause.kind} ", names, "", 0, self.width))], INDENT)
         lines = self.group([(clause, [INDENT + "do {"])], INDENT, leaf=False)
         wide = max((len(a.target.id) for a in clause.assignments), default=0)

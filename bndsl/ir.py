@@ -181,6 +181,10 @@ class Goal:
     """ι (rule ebn): the goal's static importance in [0, 1]."""
     relevance: Expr | None = None
     """r (rule ebn): a truth (real clipped to [0, 1], or a bool); None is always 1."""
+    negated: bool = False
+    """``goal not SENSOR`` (rule ebn): the goal of making ``sensor`` false, whose condition
+    has truth 1 − τ; its activation is then 1 − (1 − τ).  Behaviors deleting the sensor
+    list it in their add goals, behaviors adding it in their delete goals."""
 
 
 @dataclass(frozen=True)
@@ -229,6 +233,9 @@ class Behavior:
     lists above name the same entries; rule ebn reads these)."""
     uses: tuple[tuple[int, int], ...] = ()
     """(resource, units) per ``uses`` entry, ascending by resource (rule ebn)."""
+    pre_negated: tuple[int, ...] = ()
+    """The sensors of ``pre`` written ``not NAME`` (rule ebn): each such precondition has
+    truth 1 − τ, and the behaviors deleting the sensor are the ones that make it true."""
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,8 @@ tables (`bndsl.codegen.tables`).  So a pair, a list size or a divisor has one de
   in ``other``'s add list (P(holder, other) and U(other, holder) when active).
 - *Conflicting* pairs ``(holder, other)``: some sensor is a precondition of ``holder``
   and in ``other``'s delete list (C(holder, other)).
+- A negated precondition ``not p`` (rule ebn; ``pre_negated``) turns both around: the
+  behaviors that delete p enable it, those that add p conflict with it.
 - Pairs are ordered by (holder, other), each with its shared sensors ascending: the
   order of every sum over pairs (section 3).
 - Maes's divisors (section 5): #M, #A, #U per sensor, #A, #U per goal, and the list
@@ -68,6 +70,9 @@ class LinkPlan:
     """#a(b): sensors and goals, a goal naming a listed sensor counted once."""
     del_size: tuple[float, ...]
     """#d(b), likewise."""
+    pre_negated: tuple[tuple[int, ...], ...] = ()
+    """Per behavior, the sensors of ``pre`` written ``not NAME`` (rule ebn), ascending;
+    such a precondition's truth is 1 − τ."""
     permanent_goals: tuple[int, ...] = ()
     """The permanent goals, ascending: the terms that spread a goal's want read 1 for
     them, achieved or not; protection (maes89) still reads 1 − G."""
@@ -113,20 +118,22 @@ def first_entries(pairs: Sequence[Pair]) -> list[int]:
     return positions
 
 
-def _pairs(pre: Sequence[tuple[int, ...]], given: Sequence[tuple[int, ...]]) -> tuple[Pair, ...]:
-    """Ordered pairs (holder, other), holder != other, where a precondition of holder is
-    in other's ``given`` list, sorted by (holder, other)."""
-    givers: dict[int, list[int]] = {}
-    for other, row in enumerate(given):
-        for s in row:
-            givers.setdefault(s, []).append(other)
-    shared: dict[tuple[int, int], list[int]] = {}
-    for holder, row in enumerate(pre):
-        for s in row:                     # ascending, so each pair's sensors come ascending
-            for other in givers.get(s, ()):
-                if other != holder:
-                    shared.setdefault((holder, other), []).append(s)
-    return tuple(Pair(h, o, tuple(props)) for (h, o), props in sorted(shared.items()))
+def _pairs(*matches: tuple[Sequence[tuple[int, ...]], Sequence[tuple[int, ...]]]) -> tuple[Pair, ...]:
+    """Ordered pairs (holder, other), holder != other, where for one of the ``(pre,
+    given)`` matches a sensor of holder's ``pre`` row is in other's ``given`` row, sorted
+    by (holder, other), each pair's shared sensors ascending."""
+    shared: dict[tuple[int, int], set[int]] = {}
+    for pre, given in matches:
+        givers: dict[int, list[int]] = {}
+        for other, row in enumerate(given):
+            for s in row:
+                givers.setdefault(s, []).append(other)
+        for holder, row in enumerate(pre):
+            for s in row:
+                for other in givers.get(s, ()):
+                    if other != holder:
+                        shared.setdefault((holder, other), set()).add(s)
+    return tuple(Pair(h, o, tuple(sorted(props))) for (h, o), props in sorted(shared.items()))
 
 
 def derive(network: ir.Network) -> LinkPlan:
@@ -137,8 +144,10 @@ def derive(network: ir.Network) -> LinkPlan:
     del_sensors = tuple(unique(b.del_sensors) for b in behaviors)
     add_goals = tuple(unique(b.add_goals) for b in behaviors)
     del_goals = tuple(unique(b.del_goals) for b in behaviors)
-    enabling = _pairs(pre, add_sensors)
-    conflicting = _pairs(pre, del_sensors)
+    negated = tuple(unique(b.pre_negated) for b in behaviors)
+    positive = tuple(tuple(s for s in row if s not in held) for row, held in zip(pre, negated))
+    enabling = _pairs((positive, add_sensors), (negated, del_sensors))
+    conflicting = _pairs((positive, del_sensors), (negated, add_sensors))
     index = {(p.holder, p.other): k for k, p in enumerate(conflicting)}
     reverse = tuple(index.get((p.other, p.holder), -1) for p in conflicting)
 
@@ -163,5 +172,6 @@ def derive(network: ir.Network) -> LinkPlan:
         pre_size=tuple(float(len(row)) for row in pre),
         add_size=tuple(list_size(s, g) for s, g in zip(add_sensors, add_goals)),
         del_size=tuple(list_size(s, g) for s, g in zip(del_sensors, del_goals)),
+        pre_negated=negated,
         permanent_goals=tuple(j for j, g in enumerate(network.goals) if g.permanent),
     )

@@ -184,8 +184,9 @@ class _Builder(Transformer):
                               None if type_name is None else self._name(type_name))
 
     def goal_decl(self, children):
-        _, name, expr, permanent, _importance, importance, _relevance, relevance = children
-        return ast.GoalDecl(self._name(name), expr, self._s(*children), permanent is not None, importance, relevance)
+        _, negated, name, expr, permanent, _importance, importance, _relevance, relevance = children
+        return ast.GoalDecl(self._name(name), expr, self._s(*children), permanent is not None, importance, relevance,
+                            negated=negated is not None)
 
     def resource_decl(self, children):
         return ast.ResourceDecl(self._name(children[1]), children[2], self._s(*children))
@@ -200,11 +201,18 @@ class _Builder(Transformer):
     def behavior_decl(self, children):
         return ast.BehaviorDecl(self._name(children[1]), tuple(children[2:-1]), self._s(*children))
 
-    def name_list(self, children):
-        return tuple(self._name(t) for t in children)
+    def condition(self, children):
+        """(names, negated flags, the last token) of a ``pre`` list."""
+        negated = tuple(flag for flag, _ in children)
+        return tuple(name for _, name in children), negated if any(negated) else (), children[-1][1]
+
+    def literal(self, children):
+        negation, name = children
+        return negation is not None, self._name(name)
 
     def pre_clause(self, children):
-        return ast.Clause("pre", names=children[1], span=self._s(*children))
+        names, negated, _last = children[1]
+        return ast.Clause("pre", names=names, span=self._s(children[0], *names), negated=negated)
 
     def add_clause(self, children):
         return self._effect_clause("add", children)

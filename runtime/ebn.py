@@ -101,7 +101,10 @@ class EbnLinks:
                     effect[(k, "goal", e.goal, e.adds)] = (e.prob, e.degree)
 
         def expectation(k: int, kind: str, index: int, adds: bool) -> tuple[float, int]:
-            prob, degree = effect.get((k, kind, index, adds), (1.0, None))
+            key = (k, kind, index, adds)
+            if kind == "goal" and network.goals[index].negated:    # reached by the opposite sensor entry
+                key = (k, "sensor", network.goals[index].sensor, not adds)
+            prob, degree = effect.get(key, (1.0, None))
             return prob, -1 if degree is None else degree
 
         goal_rows = []
@@ -116,11 +119,13 @@ class EbnLinks:
         self.goal_prob = np.array([r[3] for r in goal_rows], dtype=np.float64)
         self.goal_degree = np.array([r[4] for r in goal_rows], dtype=np.intp)
         rows = []
+        negated = [set(row) for row in plan.pre_negated] if plan.pre_negated else [set()] * B
         for kind, pairs, gain in (("succ", plan.enabling, self.gamma), ("conf", plan.conflicting, -self.delta)):
             for pair in pairs:
                 for p in pair.shared:
+                    inverted = p in negated[pair.holder]       # the holder needs `not p`
                     rows.append((pair.holder, pair.other, p, gain, kind == "succ",
-                                 *expectation(pair.other, "sensor", p, kind == "succ")))
+                                 *expectation(pair.other, "sensor", p, (kind == "succ") != inverted), inverted))
         self.n_links = len(rows)
         self.link_source = np.array([r[0] for r in rows], dtype=np.intp)
         self.link_target = np.array([r[1] for r in rows], dtype=np.intp)
@@ -129,6 +134,8 @@ class EbnLinks:
         self.link_successor = np.array([r[4] for r in rows], dtype=bool)
         self.link_prob = np.array([r[5] for r in rows], dtype=np.float64)
         self.link_degree = np.array([r[6] for r in rows], dtype=np.intp)
+        self.link_negated = np.array([r[7] for r in rows], dtype=bool)
+        """Per link entry, whether the holder's precondition is ``not p`` (truth 1 − τ(p))."""
         order = np.argsort(self.link_target, kind="stable")
         self.by_target = order
         self.rows_of = [[] for _ in range(B)]     # link entries into each behavior, tie order
@@ -136,8 +143,11 @@ class EbnLinks:
             self.rows_of[int(self.link_target[entry])].append(entry)
         width = max((len(row) for row in plan.pre), default=0)
         self.pre_columns = np.full((B, width), -1, dtype=np.intp)
+        self.pre_negated = np.zeros((B, width), dtype=bool)
         for k, row in enumerate(plan.pre):
             self.pre_columns[k, :len(row)] = row
+            self.pre_negated[k, :len(row)] = [p in negated[k] for p in row]
+        self.any_negated = bool(self.pre_negated.any())
         self.n_goals = G
 
     @staticmethod
@@ -147,11 +157,15 @@ class EbnLinks:
         return prob * graded
 
     def executability(self, truths: np.ndarray) -> np.ndarray:
-        """The product of every behavior's precondition truths, left to right from 1.0."""
+        """The product of every behavior's precondition truths (1 − τ for ``not p``), left
+        to right from 1.0."""
         result = np.ones(self.plan.n_behaviors)
         padded = np.concatenate([truths, [1.0]])
         for column in range(self.pre_columns.shape[1]):
-            result = result * padded[self.pre_columns[:, column]]
+            values = padded[self.pre_columns[:, column]]
+            if self.any_negated:
+                values = np.where(self.pre_negated[:, column], 1.0 - values, values)
+            result = result * values
         return result
 
     def goal_terms(self, truths: np.ndarray, strengths: np.ndarray) -> np.ndarray:
@@ -164,10 +178,13 @@ class EbnLinks:
         return terms
 
     def link_factors(self, truths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Per link entry, gain · (1 − τ(p)) (successor) or gain · τ(p) (conflictor), and ex."""
+        """Per link entry, gain · (1 − λ) (successor) or gain · λ (conflictor), and ex; λ is
+        the holder's precondition truth, τ(p) or for ``not p`` 1 − τ(p)."""
         if not self.n_links:
             return np.zeros(0), np.zeros(0)
         tau = truths[self.link_sensor]
+        if self.any_negated:
+            tau = np.where(self.link_negated, 1.0 - tau, tau)
         factor = self.link_gain * np.where(self.link_successor, 1.0 - tau, tau)
         return factor, self._expectations(self.link_prob, self.link_degree, truths)
 
@@ -545,11 +562,13 @@ def goal_sums(per_goal: np.ndarray) -> np.ndarray:
 
 def _goals_and_strengths_source(network: ir.Network) -> list[str]:
     """The body of ``goals_and_strengths(v, s) -> (goal activations, strengths ι · r)``:
-    a goal named after a sensor wants it, 1 − τ; a goal with an expression has its value
-    clipped to [0, 1]; the relevance r is clipped the same way, 1 without one."""
+    a goal named after a sensor wants it, 1 − τ (1 − (1 − τ) for ``goal not p``); a goal
+    with an expression has its value clipped to [0, 1]; the relevance r is clipped the
+    same way, 1 without one."""
     goals, strengths = [], []
     for goal in network.goals:
-        goals.append(f"_clip({expressions.to_python(goal.expr)})" if goal.expr is not None else f"(1.0 - s[{goal.sensor}])")
+        condition = f"(1.0 - s[{goal.sensor}])" if goal.negated else f"s[{goal.sensor}]"     # `goal not p`: 1 − τ
+        goals.append(f"_clip({expressions.to_python(goal.expr)})" if goal.expr is not None else f"(1.0 - {condition})")
         importance = expressions.real_literal(float(goal.importance))
         strengths.append(importance if goal.relevance is None
                          else f"{importance} * _clip({expressions.to_python(goal.relevance)})")

@@ -81,8 +81,9 @@ def prepare_source(links) -> list[str]:
     executability = []
     for k in range(B):
         product = "1.0"
-        for p in links.plan.pre[k]:
-            product = f"({product} * T[{p}])"
+        for column, p in enumerate(links.plan.pre[k]):
+            truth = f"(1.0 - T[{p}])" if links.pre_negated[k, column] else f"T[{p}]"
+            product = f"({product} * {truth})"
         executability.append(product)
     cells = ["0.0"] * (B * G)
     for target, goal, gain, prob, degree in zip(links.goal_target.tolist(), links.goal_goal.tolist(),
@@ -92,7 +93,8 @@ def prepare_source(links) -> list[str]:
     factors, expectations = [], []
     for entry in range(links.n_links):
         p = int(links.link_sensor[entry])
-        truth = f"(1.0 - T[{p}])" if links.link_successor[entry] else f"T[{p}]"
+        truth = f"(1.0 - T[{p}])" if links.link_negated[entry] else f"T[{p}]"
+        truth = f"(1.0 - {truth})" if links.link_successor[entry] else truth
         factors.append(f"{real_literal(float(links.link_gain[entry]))} * {truth}")
         expectations.append(ex(float(links.link_prob[entry]), int(links.link_degree[entry])))
     return [f"return [{', '.join(executability)}], [{', '.join(cells)}], [{', '.join(factors)}], "

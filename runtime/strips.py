@@ -48,7 +48,9 @@ class StripsProblem:
             return None
         if not all(s.is_state for s in network.sensors):
             return None
-        if any(g.sensor is None or g.expr is not None for g in network.goals):
+        if any(g.sensor is None or g.expr is not None or g.negated for g in network.goals):
+            return None
+        if any(b.pre_negated for b in network.behaviors):      # a bitset test reads positive bits only
             return None
         behaviors = network.behaviors
         pre = tuple(_mask(b.pre) for b in behaviors)

@@ -78,26 +78,36 @@ class EbnOracle:
         net, p = self.net, self.p
         me = net.behaviors[k]
         result = []
-        for g in range(len(net.goals)):
+        for g, goal in enumerate(net.goals):
             candidates = []
-            if g in me.add_goals:
-                candidates.append((p.gamma * strength[g]) * self.expectation(me, "goal", g, True, tau))
-            if g in me.del_goals:
-                candidates.append((-p.delta * strength[g]) * self.expectation(me, "goal", g, False, tau))
+            if goal.negated:        # `goal not s`: deleting s achieves it, adding s undoes it
+                for e in me.effects:
+                    if e.sensor == goal.sensor:
+                        gain = -p.delta if e.adds else p.gamma
+                        candidates.append((gain * strength[g]) * self.expectation(me, "sensor", e.sensor, e.adds, tau))
+            else:
+                if g in me.add_goals:
+                    candidates.append((p.gamma * strength[g]) * self.expectation(me, "goal", g, True, tau))
+                if g in me.del_goals:
+                    candidates.append((-p.delta * strength[g]) * self.expectation(me, "goal", g, False, tau))
             for kind in ("successor", "conflictor"):
                 for holder, other in enumerate(net.behaviors):
                     if holder == k:
                         continue
                     for s in sorted(set(other.pre)):
-                        listed = me.add_sensors if kind == "successor" else me.del_sensors
-                        if s not in listed:
+                        negated = s in other.pre_negated
+                        # the entry of mine that makes the holder's precondition true
+                        # (successor) or false (conflictor): add s for `s`, del s for `not s`
+                        adds = (kind == "successor") != negated
+                        if s not in (me.add_sensors if adds else me.del_sensors):
                             continue
-                        ex = self.expectation(me, "sensor", s, kind == "successor", tau)
+                        ex = self.expectation(me, "sensor", s, adds, tau)
                         a = self.sigma(spread_from[holder][g])
+                        truth = 1.0 - tau[s] if negated else tau[s]
                         if kind == "successor":
-                            candidates.append(((p.gamma * (1.0 - tau[s])) * a) * ex)
+                            candidates.append(((p.gamma * (1.0 - truth)) * a) * ex)
                         else:
-                            candidates.append(((-p.delta * tau[s]) * a) * ex)
+                            candidates.append(((-p.delta * truth) * a) * ex)
             best = 0.0
             for value in candidates:
                 if abs(value) > abs(best):
@@ -121,7 +131,7 @@ class EbnOracle:
         for b in net.behaviors:
             e = 1.0
             for s in sorted(set(b.pre)):
-                e *= tau[s]
+                e *= 1.0 - tau[s] if s in b.pre_negated else tau[s]
             executability.append(e)
         activation, per_goal, thresholds = state.activation, state.per_goal, list(state.thresholds)
         running: list[int] = []

@@ -20,32 +20,29 @@ from bndsl.runtime.interpreter import Interpreter
 
 DORER = """
 network dorer_test
-params {{ rule = ebn  order = {order}  theta = {theta} }}
+params {{ rule = ebn  order = {order}  theta = {theta}  transfer = {transfer} }}
 resource resource1 = 1
 sensor true1  : truth = 1
 sensor false1 : truth = 0
 goal true1 importance 0.8
-goal not_true1 = 1 - true1 importance 0.3
+goal not true1 importance 0.3
 behavior competence1 {{
-    pre true1
+    pre true1, not false1
     add true1, false1
-    del not_true1
 }}
 behavior competence2 {{
-    pre true1
+    pre true1, not false1
     add true1, false1
-    del not_true1
     uses resource1
 }}
 """
 """`EBNTestBase`'s network: perceptions true1 (τ = 1) and false1 (τ = 0); goal `true1`
-(importance 0.8) and goal `not true1` (importance 0.3); two competences that need true1
-and have the effects true1 and false1 -- an effect true1 achieves the first goal and undoes
-the second (a protected-goal link, written here as `del not_true1`); competence2 uses one
-unit of resource1.  The reference also gives both a precondition `not false1`; bndsl's
-preconditions are positive, and that precondition only adds conflictor links whose value
-is 0 in the first spread (no activation yet) and below the goal link's in the second
-behavior's sequential update, so the first spread is the same without it."""
+(importance 0.8) and goal `not true1` (importance 0.3); two competences that need true1 and
+`not false1` and have the effects true1 and false1 -- the effect true1 achieves the first
+goal (a goal link) and undoes the second (a protected-goal link), the effect false1 undoes
+the other competence's precondition `not false1` (a conflictor link); competence2 uses one
+unit of resource1.  Dorer's test base turns the transfer function on (σ = the logistic
+with gain 5 and sigma 0.55)."""
 
 
 def network(text: str):
@@ -54,8 +51,12 @@ def network(text: str):
     return net
 
 
-def dorer(order: str = "synchronous", theta: float = 0.8):
-    return network(DORER.format(order=order, theta=theta))
+def dorer_text(order: str = "synchronous", theta: float = 0.8, transfer: bool = True) -> str:
+    return DORER.format(order=order, theta=theta, transfer=str(transfer).lower())
+
+
+def dorer(order: str = "synchronous", theta: float = 0.8, transfer: bool = True):
+    return network(dorer_text(order, theta, transfer))
 
 
 @pytest.mark.parametrize("order", ["synchronous", "sequential"])
@@ -211,7 +212,7 @@ def test_vectorized_spread_agrees_with_the_plain_one() -> None:
 
 def test_ebn_trace_has_running_and_thresholds(tmp_path, capsys) -> None:
     program = tmp_path / "dorer.bn"
-    program.write_text(DORER.format(order="synchronous", theta=0.2))
+    program.write_text(dorer_text(theta=0.2))
     inputs = tmp_path / "in.jsonl"
     inputs.write_text("{}\n{}\n")
     assert main(["step", str(program), "--inputs", str(inputs)]) == 0
@@ -226,7 +227,7 @@ def test_ebn_trace_has_running_and_thresholds(tmp_path, capsys) -> None:
 
 def test_another_rule_on_an_ebn_network_is_a_usage_error(tmp_path, capsys) -> None:
     program = tmp_path / "dorer.bn"
-    program.write_text(DORER.format(order="synchronous", theta=0.8))
+    program.write_text(dorer_text(theta=0.8))
     inputs = tmp_path / "in.jsonl"
     inputs.write_text("{}\n")
     assert main(["step", str(program), "--inputs", str(inputs), "--rule", "mkc"]) == 2
@@ -250,7 +251,7 @@ def test_running_an_ebn_network_on_a_backend_without_an_ebn_engine_is_a_usage_er
 @pytest.mark.parametrize("engine", ["unrolled"])
 def test_an_engine_variant_without_an_ebn_form_is_a_usage_error(tmp_path, capsys, engine: str) -> None:
     program = tmp_path / "dorer.bn"
-    program.write_text(DORER.format(order="synchronous", theta=0.8))
+    program.write_text(dorer_text(theta=0.8))
     inputs = tmp_path / "in.jsonl"
     inputs.write_text("{}\n")
     backend = "py" if engine == "compiled" else "c"
