@@ -482,7 +482,7 @@ class EbnEngine(PythonBackend):
         return [self._theta if r in taken else (max(t - self._reduction, THRESHOLD_FLOOR) if requested[r] else t)
                 for r, t in enumerate(tested)]
 
-    def _running_set(self, spread: EbnSpread, behavior) -> tuple[int, ...]:
+    def running_set(self, spread: EbnSpread, behavior) -> tuple[int, ...]:
         """What runs when ``behavior`` is committed: the round's own running set for its
         winner, a forced behavior alone otherwise (None: nothing)."""
         if behavior is None:
@@ -495,7 +495,7 @@ class EbnEngine(PythonBackend):
         return (index,)
 
     def successor(self, state: EbnState, spread: EbnSpread, behavior) -> EbnState:
-        running = self._running_set(spread, behavior)
+        running = self.running_set(spread, behavior)
         return EbnState(spread.activation.copy(), state.theta, spread.counts.copy(), spread.tick,
                         spread.goal_activation.copy(), self._thresholds_after(spread, running))
 
@@ -507,7 +507,7 @@ class EbnEngine(PythonBackend):
         return np.array(after, dtype=np.float64)
 
     def commit(self, state: EbnState, spread: EbnSpread, behavior) -> EbnTickResult:
-        running = self._running_set(spread, behavior)
+        running = self.running_set(spread, behavior)
         state.thresholds = self._thresholds_after(spread, running)
         state.activation, state.counts, state.tick = spread.activation.copy(), spread.counts.copy(), spread.tick
         state.goal_activation = spread.goal_activation.copy()
@@ -531,14 +531,15 @@ class EbnEngine(PythonBackend):
                 outputs[name] = assigned[name]
         return outputs
 
-    def outputs(self, behavior: int | None, values: tuple, counts: np.ndarray,
+    def outputs(self, behavior: int | tuple[int, ...] | None, values: tuple, counts: np.ndarray,
                 truths: np.ndarray | None = None) -> dict[str, float | bool]:
-        """The outputs when ``behavior`` alone runs (None: the defaults)."""
+        """The outputs when ``behavior`` alone runs, or a running set (a tuple, in grant
+        order) together (None: the defaults)."""
         if behavior is None:
             return dict(self._defaults)
         if truths is None:
             truths = self.evaluate(values, counts)[0]
-        return self.outputs_of((behavior,), values, truths)
+        return self.outputs_of(behavior if isinstance(behavior, tuple) else (behavior,), values, truths)
 
     def terms(self, state: EbnState, values: tuple, counts: np.ndarray):
         """The first round's goal-link terms, spread per-goal activations and the

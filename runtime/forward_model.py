@@ -93,6 +93,14 @@ class ForwardModel(ABC):
     def observe(self, state: Any) -> Observation:
         """The observation the network would read in ``state``."""
 
+    def predict_running(self, state: Any, running: tuple[int, ...], controller: Controller) -> Any:
+        """The state after the behaviors of ``running`` (rule ebn: the tick's running set,
+        in grant order) run together for one plan step.  ``controller`` gives the outputs
+        of all of them (the defaults, then each `do` block in grant order, as the real tick
+        makes them), so a model that rolls a simulator by the outputs predicts the set with
+        `predict`; a model that applies effects instead (the symbolic one) overrides this."""
+        return self.predict(state, running[0], controller)
+
     def key(self, state: Any) -> Hashable | None:
         """A hashable summary such that equal keys mean equal predictions from here on,
         or None when the model cannot promise that (disables transpositions)."""

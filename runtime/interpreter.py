@@ -166,14 +166,17 @@ class Interpreter:
         values = self._pick_inputs(inputs)
         return self._round_inputs(values) if self._float else values
 
-    def controller(self, behavior: int | str | None, trusted: bool = False) -> Callable[[Mapping[str, Any]], dict]:
+    def controller(self, behavior: int | str | tuple[int, ...] | None,
+                   trusted: bool = False) -> Callable[[Mapping[str, Any]], dict]:
         """``behavior``'s `do` block, as the backend runs it, as a function ``inputs ->
         outputs``: `outputs` with the behavior resolved once, and with ``trusted`` inputs
         read by `trusted_values` (a forward model calls it every simulated tick, so the
-        per-call checks add up)."""
+        per-call checks add up).  A tuple is a running set (rule ebn, `running_set`): the
+        defaults, then each behavior's block in grant order, as its tick's outputs are."""
         if behavior is None or not trusted:
             return lambda inputs: self.outputs(behavior, inputs)
-        index, outputs, counts = self.index(behavior), self.backend.outputs, self._init_counts
+        index = tuple(map(self.index, behavior)) if isinstance(behavior, tuple) else self.index(behavior)
+        outputs, counts = self.backend.outputs, self._init_counts
         pick = self.trusted_values if self._float else self._pick_inputs
         return lambda inputs: outputs(index, pick(inputs), counts)
 
@@ -237,6 +240,14 @@ class Interpreter:
                 theta = self._theta
         return State(activation, theta, spread.counts.copy(), spread.tick)
 
+    def running_set(self, spread: Spread, behavior: int | str) -> tuple[int, ...]:
+        """The behaviors that run when ``spread`` commits ``behavior``: under rule ebn the
+        tick's whole running set for its first behavior (spec/semantics.md section 14),
+        otherwise the behavior alone."""
+        if self.ebn is not None:
+            return self.ebn.running_set(spread, self.index(behavior))
+        return (self.index(behavior),)
+
     def commit(self, state: State, spread: Spread, behavior: int | str | None) -> TickResult:
         """Make ``behavior`` the one that ran in ``spread``'s tick (None: nothing ran);
         writes ``state``.  Pass ``spread.winner`` for an ordinary tick, another
@@ -260,15 +271,17 @@ class Interpreter:
         """The outputs of a tick where ``behavior`` ran: defaults, then its `do` block."""
         return self.backend.outputs(behavior, spread.values, spread.counts, spread.truths)
 
-    def outputs(self, behavior: int | str | None, inputs: Mapping[str, Any]) -> dict[str, float | bool]:
+    def outputs(self, behavior: int | str | tuple[int, ...] | None, inputs: Mapping[str, Any]) -> dict[str, float | bool]:
         """The outputs ``behavior``'s `do` block gives for ``inputs`` (a controller for
-        forward models), without spreading."""
+        forward models), without spreading; a tuple is a running set (see `controller`)."""
         values, overrides = self.convert_inputs(inputs)
         counts = self._init_counts
         if overrides:
             counts = counts.copy()
             for index, count in overrides.items():
                 counts[index] = count
+        if isinstance(behavior, tuple):
+            return self.backend.outputs(tuple(map(self.index, behavior)), values, counts)
         return self.backend.outputs(None if behavior is None else self.index(behavior), values, counts)
 
     def apply_effects(self, counts: Sequence[int] | np.ndarray, behavior: int | str) -> np.ndarray:

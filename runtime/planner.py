@@ -206,10 +206,11 @@ class Planner:
 
     # --- the tree --------------------------------------------------------------------
 
-    def controller(self, behavior: int) -> Controller:
-        """The `do` block of ``behavior`` as a function of the inputs (cached).  With a
-        model whose inputs are trusted (`ForwardModel.trusted_inputs`) the controller
-        reads them without re-validating them on every simulated tick."""
+    def controller(self, behavior: int | tuple[int, ...]) -> Controller:
+        """The `do` block of ``behavior`` (or of a running set, a tuple) as a function of
+        the inputs (cached).  With a model whose inputs are trusted
+        (`ForwardModel.trusted_inputs`) the controller reads them without re-validating
+        them on every simulated tick."""
         trusted = self.model.trusted_inputs
         found = self._controllers.get((behavior, trusted))
         if found is None:
@@ -287,6 +288,12 @@ class Planner:
         return SearchTree(root=root, best=root, score_mode=self.score_mode)
 
     def _predict(self, node: SearchNode, behavior: int) -> Any:
+        """The model state after ``behavior``'s step from ``node``: under rule ebn the step
+        of the tick's first behavior is its whole running set, predicted with all their
+        outputs (`ForwardModel.predict_running`)."""
+        running = self.interpreter.running_set(node.tick, behavior)
+        if len(running) > 1:
+            return self.model.predict_running(node.model_state, running, self.controller(running))
         return self.model.predict(node.model_state, behavior, self.controller(behavior))
 
     def _child(self, node: SearchNode, behavior: int, model_state: Any = None) -> SearchNode:
