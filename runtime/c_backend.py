@@ -20,6 +20,7 @@ import ctypes
 import functools
 import hashlib
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -306,6 +307,8 @@ class CompiledNetwork:
 
 
 _INT_MAX = int(np.iinfo(np.intc).max)
+_INDEX_CTYPES = {"unsigned char": ctypes.c_ubyte, "short": ctypes.c_short, "long": ctypes.c_long}
+"""The C types of the generated tables' behavior indices (`codegen.layout.index_ctype`)."""
 
 
 class CBackend:
@@ -328,7 +331,9 @@ class CBackend:
         self.engine = c.generated.context.engine
         self._theta = float(network.params.theta)
         self._work, self._inputs, self._outputs = c.buffer("state"), c.buffer("inputs"), c.buffer("outputs")
+        self._scratch = c.buffer("state")     # perception outside a spread, leaving the working state
         c.init(self._work)
+        c.init(self._scratch)
         self._activation = np.zeros(c.n_behaviors)
         self._goals = np.zeros(c.n_goals)
         self._executable = np.zeros(c.n_behaviors, dtype=np.uint8)
@@ -341,18 +346,27 @@ class CBackend:
         self._truths = np.zeros(c.n_sensors, dtype=np.uint8)
         self._goal_input = np.zeros(c.n_goals)
         self._zeros = np.zeros(c.n_behaviors)
-        self._perceived: tuple | None = None   # (values, counts) the compiled state was perceived from
+        self._perceived: tuple | None = None   # (values, counts) the working state was perceived from
+        self._held_counts: np.ndarray | None = None
+        self._pending = False
+        """The working state's counts (the compiled struct keeps them clipped to int) and
+        whether it holds a spread not yet committed."""
+        context = c.generated.context
+        real_ctype = ctypes.c_float if context.real == "float" else ctypes.c_double
+        self._select_activation = np.zeros(c.n_behaviors, dtype=real_ctype)
+        self._select_listed = np.zeros(c.n_behaviors, dtype=_INDEX_CTYPES[context.behavior_type])
         self._output_kinds = tuple((o.name, o.type.base == ir.BOOL) for o in network.outputs)
 
         def address(thing) -> ctypes.c_void_p:
             return ctypes.c_void_p(thing.ctypes.data if isinstance(thing, np.ndarray) else ctypes.addressof(thing))
         vp, c_int, c_double, c_long = ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_long
         self._addresses = {name: address(thing) for name, thing in (
-            ("work", self._work), ("inputs", self._inputs), ("outputs", self._outputs),
+            ("work", self._work), ("scratch", self._scratch), ("inputs", self._inputs), ("outputs", self._outputs),
             ("activation", self._activation), ("goals", self._goals), ("executable", self._executable),
             ("sensors", self._sensors), ("info", self._info), ("output_values", self._output_values),
             ("load_activation", self._load_activation), ("counts", self._counts), ("values", self._values),
-            ("truths", self._truths), ("goal_input", self._goal_input), ("zeros", self._zeros))}
+            ("truths", self._truths), ("goal_input", self._goal_input), ("zeros", self._zeros),
+            ("select_activation", self._select_activation), ("select_listed", self._select_listed))}
         self._c_load_state = c.raw("load_state", None, [vp, vp, c_double, vp, c_long])
         self._c_inputs_from_doubles = c.raw("inputs_from_doubles", None, [vp, vp])
         self._c_read_state = c.raw("read_state", None, [vp, vp, vp, vp, vp, vp])
@@ -363,6 +377,8 @@ class CBackend:
         self._c_outputs_to_doubles = c.raw("outputs_to_doubles", None, [vp, vp])
         self._array_inputs = c.array_inputs
         self._scalar_inputs = not any(self._array_inputs)
+        self._c_select_listed = c.raw("select_listed", c_int, [vp, vp, c_int, real_ctype])
+        self._c_tick = c.raw("tick", c_long, [vp])
 
     # --- restore: a State and inputs into the compiled buffers ------------------------------
 
@@ -377,8 +393,9 @@ class CBackend:
             return
         self._values[:self.compiled.n_input_values] = flatten(values, self._array_inputs)
 
-    def _restore(self, activation, theta: float, counts, tick: int, values) -> None:
-        """State and inputs into the compiled buffers (``activation`` None: zeros)."""
+    def _restore(self, activation, theta: float, counts, tick: int, values, into: str = "work") -> None:
+        """State and inputs into the compiled buffers (``activation`` None: zeros), the
+        state into the working struct or ``into`` another."""
         at = self._addresses
         if activation is None:
             pointer = at["zeros"]
@@ -386,12 +403,27 @@ class CBackend:
             self._load_activation[:] = activation
             pointer = at["load_activation"]
         self._put_counts(counts)
-        self._c_load_state(at["work"], pointer, theta, at["counts"], tick)
+        self._c_load_state(at[into], pointer, theta, at["counts"], tick)
         if values is not None:
             self._put_values(values)
             self._c_inputs_from_doubles(at["inputs"], at["values"])
 
-    # --- save: the compiled state out into a Spread ------------------------------------------
+    def restore(self, state: State) -> None:
+        self._restore(state.activation, float(state.theta), state.counts, int(state.tick), None)
+        self._held_counts, self._pending = np.array(state.counts, dtype=np.int64), False
+        self._perceived = None
+
+    # --- save: the compiled state out into a Spread or a State -------------------------------
+
+    def save(self) -> State:
+        if self._held_counts is None:
+            raise ValueError("nothing restored or spread yet")
+        at = self._addresses
+        self._c_read_state(at["work"], at["activation"], at["goals"], at["executable"], at["sensors"], at["info"])
+        # a spread leaves θ after its loop beside the θ it started from; commit moves it over
+        theta = float(self._info[1] if self._pending else self._info[4])
+        return State(self._activation.copy(), theta, self._held_counts.copy(),
+                     int(self._c_tick(at["work"])) + self._pending)
 
     def _save(self, state: State, winner: int, truths: np.ndarray | None, goals: np.ndarray | None,
               counts, values) -> Spread:
@@ -411,6 +443,7 @@ class CBackend:
         self._restore(state.activation, float(state.theta), counts, int(state.tick), values)
         winner = self._c_spread(self._addresses["work"], self._addresses["inputs"])
         self._perceived = (values, counts)
+        self._held_counts, self._pending = counts, True
         return self._save(state, winner, None, None, counts, values)
 
     def spread_evaluated(self, state: State, truths: np.ndarray, goals: np.ndarray,
@@ -421,29 +454,42 @@ class CBackend:
         at = self._addresses
         winner = self._c_spread_evaluated(at["work"], at["truths"], at["goal_input"])
         self._perceived = None
+        self._held_counts, self._pending = counts, True
         return self._save(state, winner, truths, goals, counts, values)
 
-    def _perceive(self, values, counts) -> None:
-        """The compiled state perceived from ``values`` and ``counts`` (skipped when it
-        already is: the same objects as the last spread's, which nothing changes)."""
+    def select(self, candidates: Sequence[int], values: Sequence[float], theta: float = -math.inf) -> int | None:
+        n = len(candidates)
+        if not n:
+            return None
+        self._select_listed[:n] = candidates
+        self._select_activation[list(candidates)] = values
+        winner = self._c_select_listed(self._addresses["select_activation"], self._addresses["select_listed"],
+                                       n, theta)
+        return None if winner < 0 else winner
+
+    def _perceive(self, values, counts) -> ctypes.c_void_p:
+        """The compiled state perceived from ``values`` and ``counts``: the working state
+        when the last spread was (the same objects, which nothing changes), else the
+        scratch state, so perception never disturbs the working state."""
         last = self._perceived
         if last is not None and last[0] is values and last[1] is counts:
-            return
-        self._restore(None, self._theta, counts, 0, values)
-        self._c_perceive(self._addresses["work"], self._addresses["inputs"])
-        self._perceived = None
+            return self._addresses["work"]
+        self._restore(None, self._theta, counts, 0, values, "scratch")
+        self._c_perceive(self._addresses["scratch"], self._addresses["inputs"])
+        self._perceived = None           # the inputs buffer holds these values now
+        return self._addresses["scratch"]
 
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        self._perceive(values, counts)
+        perceived = self._perceive(values, counts)
         at = self._addresses
-        self._c_read_state(at["work"], at["activation"], at["goals"], at["executable"], at["sensors"], at["info"])
+        self._c_read_state(perceived, at["activation"], at["goals"], at["executable"], at["sensors"], at["info"])
         return self._sensors.astype(bool), self._goals.copy()
 
     def outputs(self, behavior: int | None, values: tuple, counts: np.ndarray,
                 truths: np.ndarray | None = None) -> dict[str, float | bool]:
-        self._perceive(values, counts)
+        perceived = self._perceive(values, counts)
         at = self._addresses
-        self._c_outputs_of(at["work"], at["inputs"], -1 if behavior is None else int(behavior), at["outputs"])
+        self._c_outputs_of(perceived, at["inputs"], -1 if behavior is None else int(behavior), at["outputs"])
         self._c_outputs_to_doubles(at["outputs"], at["output_values"])
         return {name: (bool(v) if is_bool else v)
                 for (name, is_bool), v in zip(self._output_kinds, self._output_values.tolist())}

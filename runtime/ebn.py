@@ -373,12 +373,14 @@ class EbnEngine(PythonBackend):
             rounds, running, tested, requested, thresholds, activation, per_goal, executability = \
                 self._numpy_rounds(state, truths, np.array(strengths, dtype=np.float64))
         theta = min(tested) if tested else EXECUTION_FLOOR
-        return EbnSpread(state.tick + 1, theta, theta, rounds, activation, executability > 0.0,
-                         running[0] if running else None, truths, goals,
-                         state.counts if counts is None else counts, values,
-                         running=running, executability=executability, goal_activation=per_goal,
-                         thresholds=np.array(tested, dtype=np.float64), requested=np.array(requested, dtype=bool),
-                         thresholds_after=tuple(thresholds))
+        spread = EbnSpread(state.tick + 1, theta, theta, rounds, activation, executability > 0.0,
+                           running[0] if running else None, truths, goals,
+                           state.counts if counts is None else counts, values,
+                           running=running, executability=executability, goal_activation=per_goal,
+                           thresholds=np.array(tested, dtype=np.float64), requested=np.array(requested, dtype=bool),
+                           thresholds_after=tuple(thresholds))
+        self._held = (state, spread)
+        return spread
 
     def _written_out_rounds(self, state: EbnState, truths: list, strengths: list[float]):
         """The rounds of the written-out engine (`runtime.ebn_kernels`), over lists."""
@@ -498,6 +500,9 @@ class EbnEngine(PythonBackend):
         running = self.running_set(spread, behavior)
         return EbnState(spread.activation.copy(), state.theta, spread.counts.copy(), spread.tick,
                         spread.goal_activation.copy(), self._thresholds_after(spread, running))
+
+    def _unchanged_after(self, state: EbnState, spread: EbnSpread) -> EbnState:
+        return self.successor(state, spread, None)
 
     def _thresholds_after(self, spread: EbnSpread, running: tuple[int, ...]) -> np.ndarray:
         """The thresholds after ``running`` ran in ``spread``'s tick: its resources back at

@@ -36,7 +36,7 @@ from bndsl import ir
 from bndsl.runtime import expressions
 from bndsl.runtime.forward_model import Controller, ForwardModel, Observation
 from bndsl.runtime.interpreter import Interpreter, State
-from bndsl.runtime.selection import rank
+from bndsl.runtime.selection import rank, select
 
 # The leaf scores by the names a program (`score = default|paper|EXPR`), `--score` and every
 # output use: one vocabulary.
@@ -137,14 +137,15 @@ class SearchTree:
         return tuple(node.behavior for node in self.best.path())  # type: ignore[misc]
 
 
-def rank_executable(activation, executable, limit: int) -> list[int]:
+def rank_executable(activation, executable, limit: int, chooser=select) -> list[int]:
     """The ``limit`` executable behaviors of largest activation, best first: the
-    selection rule's `selection.rank` (so the first is the network's own winner whenever
-    it has one, and ties break exactly as in a real tick) over Python lists, because with
-    a handful of behaviors a numpy call costs more than the whole comparison."""
+    selection rule's `selection.rank` with ``chooser`` (the tick backend's ``select``; so
+    the first is the network's own winner whenever it has one, and ties break exactly as
+    in a real tick) over Python lists, because with a handful of behaviors a numpy call
+    costs more than the whole comparison."""
     remaining = np.flatnonzero(executable).tolist()
     values = activation.tolist()
-    return rank(remaining, [values[i] for i in remaining], limit)
+    return rank(remaining, [values[i] for i in remaining], limit, chooser)
 
 
 def goal_activations(interpreter: Interpreter, observation: Observation, counts) -> tuple[float, ...]:
@@ -282,7 +283,8 @@ class Planner:
             values = (executability * tick.activation).tolist()
             order = sorted(np.flatnonzero(tick.executable).tolist(), key=lambda k: (-values[k], k))
             return order[:self.plan_settings.breadth]
-        return rank_executable(tick.activation, tick.executable, self.plan_settings.breadth)
+        return rank_executable(tick.activation, tick.executable, self.plan_settings.breadth,
+                               self.interpreter.backend.select)
 
     def new_tree(self, root: SearchNode) -> SearchTree:
         return SearchTree(root=root, best=root, score_mode=self.score_mode)

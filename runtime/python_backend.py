@@ -13,7 +13,7 @@ from typing import Callable
 import numpy as np
 
 from bndsl import ir, reals
-from bndsl.runtime import expressions, kernels
+from bndsl.runtime import expressions, kernels, selection
 from bndsl.runtime.spreading import TickLinks, Topology
 from bndsl.runtime.tick import Spread, State
 
@@ -38,6 +38,8 @@ class PythonBackend:
     dtype = np.float64
     _float = False
     """The precision (`bndsl.reals`): double unless the constructor is given float."""
+    _held: tuple[State, Spread | None] | None = None
+    """The working state: the last `State` restored or spread from, with that spread."""
 
     def __init__(self, network: ir.Network, rule: str, topology: Topology, engine: str | None = None,
                  real: str = reals.DOUBLE):
@@ -174,8 +176,25 @@ class PythonBackend:
                 activation, theta = np.asarray(activation, dtype=self.dtype), self.dtype(theta)
             activation, theta, theta_after, rounds, winner = kernels.numpy_loop(
                 self.topology, links, activation, theta, drive, self._cap, self._decay, self._max_rounds)
-        return Spread(state.tick + 1, theta, theta_after, rounds, activation, links.executable, winner,
-                      truths, goals, counts, values)
+        spread = Spread(state.tick + 1, theta, theta_after, rounds, activation, links.executable, winner,
+                        truths, goals, counts, values)
+        self._held = (state, spread)
+        return spread
+
+    select = staticmethod(selection.select)
+
+    def restore(self, state: State) -> None:
+        self._held = (state.copy(), None)
+
+    def save(self) -> State:
+        if self._held is None:
+            raise ValueError("nothing restored or spread yet")
+        state, spread = self._held
+        return state.copy() if spread is None else self._unchanged_after(state, spread)
+
+    def _unchanged_after(self, state: State, spread: Spread) -> State:
+        """The state after ``spread``'s tick when nothing ran (`Interpreter.successor`)."""
+        return State(spread.activation.copy(), spread.theta_after, spread.counts.copy(), spread.tick)
 
     def outputs(self, behavior: int | None, values: tuple, counts: np.ndarray,
                 truths: np.ndarray | None = None) -> dict[str, float | bool]:

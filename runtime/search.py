@@ -144,7 +144,8 @@ def best_first(planner: "Planner", network_state: State, model_state: Any | None
     root_ranked = planner._children(root, root_tick)
     names = list(range(len(planner.network.behaviors)))
     # Siblings whose parent ran no tick are ordered by the network's ranking at the decision.
-    position = {b: i for i, b in enumerate(rank(names, root.tick.activation.tolist(), len(names)))}
+    position = {b: i for i, b in enumerate(rank(names, root.tick.activation.tolist(), len(names),
+                                                interpreter.backend.select))}
     root_key = model.key(root.model_state)
     generated: dict[Hashable, int] = {} if root_key is None else {root_key: 0}
 

@@ -1,16 +1,16 @@
 """The selection and tie rule (spec/semantics.md section 6), written once for Python.
 
 Every Python engine (the numpy loop, the generated kernels) picks a round's winner with
-`select`, and the planner ranks a node's children with `rank`, which is `select` applied
-again and again; the generated C has the one C twin, ``NAME_select`` in
-`bndsl/codegen/templates/select.c.j2`.  Written over plain sequences, because a round has
+`select`, and the planner ranks a node's children with `rank`, which is a backend's
+``select`` applied again and again; the generated C has the one C twin, ``NAME_select`` in
+`bndsl/codegen/templates/select.c.j2`, the C tick backend's ``select``.  Written over plain sequences, because a round has
 few candidates and a numpy call costs more than comparing a handful of floats.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Callable, Sequence
 
 TIE_TOLERANCE = 1e-9
 """Relative tolerance of every equality the rules test: two candidates whose activations
@@ -38,14 +38,16 @@ def select(candidates: Sequence[int], values: Sequence[float], theta: float = -m
     return None
 
 
-def rank(candidates: Sequence[int], values: Sequence[float], limit: int) -> list[int]:
+def rank(candidates: Sequence[int], values: Sequence[float], limit: int,
+         chooser: Callable[[Sequence[int], Sequence[float]], int | None] = select) -> list[int]:
     """Up to ``limit`` of ``candidates``, best first: `select` (no threshold) again and
     again over those not yet ranked, so the first is the network's own winner whenever
-    it has one and ties break exactly as in a tick."""
+    it has one and ties break exactly as in a tick.  ``chooser`` is the `select` of the
+    backend whose ticks are ranked (a tick backend's ``select``: C's for the C backend)."""
     remaining, left = list(candidates), list(values)
     ranked: list[int] = []
     while remaining and len(ranked) < limit:
-        winner = select(remaining, left)
+        winner = chooser(remaining, left)
         if winner is None:
             break
         at = remaining.index(winner)

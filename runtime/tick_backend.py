@@ -4,18 +4,23 @@ The interpreter owns what is the same for every backend: checking and converting
 states, committing a selection (the reset of the winner and θ), effects, the run loop.
 A backend owns the arithmetic and the compiled code of one network:
 
-- ``spread``: perception (sensors, goals) and the threshold loop from a `State`, whose
-  winner each language picks with its one selection function (`runtime.selection`,
-  ``NAME_select`` in C);
+- ``spread``: perception (sensors, goals) and the threshold loop from a `State`;
 - ``spread_evaluated``: the same from given sensor truths and goal activations;
 - ``evaluate``: perception alone;
+- ``select``: the selection and tie rule (spec/semantics.md section 6) in the backend's
+  language -- `runtime.selection.select` in Python, ``NAME_select`` in the generated C --
+  which the threshold loop applies to every round and the planner to rank a node's
+  children;
 - ``outputs``: a behavior's `do` block on converted inputs (the planner's controllers
-  call it, so a forward model drives the backend's own `do` code).
+  call it, so a forward model drives the backend's own `do` code);
+- ``restore`` and ``save``: a `State` into the backend's working state (the C backend's
+  compiled state struct) and back out as a new `State`.
 
-Save and restore are part of every call: a backend keeps no network state between calls.
-It restores the `State` it is handed (the C backend copies it into its compiled state
-struct) and saves the outcome into a new `Spread`, so one backend serves the real run and
-every node of a search tree at once.
+A spread starts by restoring the `State` it is handed and returns its outcome as a new
+`Spread`, never writing the caller's `State`: the working state is scratch, so one
+backend serves the real run and every node of a search tree at once.  After a spread the
+working state is the tick's with nothing committed (``save`` gives what
+`Interpreter.successor` gives for no behavior).
 
 Two implementations: `runtime.python_backend.PythonBackend` (engines ``numpy`` and
 ``compiled``) and `runtime.c_backend.CBackend` (the network compiled to a shared library:
@@ -26,7 +31,8 @@ is imported lazily, so the interpreter never imports the C loader unless asked f
 from __future__ import annotations
 
 import importlib
-from typing import Protocol
+import math
+from typing import Protocol, Sequence
 
 import numpy as np
 
@@ -116,6 +122,18 @@ class TickBackend(Protocol):
         """The outputs when ``behavior`` runs on ``values`` (None: the defaults).
         ``truths``, when given, are the sensors of ``values`` and ``counts`` already
         evaluated (a committed tick's)."""
+
+    def select(self, candidates: Sequence[int], values: Sequence[float], theta: float = -math.inf) -> int | None:
+        """The winner among ``candidates`` (behavior indices, ascending) whose ``values``
+        (their activations, in the same order) exceed ``theta``, by the selection and
+        tie rule; None when none does."""
+
+    def restore(self, state: State) -> None:
+        """Make ``state`` the working state (copied: ``state`` itself is never written)."""
+
+    def save(self) -> State:
+        """The working state as a new `State`: the one restored, or after a spread the
+        tick's with nothing committed.  ValueError before any restore or spread."""
 
 
 def open_backend(name: str, network: ir.Network, rule: str, topology: Topology,
