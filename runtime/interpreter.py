@@ -302,6 +302,26 @@ class Interpreter:
         result[add] += 1
         return result
 
+    def apply_running(self, counts: Sequence[int] | np.ndarray, running: Sequence[int]) -> np.ndarray:
+        """Counts after the behaviors of ``running`` (a tick's running set, rule ebn) act
+        on ``counts`` together: every delete of every one of them first, then every add,
+        so the result does not depend on their order and an add wins over a delete in the
+        same tick (one behavior's own rule, `apply_effects`, extended to the set)."""
+        result = np.array(counts, dtype=np.int64)
+        effects = [self._effects[self.index(k)] for k in running]
+        for _, delete in effects:
+            if self._strips:
+                result[delete] = 0
+            else:
+                result[delete] -= 1
+                np.maximum(result, 0, out=result)
+        for add, _ in effects:
+            if self._strips:
+                result[add] = 1
+            else:
+                result[add] += 1
+        return result
+
     def terms(self, state: State, inputs: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Δ1, Δ2 and Δ3 of the first round of a tick from ``state`` (for tests and tools)."""
         values, overrides = self.convert_inputs(inputs)

@@ -224,7 +224,7 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
         result = interpreter.commit(state, spread, selected)
         if on_tick is not None:
             on_tick(result)
-        world.act(result.outputs, selected)
+        world.act(result.outputs, selected, getattr(result, "running", None))
         record.ticks += 1
         if selected is not None:
             record.selections += 1

@@ -1,12 +1,19 @@
 """Rule `ebn`'s running sets beyond the tick: the planner's forward models predict with the
-outputs of every behavior of a concurrent set (spec/planner.md section 1)."""
+outputs of every behavior of a concurrent set (spec/planner.md section 1), and the
+symbolic world and its models apply the effects of all of them (spec/worlds.md)."""
 
 from __future__ import annotations
 
+import json
+
 from bndsl import check_source, ir
+from bndsl.cli.main import main
 from bndsl.runtime.forward_model import ForwardModel, Observation
 from bndsl.runtime.interpreter import Interpreter
 from bndsl.runtime.planner import Planner
+from bndsl.runtime.strips import StripsProblem
+from bndsl.runtime.worlds import BoundWorld
+from bndsl.runtime.worlds.symbolic import StripsModel, SymbolicModel, SymbolicWorld
 
 DRIVE_AND_CHARGE = """
 network drive_and_charge
@@ -63,3 +70,51 @@ def test_the_running_set_controller_matches_the_tick_outputs() -> None:
     result = interpreter.tick(interpreter.initial_state(), {})
     for trusted in (False, True):
         assert interpreter.controller(result.running, trusted)({}) == result.outputs
+
+
+TIDY = """
+network tidy
+params { rule = ebn }
+resource left_hand = 1
+resource right_hand = 1
+sensor cup_held
+sensor plate_held
+sensor table_set
+goal cup_held
+goal plate_held
+behavior take_cup { pre not cup_held  add cup_held  del table_set  uses left_hand }
+behavior take_plate { pre not plate_held  add plate_held, table_set  uses right_hand }
+"""
+"""Two hands, one behavior each: both run in the first tick; take_plate sets the table
+while take_cup clears it."""
+
+
+def test_the_symbolic_world_applies_the_effects_of_every_running_behavior(tmp_path, capsys) -> None:
+    net = network(TIDY)
+    interpreter = Interpreter(net)
+    world = BoundWorld(SymbolicWorld(net), net, "symbolic")
+    first = interpreter.tick(interpreter.initial_state(), {})
+    assert first.running == (0, 1)
+    world.act(first.outputs, first.selected, first.running)
+    # both hands' adds, and the add of table_set wins over the delete of the same tick
+    # whatever the grant order
+    assert world.summary()["true"] == ["cup_held", "plate_held", "table_set"]
+    assert interpreter.apply_running([0, 0, 0], (1, 0)).tolist() == [1, 1, 1]
+    assert interpreter.apply_running([0, 0, 1], (0,)).tolist() == interpreter.apply_effects([0, 0, 1], 0).tolist()
+    program = tmp_path / "tidy.bn"
+    program.write_text(TIDY)
+    assert main(["run", str(program), "--world", "symbolic", "--max-ticks", "5", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["ticks"] == 1 and report["world_summary"]["true"] == ["cup_held", "plate_held", "table_set"]
+
+
+def test_the_symbolic_models_predict_a_running_set_like_the_world() -> None:
+    net = network(TIDY.replace("pre not cup_held  ", "").replace("pre not plate_held  ", "")
+                  .replace("rule = ebn", "rule = ebn  state = strips"))
+    interpreter = Interpreter(net)
+    counting = SymbolicModel(interpreter, (0, 0, 1))
+    bits = StripsModel(StripsProblem.of(net), (0, 0, 1))
+    for running in ((0, 1), (1, 0), (0,), (1,)):
+        expected = tuple(interpreter.apply_running((0, 0, 1), running).tolist())
+        assert counting.predict_running(counting.initial(), running, None) == expected
+        assert bits.observe(bits.predict_running(bits.initial(), running, None)).counts == expected

@@ -239,15 +239,16 @@ def create_world(name: str, network: ir.Network, options: Mapping[str, str] | No
 # --- the adapter ---------------------------------------------------------------------------
 
 
-def _accepts_selected(method: Callable[..., Any]) -> bool:
+def _act_arguments(method: Callable[..., Any]) -> int:
+    """How many of ``(outputs, selected, running)`` a world's `act` takes: 1, 2 or 3."""
     try:
         parameters = list(inspect.signature(method).parameters.values())
     except (TypeError, ValueError):
-        return True
+        return 2
     if any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in parameters):
-        return True
-    return len([p for p in parameters if p.kind in (inspect.Parameter.POSITIONAL_ONLY,
-                                                    inspect.Parameter.POSITIONAL_OR_KEYWORD)]) >= 2
+        return 3
+    return min(3, len([p for p in parameters if p.kind in (inspect.Parameter.POSITIONAL_ONLY,
+                                                           inspect.Parameter.POSITIONAL_OR_KEYWORD)]))
 
 
 class BoundWorld:
@@ -265,7 +266,7 @@ class BoundWorld:
         self._declared = tuple(i.name for i in network.inputs)
         self._declared_names = frozenset(self._declared)     # observe compares against it every tick
         self._counts = tuple(network.init)
-        self._act_selected = _accepts_selected(world.act)
+        self._act_arguments = _act_arguments(world.act)
         self._done = getattr(world, "done", None)            # looked up once: the run loop asks every tick
         self.static = bool(getattr(world, "static", False))
         self.ticks_per_step = max(1, int(getattr(world, "ticks_per_step", 1)))
@@ -308,8 +309,15 @@ class BoundWorld:
             inputs = {name: inputs[name] for name in self._declared}
         return Observation(inputs, tuple(counts))
 
-    def act(self, outputs: Outputs, selected: int | None) -> None:
-        if self._act_selected:
+    def act(self, outputs: Outputs, selected: int | None, running: tuple[int, ...] | None = None) -> None:
+        """``running``: the behaviors that ran in the tick, in grant order (rule ebn);
+        None is the selected behavior alone."""
+        arguments = self._act_arguments
+        if arguments >= 3:
+            if running is None:
+                running = () if selected is None else (selected,)
+            self._call("act", self.world.act, outputs, selected, running)
+        elif arguments == 2:
             self._call("act", self.world.act, outputs, selected)
         else:
             self._call("act", self.world.act, outputs)
@@ -425,6 +433,9 @@ class SavedWorldModel(ForwardModel):
         return self._here(self.start, self.world.observe(), self.world.stop_reason() is not None)
 
     def predict(self, state: ModelState, behavior: int, controller: Controller) -> ModelState:
+        return self.predict_running(state, (behavior,), controller)
+
+    def predict_running(self, state: ModelState, running: tuple[int, ...], controller: Controller) -> ModelState:
         if state.stopped:
             return state
         world = self.world
@@ -432,7 +443,7 @@ class SavedWorldModel(ForwardModel):
         self.dirty = True
         observation, stopped = state.observation, False
         for _ in range(self.ticks_per_step):
-            world.act(controller(observation.inputs), behavior)
+            world.act(controller(observation.inputs), running[0], running)
             observation = world.observe()
             stopped = world.stop_reason() is not None
             if stopped:

@@ -4,7 +4,8 @@ The world is nothing but the count of every state proposition (`sensor NAME` wit
 an expression), starting from the program's `init` block.  Selecting a behavior applies
 its effects through the interpreter (`Interpreter.apply_effects`: add increments, delete
 decrements, true while positive), so the world and the network agree on the meaning of
-a proposition by construction.  The same counts are the states of the symbolic forward
+a proposition by construction.  Under rule ebn every behavior of the tick's running set
+acts (`Interpreter.apply_running`: all their deletes, then all their adds).  The same counts are the states of the symbolic forward
 model and of the breadth-first baseline `shortest_plan`, which gives the optimum the
 planner is measured against.
 """
@@ -46,6 +47,9 @@ class SymbolicModel(ForwardModel):
     def predict(self, state: Counts, behavior: int, controller: Controller) -> Counts:
         return tuple(self.interpreter.apply_effects(state, behavior).tolist())
 
+    def predict_running(self, state: Counts, running: tuple[int, ...], controller: Controller) -> Counts:
+        return tuple(self.interpreter.apply_running(state, running).tolist())
+
     def observe(self, state: Counts) -> Observation:
         return Observation(self.inputs, state)
 
@@ -71,6 +75,14 @@ class StripsModel(ForwardModel):
     def predict(self, state: int, behavior: int, controller: Controller | None) -> int:
         return self.strips.successor(state, behavior)
 
+    def predict_running(self, state: int, running: tuple[int, ...], controller: Controller | None) -> int:
+        """Every delete of the set, then every add (`Interpreter.apply_running`)."""
+        deleted = added = 0
+        for behavior in running:
+            deleted |= self.strips.delete[behavior]
+            added |= self.strips.add[behavior]
+        return (state & ~deleted) | added
+
     def observe(self, state: int) -> Observation:
         return Observation({}, self.strips.counts(state))
 
@@ -91,7 +103,8 @@ def symbolic_model(interpreter: Interpreter, counts: Counts, inputs: Mapping[str
 
 
 class SymbolicWorld(World):
-    """`bnc run --world symbolic`: the counts, changed by the selected behavior's effects.
+    """`bnc run --world symbolic`: the counts, changed by the effects of the behaviors
+    that ran (the selected one; under rule ebn the tick's running set).
 
     Nothing else changes the world, so a tick where nothing is executable will repeat
     forever: `static` tells the run loop it may stop there.
@@ -113,8 +126,10 @@ class SymbolicWorld(World):
     def observe(self) -> Observation:
         return Observation({}, self.counts)
 
-    def act(self, outputs: Outputs, selected: int | None) -> None:
-        if selected is not None:
+    def act(self, outputs: Outputs, selected: int | None, running: tuple[int, ...] = ()) -> None:
+        if running:
+            self.counts = tuple(self.interpreter.apply_running(self.counts, running).tolist())
+        elif selected is not None:
             self.counts = tuple(self.interpreter.apply_effects(self.counts, selected).tolist())
 
     def forward_model(self) -> SymbolicModel | StripsModel:
