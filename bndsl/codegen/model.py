@@ -97,6 +97,31 @@ class DriveRows:
     """The sensors any of it reads, ascending."""
 
 
+@dataclass(frozen=True)
+class Helpers:
+    """Which static helpers of `helpers.c.j2` the emitted expressions call (an unused static
+    function is a -Wall error, so each is emitted only when called)."""
+
+    clip01: bool = False
+    """A goal's activation clipped to [0, 1]."""
+    min2: bool = False
+    max2: bool = False
+    """nan-aware min/max of two reals."""
+    min_array: bool = False
+    max_array: bool = False
+    """The same over a real array, left to right."""
+    sum_array: bool = False
+    sum_bool_array: bool = False
+    any_array: bool = False
+    all_array: bool = False
+
+    @classmethod
+    def called(cls, names: set[str]) -> "Helpers":
+        """The helpers called, from the names `ExpressionEmitter` recorded (a name without
+        a field is a generator bug: TypeError)."""
+        return cls(**dict.fromkeys(names, True))
+
+
 @dataclass
 class Context:
     prefix: str
@@ -119,7 +144,7 @@ class Context:
     state_fields: list[Field]
     input_fields: list[Field]
     output_fields: list[Field]
-    helpers: set[str]
+    helpers: Helpers
     init_counts: list[tuple[str, int]]
     n_enable: int
     n_conflict: int
@@ -157,6 +182,11 @@ class Context:
     @property
     def real_ctype(self) -> str:
         return reals.C_TYPES[self.real]
+
+    @property
+    def single_precision(self) -> bool:
+        """Reals are C floats (`--real float`), not doubles."""
+        return self.real == reals.FLOAT
 
     @property
     def real_suffix(self) -> str:
@@ -391,7 +421,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    state_sensors=state_sensors, sensor_code=sensor_code, goal_code=goal_code,
                    actions=actions, params=params, rule=rule, spread_template=spec.c_template, tables=tables,
                    state_fields=state_fields, input_fields=input_fields, output_fields=output_fields,
-                   helpers=emitter.helpers, init_counts=init_counts, plan=plan_context,
+                   helpers=Helpers.called(emitter.helpers), init_counts=init_counts, plan=plan_context,
                    n_enable=n_enable, n_conflict=n_conflict,
                    behavior_type=index_ctype(max(nb - 1, 0)), pair_type=pair_type,
                    unrolled=unrolled, local_perception=ns <= LOCAL_SENSORS,
