@@ -2,7 +2,8 @@
 
 Sensors sit in the top rank, behaviors in the middle, goals at the bottom.  Successor
 and sensor links are dashed, predecessor and goal links solid, conflictors red with a
-tee head, protected-goal links dotted.  Wide layers wrap into rows as in
+tee head, protected-goal links dotted; under rule ebn its own kinds (`bndsl.linkgraph`), with
+the resources beside the sensors and the literal on every link.  Wide layers wrap into rows as in
 `bndsl.graph_layout`, and a legend cluster names the edge styles.  Rendering to SVG/PNG
 shells out to Graphviz's ``dot`` when it is installed; without it `bndsl.graph_picture`
 draws the same layers with matplotlib.
@@ -15,9 +16,9 @@ import json
 import shutil
 import subprocess
 
-from bndsl import ir
+from bndsl import ir, rules
 from bndsl.graph_layout import layered_layout
-from bndsl.linkgraph import build_links, graph_json
+from bndsl.linkgraph import EBN_LINK_MEANINGS, build_links, graph_json
 
 _STYLE = {
     "predecessor": 'style=solid color="#1f4e79"',
@@ -26,6 +27,7 @@ _STYLE = {
     "sensor": 'style=dashed color="#555555"',
     "goal": 'style=solid color="#2e7d32"',
     "protected_goal": 'style=dotted color="#c00000" arrowhead=tee',
+    "resource": 'style=dotted color="#7b5ea7" arrowhead=odot',
 }
 
 
@@ -68,29 +70,43 @@ def to_dot(network: ir.Network) -> str:
         for upper, lower in zip(firsts, firsts[1:]):     # stacks the rows; not a link
             lines.append(f"    {_quote(upper)} -> {_quote(lower)} [style=invis];")
         lines.append("  }")
+    ebn = rules.is_ebn(network.params.rule)
+    if ebn and network.resources:
+        lines.append('  subgraph cluster_resources { label="resources"; style=dotted;')
+        lines.append("    { rank=same;")
+        lines.extend(f"      {_quote('r:' + r.name)} [label={_quote(f'{r.name} ({r.units})')} shape=cylinder];"
+                     for r in network.resources)
+        lines.append("    }")
+        lines.append("  }")
     for link in build_links(network):
         if link.type == "sensor":
             source, target = "s:" + link.source, "b:" + link.target
         elif link.type in ("goal", "protected_goal"):
             source, target = "g:" + link.source, "b:" + link.target
+        elif link.type == "resource":
+            source, target = "r:" + link.source, "b:" + link.target
         else:
             source, target = "b:" + link.source, "b:" + link.target
-        label = "" if link.type in ("sensor", "goal", "protected_goal") else f" label={_quote(link.via)}"
+        if ebn:    # every ebn link is about a literal; a resource link's label is its units
+            text = str(link.units) if link.type == "resource" else link.via
+            label = "" if text == link.source and link.type != "resource" else f" label={_quote(text)}"
+        else:
+            label = "" if link.type in ("sensor", "goal", "protected_goal") else f" label={_quote(link.via)}"
         if link.type in ("goal", "protected_goal"):
             # drawn upwards so goals stay in the bottom rank
             lines.append(f"  {_quote(target)} -> {_quote(source)} [{_STYLE[link.type]} dir=back{label}];")
         else:
             lines.append(f"  {_quote(source)} -> {_quote(target)} [{_STYLE[link.type]}{label}];")
-    lines.extend(_legend())
+    lines.extend(_legend(EBN_LINK_MEANINGS if ebn else LEGEND))
     lines.append("}")
     return "\n".join(lines) + "\n"
 
 
-def _legend() -> list[str]:
+def _legend(legend: dict[str, str]) -> list[str]:
     """A cluster naming each edge style (the picture explains itself)."""
     lines = ['  subgraph cluster_legend { label="legend"; style=solid; fontsize=9;',
              '    node [shape=plaintext fontsize=9 label=""];']
-    for number, (kind, meaning) in enumerate(LEGEND.items()):
+    for number, (kind, meaning) in enumerate(legend.items()):
         lines.append(f'    "legend{number}a" -> "legend{number}b" [{_STYLE[kind]} label={_quote(meaning)}];')
     lines.append("  }")
     return lines

@@ -15,6 +15,7 @@ from __future__ import annotations
 from typing import Any, Mapping, Sequence
 
 from bndsl.graph_layout import Layout, layered_layout, link_ends
+from bndsl.linkgraph import EBN_LINK_MEANINGS
 
 FONT_POINTS = 9.0
 UNIT_INCHES = FONT_POINTS / 72.0     # one layout unit is one em of the labels' font
@@ -101,8 +102,10 @@ def draw_graph(ax, graph: Mapping[str, Any], layout: Layout | None = None, *,
     ax.axis("off")
     if legend:
         present = {link["type"] for link in graph.get("links", [])}
+        ebn = graph.get("params", {}).get("rule") == "ebn"     # Dorer's kinds (`bndsl.linkgraph`)
         handles = [Line2D([], [], color=LINK_STYLES[t]["color"], linestyle=LINK_STYLES[t]["linestyle"],
-                          label=LINK_STYLES[t]["label"]) for t in LINK_STYLES if t in present]
+                          label=EBN_LINK_MEANINGS[t] if ebn else LINK_STYLES[t]["label"])
+                   for t in LINK_STYLES if t in present]
         if activation is not None:
             from matplotlib.patches import Patch
             handles.append(Patch(facecolor=cmap(1.0), edgecolor="#1f4e79", label="behavior colour: activation (dark = high)"))

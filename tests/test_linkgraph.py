@@ -78,9 +78,55 @@ def test_graph_json_has_the_contract_keys(capsys):
         assert link["type"] in {"predecessor", "successor", "conflictor", "sensor", "goal", "protected_goal"}
 
 
-@pytest.mark.parametrize("path", VALID_EXAMPLES, ids=lambda p: p.name)
+def ebn_brute_force_links(network) -> set:
+    """Dorer's links (spec/semantics.md section 14) over every ordered pair and sensor,
+    from the lists as literals: an effect `add p` is the literal p, `del p` is `not p`; it
+    feeds a precondition or goal condition equal to it and inhibits its inverse."""
+    def effects(b):
+        return {network.sensors[s].name for s in b.add_sensors} | {"not " + network.sensors[s].name for s in b.del_sensors}
+
+    def preconditions(b):
+        return {("not " if s in b.pre_negated else "") + network.sensors[s].name for s in b.pre}
+
+    def inverse(text):
+        return text[4:] if text.startswith("not ") else "not " + text
+
+    links = set()
+    for c in network.behaviors:
+        for b in network.behaviors:
+            if b is c:
+                continue
+            for x in preconditions(c):
+                if x in effects(b):
+                    links.add(("successor", c.name, b.name, x))
+                if inverse(x) in effects(b):
+                    links.add(("conflictor", c.name, b.name, x))
+    for b in network.behaviors:
+        links |= {("sensor", x.removeprefix("not "), b.name, x) for x in preconditions(b)}
+        links |= {("resource", network.resources[r].name, b.name, network.resources[r].name) for r, _ in b.uses}
+        for j, g in enumerate(network.goals):
+            if g.sensor is None:
+                condition = g.name
+                makes = j in b.add_goals
+                undoes = j in b.del_goals
+            else:
+                condition = ("not " if g.negated else "") + network.sensors[g.sensor].name
+                makes, undoes = condition in effects(b), inverse(condition) in effects(b)
+            if makes:
+                links.add(("goal", g.name, b.name, condition))
+            if undoes:
+                links.add(("protected_goal", g.name, b.name, condition))
+    return links
+
+
+@pytest.mark.parametrize("path", VALID_EXAMPLES + [ROOT / "spec" / "conformance" / "ebn_negation" / "network.bn"],
+                         ids=lambda p: p.name if p.parent.name == "examples" else p.parent.name)
 def test_every_example_links_match_brute_force(path):
     network = bndsl.load(path)
+    if network.params.rule == "ebn":
+        got = [(link.type, link.source, link.target, link.via) for link in build_links(network)]
+        assert len(got) == len(set(got)) and set(got) == ebn_brute_force_links(network)
+        return
     sensors = [s.name for s in network.sensors]
     goals = [g.name for g in network.goals]
 
@@ -102,3 +148,28 @@ def test_dot_export_draws_the_three_ranks(capsys):
         assert cluster in dot
     assert '"b:avoid_obstacles" -> "b:go_straight" [style=dashed' in dot   # successor: dashed
     assert '"b:go_straight" -> "b:avoid_obstacles" [style=solid' in dot    # predecessor: solid
+
+
+def test_an_ebn_graph_shows_dorers_link_kinds(capsys):
+    """Under rule ebn: no predecessor links, successors and conflictors between the holder
+    of a precondition and who makes it true or false, negated literals, resources."""
+    path = ROOT / "spec" / "conformance" / "ebn_negation" / "network.bn"
+    graph = graph_of(path, capsys)
+    kinds = {link["type"] for link in graph["links"]}
+    assert kinds == {"successor", "conflictor", "sensor", "goal", "protected_goal", "resource"}
+    links = {(link["type"], link["from"], link["to"], link["via"]) for link in graph["links"]}
+    # grab needs `not near`: back_off (del near) makes it true, approach (add near) false
+    assert ("successor", "grab", "back_off", "not near") in links
+    assert ("conflictor", "grab", "approach", "not near") in links
+    assert ("goal", "not_near", "back_off", "not near") in links
+    assert ("protected_goal", "not_near", "approach", "not near") in links
+    assert {"type": "resource", "from": "hand", "to": "deliver", "via": "hand", "units": 1} in graph["links"]
+    grab = next(b for b in graph["behaviors"] if b["name"] == "grab")
+    assert grab["pre"] == ["not holding", "not near"] and grab["uses"] == [{"resource": "hand", "units": 1}]
+    approach = next(b for b in graph["behaviors"] if b["name"] == "approach")
+    assert approach["add"] == ["near"] and approach["del"] == []      # `not_near` is reached through near
+    assert graph["resources"] == [{"name": "wheels", "units": 1}, {"name": "hand", "units": 1}]
+    assert main(["graph", str(path), "--format", "dot"]) == 0
+    dot = capsys.readouterr().out
+    assert "predecessor" not in dot and '"r:hand" -> "b:deliver"' in dot
+    assert "successor: the target makes its precondition true" in dot
