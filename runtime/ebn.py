@@ -61,7 +61,7 @@ class EbnSpread(Spread):
     executability: np.ndarray = field(default_factory=lambda: np.zeros(0))
     goal_activation: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     thresholds: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    requested: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    requested: tuple[bool, ...] = ()
     thresholds_after: tuple[float, ...] = ()
     """The thresholds after the last round when its own running set runs."""
 
@@ -220,48 +220,102 @@ def goal_activations_plain(links: EbnLinks, terms: np.ndarray, spread_from: np.n
 @dataclass(frozen=True)
 class ActiveLinks:
     """The link entries of one tick that can carry anything (factor and expectation both
-    nonzero: a zero product never beats the initial 0.0), ordered by receiving behavior in
-    tie order, with the start of each receiver's segment."""
+    nonzero: a zero product never beats the initial 0.0), laid out slot by slot.
+
+    ``receivers`` are the behaviors receiving at least one entry, by descending number of
+    entries (ties by index); slot j, ``slots[j] = (begin, end)``, holds the j-th entry in
+    tie order of each of the first ``end − begin`` receivers.  So one pass per slot
+    compares a contiguous block of entries with the best so far of a prefix of the
+    receivers, in the order the plain spread (`_row`) compares them."""
 
     source: np.ndarray
     factor: np.ndarray
     ex: np.ndarray
-    targets: np.ndarray
-    starts: np.ndarray
+    receivers: np.ndarray
+    slots: tuple[tuple[int, int], ...]
 
 
 def active_links(links: EbnLinks, factor: np.ndarray, ex: np.ndarray) -> ActiveLinks:
     order = links.by_target
     if len(order):
         order = order[((factor != 0.0) & (ex != 0.0))[order]]
-    receivers = links.link_target[order]
-    targets, starts = np.unique(receivers, return_index=True) if len(order) else (order, order)
-    return ActiveLinks(links.link_source[order], factor[order], ex[order], targets, starts)
+    if not len(order):
+        return ActiveLinks(order, factor[order], ex[order], order, ())
+    receiving = links.link_target[order]
+    first = np.flatnonzero(np.concatenate(([True], receiving[1:] != receiving[:-1])))
+    counts = np.diff(np.append(first, len(order)))
+    by_count = np.argsort(-counts, kind="stable")
+    first, counts = first[by_count], counts[by_count]
+    sizes = np.searchsorted(-counts, -np.arange(int(counts[0])), side="left")   # receivers with > j entries
+    entries = order[_slot_entries(first, sizes)]
+    ends = np.cumsum(sizes).tolist()
+    slots = tuple(zip([0] + ends[:-1], ends))
+    return ActiveLinks(links.link_source[entries], factor[entries], ex[entries], receiving[first], slots)
 
 
 def goal_activations(links: EbnLinks, terms: np.ndarray, spread_from: np.ndarray, factor: np.ndarray,
                      ex: np.ndarray, active: ActiveLinks | None = None) -> np.ndarray:
-    """The synchronous per-goal activations, vectorized over the link entries.
+    """The synchronous per-goal activations, vectorized over the link entries and goals.
 
-    Per receiver and goal, the largest and the smallest entry give the value of largest
-    magnitude; only where they are exact opposites does the first of them in tie order
-    have to be looked up.  ``active`` (`active_links`) may be passed once per tick."""
-    result = terms.copy()
+    Slot by slot (`ActiveLinks`) each receiver's largest and smallest entry per goal; of
+    the two the one of larger magnitude (the rounded high + low has the sign of the exact
+    sum), and where they are exact opposites the first of them in tie order.  The
+    goal-link term (``terms`` as `EbnLinks.goal_terms` gives them: 0.0 but where a
+    behavior has a goal link) comes before every entry, so it stays on a tie.  ``active``
+    (`active_links`) may be passed once per tick."""
     active = active if active is not None else active_links(links, factor, ex)
-    if len(active.source) and links.n_goals:
-        values = (active.factor[:, None] * spread_from[active.source]) * active.ex[:, None]
-        high = np.maximum.reduceat(values, active.starts, axis=0)
-        low = np.minimum.reduceat(values, active.starts, axis=0)
-        chosen = np.where(high >= -low, high, low)
-        for segment, g in zip(*np.nonzero((high == -low) & (high != 0.0))):   # +x and −x: the first wins
-            begin = active.starts[segment]
-            end = active.starts[segment + 1] if segment + 1 < len(active.starts) else len(values)
-            column = values[begin:end, g]
-            chosen[segment, g] = column[np.flatnonzero(np.abs(column) == high[segment, g])[0]]
-        own = result[active.targets]
-        result[active.targets] = np.where(np.abs(own) >= np.abs(chosen), own, chosen)
-    result[result == 0.0] = 0.0                    # −0.0 never beats 0.0
+    if not (active.slots and links.n_goals):
+        return terms + 0.0                         # −0.0 never beats 0.0
+    high, low = _entry_extremes(active, spread_from)
+    total = high + low
+    chosen = np.where(total >= 0.0, high, low)
+    for r, g in zip(*np.nonzero((total == 0.0) & (high != 0.0))):     # +x and −x: the first wins
+        chosen[r, g] = _first_of_magnitude(active, spread_from, int(r), int(g), high[r, g])
+    result = np.zeros_like(terms)
+    result[active.receivers] = chosen
+    k, g = links.goal_target, links.goal_goal
+    if len(k):
+        own, entry = terms[k, g], result[k, g]
+        result[k, g] = np.where(np.abs(own) >= np.abs(entry), own, entry)
+    result += 0.0                                  # −0.0 never beats 0.0
     return result
+
+
+def _entry_extremes(active: ActiveLinks, spread_from: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per receiver and goal, the largest and the smallest entry value (factor · σ(a)) · ex,
+    computed slot by slot so that each block stays in cache."""
+    factor, ex, source = active.factor[:, None], active.ex[:, None], active.source
+    certain = bool((active.ex == 1.0).all())      # x · 1.0 is x: no pass for it
+    high = low = spread_from[:0]
+    for begin, end in active.slots:
+        n = end - begin
+        values = spread_from[source[begin:end]]
+        np.multiply(factor[begin:end], values, out=values)
+        if not certain:
+            np.multiply(values, ex[begin:end], out=values)
+        if begin == 0:
+            high, low = values, values.copy()
+        else:
+            np.maximum(high[:n], values, out=high[:n])
+            np.minimum(low[:n], values, out=low[:n])
+    return high, low
+
+
+def _first_of_magnitude(active: ActiveLinks, spread_from: np.ndarray, r: int, g: int, magnitude: float) -> float:
+    """Receiver ``r``'s first entry (slot order) for goal ``g`` of the given magnitude."""
+    for begin, end in active.slots:
+        if r >= end - begin:
+            break
+        entry = begin + r
+        value = (float(active.factor[entry]) * float(spread_from[active.source[entry], g])) * float(active.ex[entry])
+        if abs(value) == magnitude:
+            return value
+    raise AssertionError("no entry of the largest magnitude")
+
+
+def _slot_entries(first: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """Positions of the entries slot by slot: for slot j, ``first[:sizes[j]] + j``."""
+    return np.concatenate([first[:n] + j for j, n in enumerate(sizes.tolist())])
 
 
 class EbnEngine(PythonBackend):
@@ -300,6 +354,11 @@ class EbnEngine(PythonBackend):
         order = list(network.sensor_order)
         self._sensor_order = sorted(order) if self._all_computed else order
         self._whole_list = self._all_computed and not self._state_sensors
+        computed = set(order)
+        self._counted = all(sensor.is_state or i in computed for i, sensor in enumerate(network.sensors))
+        self._all_use_resources = all(self._uses)
+        self._fewest_units = [min((units for uses in self._uses for r, units in uses if r == resource),
+                                  default=math.inf) for resource in range(len(self.resource_names))]
         self._indices = range(len(network.behaviors))
         self._any_do_reads_sensors = any(self._do_reads_sensors)
         compiled = engine == "compiled" or (engine is None and len(network.behaviors) <= SMALL_NETWORK)
@@ -321,10 +380,12 @@ class EbnEngine(PythonBackend):
 
     def _current(self, values: tuple, counts: np.ndarray) -> list:
         """Every sensor's value as expressions read it (bools; reals for truth sensors)."""
-        current = list(self._template)
         if self._whole_list:              # every sensor computed, returned in index order
-            return self._sensor_fn(values, current)
-        if self._state_sensors:
+            return self._sensor_fn(values, list(self._template))
+        if self._counted:                 # each sensor is a state proposition or computed
+            current = (counts > 0).tolist()
+        else:
+            current = list(self._template)
             for i, c in zip(self._state_sensors, counts[self._state_sensors].tolist()):
                 current[i] = c > 0
         if self._sensor_order:
@@ -377,7 +438,7 @@ class EbnEngine(PythonBackend):
                            running[0] if running else None, truths, goals,
                            state.counts if counts is None else counts, values,
                            running=running, executability=executability, goal_activation=per_goal,
-                           thresholds=np.array(tested, dtype=np.float64), requested=np.array(requested, dtype=bool),
+                           thresholds=np.array(tested, dtype=np.float64), requested=tuple(requested),
                            thresholds_after=tuple(thresholds))
         self._held = (state, spread)
         return spread
@@ -417,7 +478,7 @@ class EbnEngine(PythonBackend):
             activation = activation * self._beta + goal_sums(per_goal)
             value = executability * activation
             tested = thresholds
-            order = np.lexsort((np.arange(len(value)), -value)).tolist()
+            order = np.argsort(-value, kind="stable").tolist()     # descending, ties by index
             running, requested = self._grant(value.tolist(), order, tested)
             thresholds = self._next_thresholds(tested, requested, running)
             if running:
@@ -471,6 +532,9 @@ class EbnEngine(PythonBackend):
                 for resource, units in self._uses[k]:
                     free[resource] -= units
                 running.append(k)
+            elif self._all_use_resources and all(requested) and all(
+                    activity < t or f < fewest for t, f, fewest in zip(thresholds, free, self._fewest_units)):
+                break     # no later behavior (value at most this one's) passes any resource
             if not self.params.concurrent:
                 break
         return tuple(running), requested
@@ -508,7 +572,7 @@ class EbnEngine(PythonBackend):
         """The thresholds after ``running`` ran in ``spread``'s tick: its resources back at
         θ, the other requested ones lowered (the round's own result for its own set)."""
         after = spread.thresholds_after if running == spread.running else self._next_thresholds(
-            spread.thresholds.tolist(), spread.requested.tolist(), running)
+            spread.thresholds.tolist(), list(spread.requested), running)
         return np.array(after, dtype=np.float64)
 
     def commit(self, state: EbnState, spread: EbnSpread, behavior) -> EbnTickResult:
@@ -570,14 +634,18 @@ def _goals_and_strengths_source(network: ir.Network) -> list[str]:
     """The body of ``goals_and_strengths(v, s) -> (goal activations, strengths ι · r)``:
     a goal named after a sensor wants it, 1 − τ (1 − (1 − τ) for ``goal not p``); a goal
     with an expression has its value clipped to [0, 1]; the relevance r is clipped the
-    same way, 1 without one."""
+    same way (a sensor's value already is), 1 without one."""
     goals, strengths = [], []
     for goal in network.goals:
         condition = f"(1.0 - s[{goal.sensor}])" if goal.negated else f"s[{goal.sensor}]"     # `goal not p`: 1 − τ
         goals.append(f"_clip({expressions.to_python(goal.expr)})" if goal.expr is not None else f"(1.0 - {condition})")
         importance = expressions.real_literal(float(goal.importance))
-        strengths.append(importance if goal.relevance is None
-                         else f"{importance} * _clip({expressions.to_python(goal.relevance)})")
+        if goal.relevance is None:
+            strengths.append(importance)
+        elif isinstance(goal.relevance, ir.SensorRef):     # a truth, or a bool: already in [0, 1]
+            strengths.append(f"{importance} * s[{goal.relevance.index}]")
+        else:
+            strengths.append(f"{importance} * _clip({expressions.to_python(goal.relevance)})")
     return [f"return [{', '.join(goals)}], [{', '.join(strengths)}]"]
 
 

@@ -308,3 +308,23 @@ behavior b { add p  del q }
     plain = goal_activations_plain(engine.links, terms, state.goal_activation, factor, ex)
     assert fast.tobytes() == plain.tobytes()
     assert fast[1, 0] > 0.0 and fast[1, 0] == 0.7 * 0.5 * state.goal_activation[0, 0]
+
+
+@pytest.mark.parametrize("engine", ["numpy", "compiled"])
+def test_a_behavior_tried_after_the_units_ran_out_still_requests_its_resource(engine: str) -> None:
+    """`a` (activation 0.8 = θ) takes wheels' one unit; `b` then fails on wheels, but `c`
+    is still tried and requests the camera below its threshold, which falls to 0.7."""
+    net = network("""
+network grant_order
+params { rule = ebn }
+resource wheels = 1
+resource camera = 1
+goal g = 1
+behavior a { add g  uses wheels }
+behavior b { add g prob 0.6  uses wheels }
+behavior c { add g prob 0.3  uses camera }
+""")
+    interpreter = Interpreter(net, engine=engine)
+    state = interpreter.initial_state()
+    assert interpreter.tick(state, {}).running == (0,)
+    assert interpreter.tick(state, {}).thresholds.tolist() == [0.8, 0.8 - 0.1]

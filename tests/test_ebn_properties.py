@@ -203,3 +203,27 @@ def test_random_ebn_networks_give_the_same_bytes_on_every_engine(data) -> None:
     traces = {engine: [format_record(r) for r in run_trace(network, records, None, engine)]
               for engine in ("numpy", "compiled")}
     assert traces["numpy"] == traces["compiled"]
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=list(HealthCheck))
+@given(st.data())
+def test_random_ebn_networks_agree_with_the_scalar_oracle(data) -> None:
+    """Each engine variant against `tests/oracle_ebn.py` tick by tick, to the bit: rounds,
+    the running set in grant order, the thresholds compared with and the activations (the
+    numpy engine's slot-by-slot absmax and the grant's early stop included)."""
+    from oracle_ebn import EbnOracle
+
+    text = data.draw(ebn_programs())
+    if data.draw(st.booleans()):
+        text = text.replace("rule = ebn", "rule = ebn  transfer = true", 1)
+    network, _ = check_source(text)
+    records = input_ticks(data.draw, Interpreter(network), 6)
+    for engine in ("numpy", "compiled"):
+        interpreter = Interpreter(network, engine=engine)
+        oracle = EbnOracle(network)
+        state, reference = interpreter.initial_state(), oracle.initial_state()
+        for inputs in records:
+            got, want = interpreter.tick(state, inputs), oracle.tick(reference, inputs)
+            assert (got.rounds, list(got.running)) == (want.rounds, want.running), engine
+            assert got.thresholds.tolist() == want.thresholds, engine
+            assert got.activation.tolist() == want.activation, engine
