@@ -9,8 +9,12 @@ fresh proposition truths.  Interpreter: each network's default engine (the gener
 kernels for Khepera, numpy for 1,000 behaviors).  C: the generated driver, when a C
 compiler is installed and the C backend has an ebn engine.
 
-Target (issue 13): ebn at least half of mkc's ticks/s on each pair.  Run:
-``python benchmarks/bench_ebn.py`` (``--quick`` for a short run).
+Target (issue 13): ebn at least half of mkc's ticks/s on each pair.  A second table keeps
+the random network's lists and resources and varies its number of goals G (1, 3, 10 and
+the headline's 100): ebn carries one activation per behavior and goal, so its round costs
+about G times the link entries where mkc's costs the entries once; the table shows where
+the ratio falls, with each rule's rounds per tick.  Run: ``python benchmarks/bench_ebn.py``
+(``--quick`` for a short run).
 """
 
 from __future__ import annotations
@@ -29,7 +33,9 @@ sys.path.insert(0, str(HERE))
 
 import bndsl  # noqa: E402
 from bndsl import ir, rules  # noqa: E402
-from bench_interpreter import interpreter_rate, khepera_inputs, random_counts, random_network  # noqa: E402
+from bench_interpreter import (count_arrays, interpreter_rate, khepera_inputs, random_counts,  # noqa: E402
+                               random_network)
+from bndsl.runtime.interpreter import Interpreter  # noqa: E402
 
 RESOURCES = 3
 UNITS = 3
@@ -46,6 +52,31 @@ def random_ebn_network(n_behaviors: int, seed: int = 0) -> ir.Network:
     params = ir.Params(rule="ebn", **{k: v for k, v in rules.get("ebn").defaults.items()})
     return dataclasses.replace(base, name=f"random_ebn{n_behaviors}", params=params, behaviors=tuple(behaviors),
                                resources=tuple(ir.Resource(f"r{i}", UNITS) for i in range(RESOURCES)))
+
+
+GOAL_COUNTS = (1, 3, 10)
+"""The goal counts of the second table besides the headline's (a goal per 10 behaviors)."""
+
+
+def with_goals(network: ir.Network, n_goals: int) -> ir.Network:
+    """``network`` with only its first ``n_goals`` goals: the same behaviors, lists and
+    resources, their entries naming the other goals dropped."""
+    def kept(goals: tuple[int, ...]) -> tuple[int, ...]:
+        return tuple(g for g in goals if g < n_goals)
+    behaviors = tuple(dataclasses.replace(
+        b, add_goals=kept(b.add_goals), del_goals=kept(b.del_goals),
+        effects=tuple(e for e in b.effects if e.goal is None or e.goal < n_goals)) for b in network.behaviors)
+    return dataclasses.replace(network, name=f"{network.name}_{n_goals}goals", goals=network.goals[:n_goals],
+                               behaviors=behaviors)
+
+
+def rounds_per_tick(network: ir.Network, records: list[dict]) -> float:
+    """The mean number of rounds per tick over ``records`` (proposition counts), from the
+    initial state."""
+    interpreter = Interpreter(network)
+    state = interpreter.initial_state()
+    counts = count_arrays(network, records)
+    return sum(interpreter.tick(state, {}, counts=c).rounds for c in counts) / len(counts)
 
 
 def c_rate(network, records, budget: float, via_counts: bool, directory: Path) -> float | None:
@@ -83,16 +114,33 @@ def main(argv: list[str] | None = None) -> int:
     ]
     print(f"{'network':<28}{'backend':>8}{'mkc ticks/s':>14}{'ebn ticks/s':>14}{'ebn/mkc':>9}  target")
     directory = Path(tempfile.mkdtemp(prefix="bench-ebn-"))
+    headline = []
     for name, mkc, ebn, records, via_counts in pairs:
         for backend in ("py", "c"):
             if backend == "py":
                 rates = [interpreter_rate(n, records, budget, via_counts=via_counts) for n in (mkc, ebn)]
+                headline = rates
             else:
                 rates = [c_rate(n, records, budget, via_counts, directory) for n in (mkc, ebn)]
-            cells = [f"{r:,.0f}" if r else "-" for r in rates]
-            ratio = f"{rates[1] / rates[0]:.2f}" if all(rates) else "-"
-            print(f"{name:<28}{backend:>8}{cells[0]:>14}{cells[1]:>14}{ratio:>9}  >= 0.5")
+            print(f"{name:<28}{backend:>8}{_cells(rates)}  >= 0.5")
+    print(f"\nrandom-1000, 3 resources, py, by number of goals G (ebn's state is B x G per-goal activations)")
+    print(f"{'goals':>8}{'mkc ticks/s':>14}{'ebn ticks/s':>14}{'ebn/mkc':>9}{'mkc rounds':>12}{'ebn rounds':>12}")
+    for n_goals in GOAL_COUNTS + (len(ebn_random.goals),):
+        mkc, ebn = with_goals(mkc_random, n_goals), with_goals(ebn_random, n_goals)
+        if n_goals == len(ebn_random.goals):
+            rates = headline          # the headline row, measured above
+        else:
+            rates = [interpreter_rate(n, truths, budget, via_counts=True) for n in (mkc, ebn)]
+        rounds = [rounds_per_tick(n, truths) for n in (mkc, ebn)]
+        print(f"{n_goals:>8}{_cells(rates)}{rounds[0]:>12.2f}{rounds[1]:>12.2f}")
     return 0
+
+
+def _cells(rates: list[float | None]) -> str:
+    """Two rates and their ratio (``-`` where a rate is missing) in the tables' columns."""
+    cells = [f"{r:,.0f}" if r else "-" for r in rates]
+    ratio = f"{rates[1] / rates[0]:.2f}" if all(rates) else "-"
+    return f"{cells[0]:>14}{cells[1]:>14}{ratio:>9}"
 
 
 if __name__ == "__main__":

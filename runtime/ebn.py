@@ -18,6 +18,7 @@ by behaviour through `_row`, the one statement of a behavior's per-goal absmax.
 
 from __future__ import annotations
 
+import functools
 import math
 import struct
 from dataclasses import dataclass, field
@@ -152,9 +153,17 @@ class EbnLinks:
 
     @staticmethod
     def _expectations(prob: np.ndarray, degree: np.ndarray, truths: np.ndarray) -> np.ndarray:
-        """ex = prob · τ(degree), τ = 1 where an entry has no degree."""
+        """ex = prob · τ(degree), τ = 1 where an entry has no degree (prob itself when no
+        entry has one: prob · 1.0 is prob)."""
+        if not (degree >= 0).any():
+            return prob
         graded = np.where(degree >= 0, truths[np.maximum(degree, 0)] if len(truths) else 1.0, 1.0)
         return prob * graded
+
+    @functools.cached_property
+    def layout(self) -> tuple[np.ndarray, np.ndarray, tuple[tuple[int, int], ...]]:
+        """Every link entry slot by slot (`slot_layout`), laid out once."""
+        return slot_layout(self, self.by_target)
 
     def executability(self, truths: np.ndarray) -> np.ndarray:
         """The product of every behavior's precondition truths (1 − τ for ``not p``), left
@@ -235,22 +244,40 @@ class ActiveLinks:
     slots: tuple[tuple[int, int], ...]
 
 
-def active_links(links: EbnLinks, factor: np.ndarray, ex: np.ndarray) -> ActiveLinks:
-    order = links.by_target
-    if len(order):
-        order = order[((factor != 0.0) & (ex != 0.0))[order]]
+IDLE_CELLS = 20_000
+"""How many idle cells (link entries that carry nothing this tick, times goals) the
+absmax may pass over rather than lay the carrying entries out anew: a new layout costs
+about a hundred microseconds, some tens of thousands of cells of arithmetic."""
+
+
+def active_links(links: EbnLinks, factor: np.ndarray, ex: np.ndarray, keep_idle: bool | None = None) -> ActiveLinks:
+    """The tick's `ActiveLinks`: every entry in the network's own layout (``keep_idle``;
+    an idle entry's 0.0 changes no largest or smallest value that decides), or only the
+    carrying ones laid out anew; None chooses by `IDLE_CELLS`."""
+    carrying = (factor != 0.0) & (ex != 0.0)
+    if keep_idle is None:
+        keep_idle = (links.n_links - int(np.count_nonzero(carrying))) * links.n_goals <= IDLE_CELLS
+    if keep_idle:
+        entries, receivers, slots = links.layout
+    else:
+        order = links.by_target[carrying[links.by_target]]
+        entries, receivers, slots = slot_layout(links, order)
+    return ActiveLinks(links.link_source[entries], factor[entries], ex[entries], receivers, slots)
+
+
+def slot_layout(links: EbnLinks, order: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[tuple[int, int], ...]]:
+    """The entries ``order`` (by receiver, in tie order) slot by slot (`ActiveLinks`): the
+    entries' positions, the receivers and the slots."""
     if not len(order):
-        return ActiveLinks(order, factor[order], ex[order], order, ())
+        return order, order, ()
     receiving = links.link_target[order]
     first = np.flatnonzero(np.concatenate(([True], receiving[1:] != receiving[:-1])))
     counts = np.diff(np.append(first, len(order)))
     by_count = np.argsort(-counts, kind="stable")
     first, counts = first[by_count], counts[by_count]
     sizes = np.searchsorted(-counts, -np.arange(int(counts[0])), side="left")   # receivers with > j entries
-    entries = order[_slot_entries(first, sizes)]
     ends = np.cumsum(sizes).tolist()
-    slots = tuple(zip([0] + ends[:-1], ends))
-    return ActiveLinks(links.link_source[entries], factor[entries], ex[entries], receiving[first], slots)
+    return order[_slot_entries(first, sizes)], receiving[first], tuple(zip([0] + ends[:-1], ends))
 
 
 def goal_activations(links: EbnLinks, terms: np.ndarray, spread_from: np.ndarray, factor: np.ndarray,
@@ -380,18 +407,30 @@ class EbnEngine(PythonBackend):
 
     def _current(self, values: tuple, counts: np.ndarray) -> list:
         """Every sensor's value as expressions read it (bools; reals for truth sensors)."""
+        return self._perceive(values, counts)[0]
+
+    def _perceive(self, values: tuple, counts: np.ndarray) -> tuple[list, np.ndarray]:
+        """`_current`'s list and the truths τ it gives (float64[S]); state propositions
+        straight from the counts when every other sensor is computed."""
         if self._whole_list:              # every sensor computed, returned in index order
-            return self._sensor_fn(values, list(self._template))
+            current = self._sensor_fn(values, list(self._template))
+            return current, np.array(current, dtype=np.float64)
         if self._counted:                 # each sensor is a state proposition or computed
-            current = (counts > 0).tolist()
-        else:
-            current = list(self._template)
-            for i, c in zip(self._state_sensors, counts[self._state_sensors].tolist()):
-                current[i] = c > 0
+            held = counts > 0
+            current, truths = held.tolist(), held.astype(np.float64)
+            if self._sensor_order:
+                computed = self._sensor_fn(values, current)
+                for i, value in zip(self._sensor_order, computed):
+                    current[i] = value
+                truths[self._computed] = computed
+            return current, truths
+        current = list(self._template)
+        for i, c in zip(self._state_sensors, counts[self._state_sensors].tolist()):
+            current[i] = c > 0
         if self._sensor_order:
             for i, value in zip(self._sensor_order, self._sensor_fn(values, current)):
                 current[i] = value
-        return current
+        return current, np.array(current, dtype=np.float64)
 
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Sensor truths τ (float64[S] in [0, 1]) and the goals' activations (float64[G])."""
@@ -408,10 +447,9 @@ class EbnEngine(PythonBackend):
 
     def spread(self, state: EbnState, values: tuple, counts: np.ndarray) -> EbnSpread:
         """The tick's rounds from ``state`` on converted input ``values`` and ``counts``."""
-        current = self._current(values, counts)
+        current, truths = self._perceive(values, counts)
         goals, strengths = self._goals_and_strengths(values, current)
-        return self._spread(state, np.array(current, dtype=np.float64), current, np.array(goals, dtype=np.float64),
-                            strengths, counts, values)
+        return self._spread(state, truths, current, np.array(goals, dtype=np.float64), strengths, counts, values)
 
     def spread_evaluated(self, state: EbnState, truths, goals, counts=None, values: tuple = (),
                          strengths: np.ndarray | None = None) -> EbnSpread:

@@ -15,7 +15,7 @@ import pytest
 
 from bndsl import check_source
 from bndsl.cli.main import main
-from bndsl.runtime.ebn import EbnEngine, goal_activations, goal_activations_plain
+from bndsl.runtime.ebn import EbnEngine, active_links, goal_activations, goal_activations_plain
 from bndsl.runtime.interpreter import Interpreter
 
 DORER = """
@@ -199,14 +199,16 @@ def test_vectorized_spread_agrees_with_the_plain_one() -> None:
     state = interpreter.initial_state()
     links = interpreter.ebn.links
     for _ in range(20):
-        inputs = {f"x{i}": float(rng.uniform()) for i in range(S)}
+        inputs = {f"x{i}": float(rng.choice([0.0, 1.0, rng.uniform()])) for i in range(S)}    # idle entries too
         values, _ = interpreter.convert_inputs(inputs)
         truths, _ = interpreter.evaluate(values, state.counts)
         terms = links.goal_terms(truths, interpreter.ebn.strengths(values, truths))
         factor, ex = links.link_factors(truths)
-        fast = goal_activations(links, terms, state.goal_activation, factor, ex)
         plain = goal_activations_plain(links, terms, state.goal_activation, factor, ex)
-        assert fast.tobytes() == plain.tobytes()
+        for keep_idle in (True, False):         # the network's own layout, and the carrying entries'
+            active = active_links(links, factor, ex, keep_idle)
+            fast = goal_activations(links, terms, state.goal_activation, factor, ex, active)
+            assert fast.tobytes() == plain.tobytes()
         interpreter.tick(state, inputs)
 
 
