@@ -51,8 +51,11 @@ from bndsl.runtime.strips import StripsProblem
 
 
 def goal_bound_divisor(planner: "Planner") -> int:
-    """k of the initial bound ceil(unachieved / k), or 0 when no such bound is admissible."""
+    """k of the initial bound ceil(unachieved / k), or 0 when no such bound is admissible
+    (under rule ebn a step may run several behaviors at once)."""
     network = planner.network
+    if planner.interpreter.ebn is not None:
+        return 0
     if not network.goals or any(g.sensor is None or not network.sensors[g.sensor].is_state for g in network.goals):
         return 0
     return max((len(set(b.add_goals)) for b in network.behaviors), default=0)
@@ -69,7 +72,8 @@ class _Facts:
     def __init__(self, planner: "Planner"):
         self.planner = planner
         self.strips = getattr(planner.model, "strips", None)
-        self.landmarks = self.strips or StripsProblem.of(planner.network)
+        # landmarks count one behavior per step: not a bound where a step runs a set (ebn)
+        self.landmarks = None if planner.interpreter.ebn is not None else self.strips or StripsProblem.of(planner.network)
         self.divisor = goal_bound_divisor(planner)
         self.goals = len(planner.network.goals)
 
@@ -81,7 +85,7 @@ class _Facts:
         planner = self.planner
         if node.evaluation is None:
             node.evaluation = planner._evaluate(planner.model.observe(node.model_state))
-        return np.flatnonzero(planner.interpreter.topology.executable(node.evaluation[2])).tolist()
+        return np.flatnonzero(planner.interpreter.executable(node.evaluation[2])).tolist()
 
     def achieved(self, model_state: Any) -> tuple[int, tuple | None]:
         """The goals achieved in ``model_state`` and the evaluation it took (None from bits)."""
@@ -93,7 +97,7 @@ class _Facts:
 
     def bound(self, model_state: Any, achieved: int, evaluation: tuple | None) -> float:
         base = math.ceil((self.goals - achieved) / self.divisor) if self.divisor else 0
-        if self.strips is not None:
+        if self.strips is not None and self.landmarks is not None:
             return max(base, self.strips.bound(model_state))
         if self.landmarks is not None and evaluation is not None:
             return max(base, self.landmarks.bound(self.landmarks.bits(evaluation[1].tolist())))
@@ -112,6 +116,8 @@ def best_first(planner: "Planner", network_state: State, model_state: Any | None
     facts = _Facts(planner)
     strips = facts.strips
     learned = planner.learned
+    running_sets = interpreter.ebn is not None
+    """Rule ebn: every expanded node runs its tick, whose running set is its first child's step."""
 
     def resolve(node: "SearchNode"):
         """``node``'s tick, running the ticks of the ancestors it needs first (each once)."""
@@ -173,7 +179,8 @@ def best_first(planner: "Planner", network_state: State, model_state: Any | None
         executable = facts.read(node)
         if node is root:
             ranked = root_ranked
-        elif len(executable) > breadth:
+        elif len(executable) > breadth or running_sets:
+            # under rule ebn the tick also says what the first child's step runs
             # The ranking decides which behaviors become children: the node's own tick.
             ranked = planner._children(node, resolve(node))
         else:
@@ -188,7 +195,10 @@ def best_first(planner: "Planner", network_state: State, model_state: Any | None
         depth = node.depth + 1
         state = node.model_state
         for behavior in ranked:
-            predicted = model.predict(state, behavior, None if strips is not None else planner.controller(behavior))
+            if running_sets:
+                predicted = planner._predict(node, behavior)
+            else:
+                predicted = model.predict(state, behavior, None if strips is not None else planner.controller(behavior))
             child_key = model.key(predicted)
             if child_key is not None:
                 seen = generated.get(child_key)

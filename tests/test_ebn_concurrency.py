@@ -118,3 +118,15 @@ def test_the_symbolic_models_predict_a_running_set_like_the_world() -> None:
         expected = tuple(interpreter.apply_running((0, 0, 1), running).tolist())
         assert counting.predict_running(counting.initial(), running, None) == expected
         assert bits.observe(bits.predict_running(bits.initial(), running, None)).counts == expected
+
+
+def test_best_first_search_runs_ebn_ticks_and_predicts_running_sets() -> None:
+    """`plan { budget = N }` under rule ebn: the first child's step is the running set, so
+    taking the cup also takes the plate and that child holds every goal."""
+    net = network(TIDY.replace("params { rule = ebn }", "params { rule = ebn }\nplan { budget = 20 }"))
+    interpreter = Interpreter(net)
+    planner = Planner(interpreter, SymbolicModel(interpreter, net.init))
+    tree = planner.build(interpreter.initial_state())
+    assert tree.sequence == (0,) and tree.best.achieved == 2 and tree.best.stop == "goals"
+    take_cup, take_plate = tree.root.children
+    assert take_cup.achieved == 2 and take_plate.achieved == 1

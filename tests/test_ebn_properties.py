@@ -22,9 +22,10 @@ FEW = settings(max_examples=25, deadline=None, suppress_health_check=list(Health
 def ebn_programs(draw, binary: bool = False, one_unit: bool = False, with_prob: bool = True,
                  order: str | None = None) -> str:
     """An ebn network over inputs x0.. (one per sensor): truth sensors ramp(x, 0, 1)
-    (bool sensors x > 0.5 when ``binary``), goals with importance and relevance, behaviors
-    with lists, probabilities and resource uses (``one_unit``: one resource of one unit
-    that every behavior uses)."""
+    (bool sensors x > 0.5 when ``binary``), goals with importance and relevance (some
+    `goal not s`), behaviors with lists, preconditions some of them negated (`not s`),
+    probabilities and resource uses (``one_unit``: one resource of one unit that every
+    behavior uses)."""
     S, G, B = draw(st.integers(1, 4)), draw(st.integers(1, 3)), draw(st.integers(1, 6))
     R = 1 if one_unit else draw(st.integers(1, 3))
     units = [1] * R if one_unit else [draw(st.integers(1, 3)) for _ in range(R)]
@@ -37,6 +38,8 @@ def ebn_programs(draw, binary: bool = False, one_unit: bool = False, with_prob: 
         importance = draw(st.sampled_from([0, 0.3, 0.8, 1]))
         relevance = "" if binary or not draw(st.booleans()) else f" relevance s{draw(st.integers(0, S - 1))}"
         lines.append(f"goal g{j} = 1 importance {importance}{relevance}")
+    for i in draw(st.lists(st.integers(0, S - 1), unique=True, max_size=2)):
+        lines.append(f"goal not s{i} importance {draw(st.sampled_from([0.3, 1]))}")
     names = [f"s{i}" for i in range(S)] + [f"g{j}" for j in range(G)]
     for k in range(B):
         pre = draw(st.lists(st.integers(0, S - 1), unique=True, max_size=2))
@@ -50,7 +53,7 @@ def ebn_programs(draw, binary: bool = False, one_unit: bool = False, with_prob: 
             return name
         clauses = []
         if pre:
-            clauses.append("pre " + ", ".join(f"s{i}" for i in pre))
+            clauses.append("pre " + ", ".join(("not " if draw(st.booleans()) else "") + f"s{i}" for i in pre))
         if add:
             clauses.append("add " + ", ".join(map(entry, add)))
         if dele:
@@ -118,6 +121,8 @@ def test_binary_truths_and_one_unit_select_like_a_single_winner_network(data) ->
 @FEW
 @given(st.data())
 def test_executability_is_monotone_in_each_precondition_truth(data) -> None:
+    """Raising τ(p) never lowers a behavior that needs p, never raises one that needs
+    `not p` (whose precondition's truth 1 − τ(p) falls), and leaves the others alone."""
     interpreter = interpreter_of(data.draw(ebn_programs()))
     links = interpreter.ebn.links
     S = len(interpreter.sensor_names)
@@ -125,7 +130,14 @@ def test_executability_is_monotone_in_each_precondition_truth(data) -> None:
     sensor = data.draw(st.integers(0, S - 1))
     higher = truths.copy()
     higher[sensor] = data.draw(st.floats(float(truths[sensor]), 1))
-    assert (links.executability(higher) >= links.executability(truths)).all()
+    before, after = links.executability(truths), links.executability(higher)
+    for k, behavior in enumerate(interpreter.network.behaviors):
+        if sensor in behavior.pre_negated:
+            assert after[k] <= before[k]
+        elif sensor in behavior.pre:
+            assert after[k] >= before[k]
+        else:
+            assert after[k] == before[k]
 
 
 @FEW
@@ -135,7 +147,7 @@ def test_raising_importance_never_lowers_a_goal_adder_per_round(data) -> None:
     deletes no goal never loses activation when g's importance rises (its goal link
     grows; every other term of the round reads the unchanged previous state)."""
     text = data.draw(ebn_programs(order="synchronous"))
-    goal = data.draw(st.integers(0, text.count("\ngoal ") - 1))
+    goal = data.draw(st.integers(0, text.count("\ngoal g") - 1))
     line = next(l for l in text.splitlines() if l.startswith(f"goal g{goal} "))
     head, tail = line.split(" importance ")
     old, *rest = tail.split(" ", 1)
