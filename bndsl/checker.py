@@ -801,6 +801,11 @@ class _Checker:
         for index, goal in enumerate(network.goals):
             if index not in added_goals:
                 decl = self.goal_decls[index]
+                if goal.negated:      # achieved by deleting its sensor
+                    sensor = network.sensors[goal.sensor].name
+                    self.sink.warning("BN1001", decl.name.span, f"no behavior achieves goal `not {sensor}`",
+                                      hint=f"add `{sensor}` to the `del` list of the behavior that achieves it")
+                    continue
                 self.sink.warning("BN1001", decl.name.span, f"no behavior adds goal `{goal.name}`",
                                   hint=f"add `{goal.name}` to the `add` list of the behavior that achieves it")
         for decl, behavior in zip(self.behavior_decls, network.behaviors):
