@@ -499,7 +499,8 @@ class _Checker:
         if decl.relevance is not None and self._ebn_only(decl.relevance, "`relevance`"):
             relevance = self._truth(decl.relevance, f"the relevance of goal `{decl.name.id}`")
         if decl.permanent and self.ebn:
-            self.sink.error("BN0601", decl.name.span, f"`permanent` goal `{decl.name.id}` has no meaning under `rule = ebn`",
+            written = f"not {decl.name.id}" if decl.negated else decl.name.id
+            self.sink.error("BN0601", decl.name.span, f"`permanent` goal `{written}` has no meaning under `rule = ebn`",
                             hint="an ebn goal pulls by its importance times its relevance, achieved or not")
         if decl.negated:
             self._negation_needs_ebn(decl.name, f"`goal not {decl.name.id}`")
