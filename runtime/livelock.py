@@ -75,19 +75,20 @@ class LivelockDetector:
         a `Stuck` when the run has been stuck for the whole window, else None."""
         if position is None:
             return None
-        self._ticks += 1
-        self._x.append(float(position[0]))
-        self._y.append(float(position[1]))
+        self._ticks = ticks = self._ticks + 1
+        xs = self._x
+        xs.append(position[0])
+        self._y.append(position[1])
         self._selected.append(selected)
-        if len(self._x) > 2 * self.window:            # keep the lists short
-            del self._x[:-self.window], self._y[:-self.window], self._selected[:-self.window]
-        if self._ticks < self.window or self._ticks % self.check_every:
+        if ticks < self.window or ticks % self.check_every:
             return None
+        if len(xs) > 2 * self.window:                 # keep the lists short
+            del xs[:-self.window], self._y[:-self.window], self._selected[:-self.window]
         chosen = Counter(self._selected[-self.window:])
         if not 2 <= len(chosen) <= self.max_behaviors:
             return None
         xs, ys = self._x[-self.window:], self._y[-self.window:]
-        x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
+        x0, x1, y0, y1 = float(min(xs)), float(max(xs)), float(min(ys)), float(max(ys))
         half_diagonal = 0.5 * math.hypot(x1 - x0, y1 - y0)
         if half_diagonal > self.radius:
             return None

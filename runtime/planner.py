@@ -293,9 +293,10 @@ class Planner:
         """The model state after ``behavior``'s step from ``node``: under rule ebn the step
         of the tick's first behavior is its whole running set, predicted with all their
         outputs (`ForwardModel.predict_running`)."""
-        running = self.interpreter.running_set(node.tick, behavior)
-        if len(running) > 1:
-            return self.model.predict_running(node.model_state, running, self.controller(running))
+        if self.interpreter.ebn is not None:      # the other rules run one behavior a tick
+            running = self.interpreter.running_set(node.tick, behavior)
+            if len(running) > 1:
+                return self.model.predict_running(node.model_state, running, self.controller(running))
         return self.model.predict(node.model_state, behavior, self.controller(behavior))
 
     def _child(self, node: SearchNode, behavior: int, model_state: Any = None) -> SearchNode:

@@ -109,6 +109,10 @@ class PythonBackend:
                           for o in network.outputs}
         self._do = []
         self._do_reads_sensors = []
+        self._do_sensing: list[Callable | None] = []
+        """Per `do` block reading sensors: the block computing just those sensors itself,
+        from the inputs and counts (``(v, c)``), for a call without the tick's truths (a
+        forward model's controller) that would otherwise evaluate every sensor."""
         for k, behavior in enumerate(network.behaviors):
             values = {name: (repr(value) if isinstance(value, bool) else expressions.real_literal(value))
                       for name, value in self._defaults.items()}
@@ -118,7 +122,30 @@ class PythonBackend:
                 values[output.name] = f"{cast}({to_py(assign.expr)})"
             body = ["return {" + ", ".join(f"{name!r}: {code}" for name, code in values.items()) + "}"]
             self._do.append(compile_function(f"do_{k}", "v, s", body, f"<{behavior.name} do>"))
-            self._do_reads_sensors.append(any(expressions.reads_sensor(a.expr) for a in behavior.actions))
+            read: set[int] = set()
+            for assign in behavior.actions:
+                expressions.sensor_refs(assign.expr, read)
+            self._do_reads_sensors.append(bool(read))
+            self._do_sensing.append(compile_function(
+                f"do_{k}_sensing", "v, c", ["s = {}", *self._sensing_lines(network, read), *body],
+                f"<{behavior.name} do>") if read else None)
+
+    def _sensing_lines(self, network: ir.Network, read: set[int]) -> list[str]:
+        """Statements setting ``s[i]`` for the sensors in ``read`` and those they read, as
+        `evaluate` computes them: a state proposition true while its count is positive,
+        a computed sensor by its own line of the sensor function, in `sensor_order`."""
+        needed, todo = set(), list(read)
+        while todo:
+            i = todo.pop()
+            if i not in needed:
+                needed.add(i)
+                todo.extend(expressions.sensor_refs(network.sensors[i].expr, set()))
+        lines = [f"s[{i}] = _bool(c[{i}] > 0)" for i in sorted(needed) if network.sensors[i].expr is None]
+        for i in network.sensor_order:
+            if i in needed:
+                cast = "_clip" if network.sensors[i].truth else "_bool"
+                lines.append(f"s[{i}] = {cast}({expressions.to_python(network.sensors[i].expr, self.real)})")
+        return lines
 
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self._all_computed:
@@ -202,9 +229,9 @@ class PythonBackend:
             return dict(self._defaults)
         if not self._do_reads_sensors[behavior]:
             return self._do[behavior](values, None)
-        if truths is None:
-            truths = self.evaluate(values, counts)[0]
-        return self._do[behavior](values, truths.tolist())
+        if truths is not None:
+            return self._do[behavior](values, truths.tolist())
+        return self._do_sensing[behavior](values, counts)
 
 
 def _quiet(function: Callable) -> Callable:

@@ -15,7 +15,6 @@ state and observation, so the real tick is reused as the root's tick.
 
 from __future__ import annotations
 
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -171,17 +170,15 @@ def run(
     return record
 
 
-@contextmanager
-def _calling(world: BoundWorld, call: str, record: RunRecord):
-    """Turns an exception escaping ``call`` into a `WorldFailure`: the world's own forward
-    model (Khepera's) is called by the planner, not through `BoundWorld` (a `WorldError` is
-    already a one-line message and passes as it is)."""
-    try:
-        yield
-    except (WorldError, WorldFailure):
-        raise
-    except Exception as exc:
-        raise WorldFailure(world.name, call, record.ticks, exc) from exc
+def _world_failure(world: BoundWorld, call: str, record: RunRecord, exc: Exception) -> Exception:
+    """The exception to raise for ``exc`` escaping ``call``: a `WorldFailure`, since the
+    world's own forward model (Khepera's) is called by the planner, not through
+    `BoundWorld`; a `WorldError` (already a one-line message) or `WorldFailure` as it is."""
+    if isinstance(exc, (WorldError, WorldFailure)):
+        return exc
+    failure = WorldFailure(world.name, call, record.ticks, exc)
+    failure.__cause__ = exc
+    return failure
 
 
 def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, until, on_tick, on_tree,
@@ -190,52 +187,61 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
     state = interpreter.initial_state()
     executor = None
     if planning:
-        with _calling(world, "save", record):
+        try:
             model = world.forward_model()
+        except Exception as exc:
+            raise _world_failure(world, "save", record, exc)
         planner = Planner(interpreter, model, plan or network.plan or ir.Plan())
         executor = PlanExecutor(planner, on_tree)
         record.planning = executor.stats
-    position = getattr(world, "position", None) if detect_livelock else None
-    livelock = LivelockDetector([b.name for b in network.behaviors]) if callable(position) else None
-    goals: tuple[float, ...] = ()
+    livelock = LivelockDetector([b.name for b in network.behaviors]) \
+        if detect_livelock and world.reports_position else None
+    # every tick's calls, looked up once
+    observe, stop_reason, act, spread_of, commit = (world.observe, world.stop_reason, world.act,
+                                                     interpreter.spread, interpreter.commit)
+    names, sequence, static = [b.name for b in network.behaviors], record.sequence, world.static
+    goals = ()
     while True:
         world.tick = record.ticks
-        observation = world.observe()
-        goals = goal_activations(interpreter, observation, state.counts)
-        if until is None and goals and not any(goals):
+        observation = observe()
+        # The tick's spread evaluates the goals from this observation as `goal_activations`
+        # would (the same inputs and counts): a run that stops here only discards it.
+        spread = spread_of(state, observation.inputs, observation.counts or None)
+        goals = spread.goals
+        if until is None and len(goals) and not goals.any():
             record.stop, record.achieved = STOP_GOALS, True
             break
-        reason = world.stop_reason()
+        reason = stop_reason()
         if reason is not None:
             record.stop = reason
             break
         if record.ticks >= max_ticks:
             record.stop = STOP_MAX_TICKS
             break
-        spread = interpreter.spread(state, observation.inputs, observation.counts or None)
-        if world.static and not spread.executable.any():
+        if static and not spread.executable.any():
             record.stop = STOP_STUCK
             break
         if executor is None:
             selected = spread.winner
         else:
-            with _calling(world, "predict", record):
+            try:                             # a try costs nothing until something raises
                 selected = executor.choose(state, spread, world.forward_model)
-        result = interpreter.commit(state, spread, selected)
+            except Exception as exc:
+                raise _world_failure(world, "predict", record, exc)
+        result = commit(state, spread, selected)
         if on_tick is not None:
             on_tick(result)
-        world.act(result.outputs, selected, getattr(result, "running", None))
+        act(result.outputs, selected, getattr(result, "running", None))
         record.ticks += 1
         if selected is not None:
             record.selections += 1
-            record.sequence.append(network.behaviors[selected].name)
+            sequence.append(names[selected])
             if selected == until or until in getattr(result, "running", ()):   # ebn runs several
                 record.stop, record.achieved = STOP_UNTIL, True
                 break
         if livelock is not None:
-            with _calling(world, "position", record):
-                where = position()
-            record.stuck = livelock.update(selected, where)
+            world.tick = record.ticks
+            record.stuck = livelock.update(selected, world.position())
             if record.stuck is not None:
                 record.stop = STOP_STUCK
                 break

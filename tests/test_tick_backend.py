@@ -100,3 +100,52 @@ def test_the_planner_ranks_with_the_backend_select() -> None:
         return selection.select(candidates, values)
     assert selection.rank([0, 2, 5], [1.0, 3.0, 2.0], 2, chooser) == [2, 5]
     assert calls == [[0, 2, 5], [0, 5]]
+
+
+SENSING = """\
+network sensing
+input x : real
+input y : real
+sensor hand_empty
+sensor far   = x > 2
+sensor clear = y < 1 and not far
+goal done = 1 - x / 10
+output speed : real = 0
+output fast  : bool = false
+behavior move {
+    pre hand_empty
+    add done
+    do {
+        speed = if clear then x else if hand_empty then y / 3 else 0.1
+        fast  = far
+    }
+}
+behavior wait {
+    pre clear
+    do { speed = 0 }
+}
+"""
+
+
+@pytest.mark.parametrize("real", [None, "float"])
+def test_a_do_block_computing_its_own_sensors_gives_the_outputs_of_the_evaluated_ones(real) -> None:
+    """A controller's call (no truths) computes only the sensors its block reads, and
+    those they read; the outputs are the block's on the evaluated truths, bit for bit."""
+    interpreter = Interpreter(bndsl.loads(SENSING, "sensing.bn"), backend="py", real=real)
+    generator = random.Random(3)
+    records = [{"x": generator.choice((0.0, 1.5, 2.0, 3.0, -0.0, float("inf"))), "y": generator.uniform(-1, 3),
+                "hand_empty": generator.randint(0, 2)} for _ in range(60)]
+    records += case("khepera", "py", "numpy")[1]
+    khepera = Interpreter(bndsl.load(CORPUS.parent.parent / "examples" / "khepera.bn"), backend="py", real=real)
+    for inputs in records:
+        it = khepera if "ir" in inputs else interpreter
+        values, overrides = it.convert_inputs(inputs)
+        counts = it.initial_state().counts
+        for index, count in overrides.items():
+            counts[index] = count
+        truths = it.backend.evaluate(values, counts)[0]
+        for behavior in range(len(it.behavior_names)):
+            alone = it.backend.outputs(behavior, values, counts)
+            given = it.backend.outputs(behavior, values, counts, truths)
+            assert repr(alone) == repr(given)
+    assert interpreter.backend._do_sensing[0] is not None and khepera.backend._do_sensing[3] is not None

@@ -266,8 +266,11 @@ class BoundWorld:
         self._declared = tuple(i.name for i in network.inputs)
         self._declared_names = frozenset(self._declared)     # observe compares against it every tick
         self._counts = tuple(network.init)
+        # the world's methods of every tick, looked up once
+        self._observe, self._act = world.observe, world.act
         self._act_arguments = _act_arguments(world.act)
-        self._done = getattr(world, "done", None)            # looked up once: the run loop asks every tick
+        self._done = getattr(world, "done", None)
+        self._position = getattr(world, "position", None)
         self.static = bool(getattr(world, "static", False))
         self.ticks_per_step = max(1, int(getattr(world, "ticks_per_step", 1)))
         self.default_until = getattr(world, "default_until", None)
@@ -296,9 +299,22 @@ class BoundWorld:
     def reset(self, seed: int) -> None:
         self._call("reset", self.world.reset, seed)
 
+    # The methods the run loop calls every tick catch the world's exceptions themselves
+    # rather than through `_call`: one Python call per tick each, not two.
+
     def observe(self) -> Observation:
-        raw = self._call("observe", self.world.observe)
-        if isinstance(raw, Observation):
+        try:
+            raw = self._observe()
+        except (WorldError, WorldFailure):
+            raise
+        except Exception as exc:
+            raise WorldFailure(self.name, "observe", self.tick, exc) from exc
+        if type(raw) is Observation:
+            inputs, counts = raw.inputs, raw.counts
+            if type(counts) is tuple and counts and inputs.keys() == self._declared_names:
+                return raw                   # already what the network reads
+            counts = counts or self._counts
+        elif isinstance(raw, Observation):
             inputs, counts = raw.inputs, raw.counts or self._counts
         else:
             inputs, counts = raw, self._counts
@@ -313,21 +329,48 @@ class BoundWorld:
         """``running``: the behaviors that ran in the tick, in grant order (rule ebn);
         None is the selected behavior alone."""
         arguments = self._act_arguments
-        if arguments >= 3:
-            if running is None:
-                running = () if selected is None else (selected,)
-            self._call("act", self.world.act, outputs, selected, running)
-        elif arguments == 2:
-            self._call("act", self.world.act, outputs, selected)
-        else:
-            self._call("act", self.world.act, outputs)
+        try:
+            if arguments == 2:
+                self._act(outputs, selected)
+            elif arguments >= 3:
+                self._act(outputs, selected, (() if selected is None else (selected,)) if running is None else running)
+            else:
+                self._act(outputs)
+        except (WorldError, WorldFailure):
+            raise
+        except Exception as exc:
+            raise WorldFailure(self.name, "act", self.tick, exc) from exc
 
     def stop_reason(self) -> str | None:
         done = self._done
-        reason = None if done is None else self._call("done", done)
+        if done is None:
+            return None
+        try:
+            reason = done()
+        except (WorldError, WorldFailure):
+            raise
+        except Exception as exc:
+            raise WorldFailure(self.name, "done", self.tick, exc) from exc
         if reason is None or reason is False:
             return None
         return reason if isinstance(reason, str) else "done"
+
+    @property
+    def reports_position(self) -> bool:
+        """Whether the world has a ``position()`` (the run loop's livelock check reads it)."""
+        return callable(self._position)
+
+    def position(self) -> tuple[float, float] | None:
+        """Where the agent is, by the world's ``position()`` (None without one)."""
+        position = self._position
+        if position is None:
+            return None
+        try:
+            return position()
+        except (WorldError, WorldFailure):
+            raise
+        except Exception as exc:
+            raise WorldFailure(self.name, "position", self.tick, exc) from exc
 
     def summary(self) -> dict[str, Any]:
         return dict(self._hook("summary", default={}))

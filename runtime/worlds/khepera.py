@@ -189,19 +189,31 @@ class KheperaWorld:
         self.battery = float(self.battery_model.initial if battery is None else battery)
         self.tick = 0
         self._observation: dict | None = None
-        self.physics.place(pose.x, pose.y, pose.heading, 0.0, 0.0, 0.0)
+        self._place(pose.x, pose.y, pose.heading, 0.0, 0.0, 0.0)
+
+    def _place(self, x: float, y: float, angle: float, vx: float, vy: float, w: float) -> None:
+        physics = self.physics
+        physics.place(x, y, angle, vx, vy, w)
+        self._xya = physics.pose()
+        """The robot's centre and heading (unwrapped) now: read once after every place and
+        every tick, since nothing else moves the robot."""
 
     @property
     def pose(self) -> Pose:
-        x, y, angle = self.physics.pose()
+        x, y, angle = self._xya
         return Pose(x, y, math.atan2(math.sin(angle), math.cos(angle)))
 
+    def centre(self) -> tuple[float, float]:
+        """The robot's centre (mm)."""
+        x, y, _ = self._xya
+        return x, y
+
     def in_area(self) -> bool:
-        x, y, _ = self.physics.pose()
+        x, y, _ = self._xya
         return self.layout.in_area(x, y)
 
     def light_distance(self) -> float:
-        x, y, _ = self.physics.pose()
+        x, y, _ = self._xya
         lx, ly = self.layout.light
         return math.hypot(lx - x, ly - y)
 
@@ -220,7 +232,7 @@ class KheperaWorld:
         """The program's inputs at the current tick (cached until the next `act`)."""
         if self._observation is not None:
             return self._observation
-        x, y, angle = self.physics.pose()
+        x, y, angle = self._xya
         c, s = math.cos(angle), math.sin(angle)
         lx, ly = self.layout.light
         planes = self._obstacle_planes(x, y)
@@ -250,10 +262,14 @@ class KheperaWorld:
         noise = self.noise
         if noise.ir > 0.0 or noise.light > 0.0:
             row = self._noise_table.row(self.tick)
+            # `_clamp`, written out: two comparisons per reading instead of a call
             if noise.ir > 0.0:
-                ir = [_clamp(v + noise.ir * z, 0.0, IR_MAX) for v, z in zip(ir, row[0:8])]
+                k = noise.ir
+                ir = [0.0 if (t := v + k * z) < 0.0 else IR_MAX if t > IR_MAX else t for v, z in zip(ir, row[0:8])]
             if noise.light > 0.0:
-                light = [_clamp(v + noise.light * z, 0.0, LIGHT_DARK) for v, z in zip(light, row[8:16])]
+                k = noise.light
+                light = [0.0 if (t := v + k * z) < 0.0 else LIGHT_DARK if t > LIGHT_DARK else t
+                         for v, z in zip(light, row[8:16])]
         self._observation = {
             "ir": ir,
             "light": light,
@@ -263,9 +279,10 @@ class KheperaWorld:
         }
         return self._observation
 
-    def act(self, outputs: Mapping[str, float | bool]) -> None:
+    def act(self, outputs: Mapping[str, float | bool]) -> bool:
         """Apply the program's outputs for one tick: wheel speeds (clamped to -10..10, scaled
-        by motor noise, zero on an empty battery) and the charger; then advance the tick."""
+        by motor noise, zero on an empty battery) and the charger; then advance the tick.
+        True when the battery charged in it (the charger on in the recharge area)."""
         left = _clamp(float(outputs.get("left", 0.0)), -MOTOR_LIMIT, MOTOR_LIMIT)
         right = _clamp(float(outputs.get("right", 0.0)), -MOTOR_LIMIT, MOTOR_LIMIT)
         if self.battery <= 0.0:
@@ -274,15 +291,15 @@ class KheperaWorld:
             row = self._noise_table.row(self.tick)
             left *= 1.0 + self.noise.motor * row[16]
             right *= 1.0 + self.noise.motor * row[17]
-        physics = self.physics
-        x, y, angle = physics.pose()
+        x, y, angle = self._xya
         charging = bool(outputs.get("charge", False)) and self.layout.in_area(x, y)
         speed = MM_PER_SPEED_UNIT * 0.5 * (left + right)
-        physics.drive(speed * math.cos(angle), speed * math.sin(angle), MM_PER_SPEED_UNIT * (right - left) / WHEEL_BASE)
-        physics.step(self._dt, self.substeps)
+        self._xya = self.physics.advance(speed * math.cos(angle), speed * math.sin(angle),
+                                         MM_PER_SPEED_UNIT * (right - left) / WHEEL_BASE, self._dt, self.substeps)
         self.battery = self.battery_model.next_level(self.battery, left, right, charging)
         self.tick += 1
         self._observation = None
+        return charging
 
     # --- snapshots ------------------------------------------------------------------------
 
@@ -290,7 +307,8 @@ class KheperaWorld:
         """The current state as a snapshot, without touching the simulation.  Restoring it
         continues like this world *would after a `save()`*; use `save()` when the original
         must continue identically too."""
-        x, y, angle, vx, vy, w = self.physics.motion()
+        x, y, angle = self._xya
+        vx, vy, w = self.physics.velocity()
         return Snapshot(x, y, angle, vx, vy, w, self.battery, self.tick)
 
     def save(self) -> Snapshot:
@@ -302,7 +320,7 @@ class KheperaWorld:
 
     def restore(self, snapshot: Snapshot) -> None:
         """Rewind to ``snapshot`` (taken from this world or another one of the same layout)."""
-        self.physics.place(snapshot.x, snapshot.y, snapshot.angle, snapshot.vx, snapshot.vy, snapshot.angular_velocity)
+        self._place(snapshot.x, snapshot.y, snapshot.angle, snapshot.vx, snapshot.vy, snapshot.angular_velocity)
         self.battery = snapshot.battery
         self.tick = snapshot.tick
         self._observation = None

@@ -151,20 +151,21 @@ class PlainPymunk:
         x, y = self.body.position
         return x, y, self.body.angle
 
-    def motion(self) -> tuple[float, float, float, float, float, float]:
-        """x, y, angle, vx, vy, angular velocity."""
+    def velocity(self) -> tuple[float, float, float]:
+        """The robot's vx, vy and angular velocity."""
         body = self.body
-        (x, y), (vx, vy) = body.position, body.velocity
-        return x, y, body.angle, vx, vy, body.angular_velocity
+        vx, vy = body.velocity
+        return vx, vy, body.angular_velocity
 
-    def drive(self, vx: float, vy: float, w: float) -> None:
-        """The control body's velocity and angular velocity for the next steps."""
+    def advance(self, vx: float, vy: float, w: float, dt: float, steps: int) -> tuple[float, float, float]:
+        """One tick: the control body driven at velocity (vx, vy) and angular velocity
+        ``w`` through ``steps`` steps of ``dt``; the robot's `pose` after them (a tick's
+        one read of it: the world keeps it until the robot moves again)."""
         self.control.velocity = (vx, vy)
         self.control.angular_velocity = w
-
-    def step(self, dt: float, steps: int) -> None:
         for _ in range(steps):
             self.space.step(dt)
+        return self.pose()
 
     def planes(self, x: float, y: float, inside: float) -> list[Plane] | None:
         """For each static shape closer than the grid's reach to (x, y): its nearest point
@@ -237,6 +238,10 @@ class DirectChipmunk(PlainPymunk):
         self._point = ffi.new("cpPointQueryInfo *")
         self._segment = ffi.new("cpSegmentQueryInfo *")
         self._free = self._finalizer()
+        # the calls of every tick, looked up once
+        self._get_position, self._get_angle = lib.cpBodyGetPosition, lib.cpBodyGetAngle
+        self._set_velocity, self._set_angular_velocity = lib.cpBodySetVelocity, lib.cpBodySetAngularVelocity
+        self._step, self._segment_first = lib.cpSpaceStep, lib.cpSpaceSegmentQueryFirst
 
     def _finalizer(self) -> Callable:
         lib, null = self._lib, self._null
@@ -285,23 +290,23 @@ class DirectChipmunk(PlainPymunk):
         lib.cpSpaceAddConstraint(space, gear)
 
     def pose(self) -> tuple[float, float, float]:
-        position = self._lib.cpBodyGetPosition(self._body)
-        return position.x, position.y, self._lib.cpBodyGetAngle(self._body)
+        body = self._body
+        position = self._get_position(body)
+        return position.x, position.y, self._get_angle(body)
 
-    def motion(self) -> tuple[float, float, float, float, float, float]:
+    def velocity(self) -> tuple[float, float, float]:
         lib, body = self._lib, self._body
-        position, velocity = lib.cpBodyGetPosition(body), lib.cpBodyGetVelocity(body)
-        return (position.x, position.y, lib.cpBodyGetAngle(body), velocity.x, velocity.y,
-                lib.cpBodyGetAngularVelocity(body))
+        velocity = lib.cpBodyGetVelocity(body)
+        return velocity.x, velocity.y, lib.cpBodyGetAngularVelocity(body)
 
-    def drive(self, vx: float, vy: float, w: float) -> None:
-        self._lib.cpBodySetVelocity(self._control, (vx, vy))
-        self._lib.cpBodySetAngularVelocity(self._control, w)
-
-    def step(self, dt: float, steps: int) -> None:
-        step, space = self._lib.cpSpaceStep, self._space     # what `Space.step` calls (no callbacks here)
+    def advance(self, vx: float, vy: float, w: float, dt: float, steps: int) -> tuple[float, float, float]:
+        control, step, space, body = self._control, self._step, self._space, self._body
+        self._set_velocity(control, (vx, vy))
+        self._set_angular_velocity(control, w)
         for _ in range(steps):
-            step(space, dt)
+            step(space, dt)              # what `Space.step` calls (no callbacks here)
+        position = self._get_position(body)
+        return position.x, position.y, self._get_angle(body)
 
     def planes(self, x: float, y: float, inside: float) -> list[Plane] | None:
         candidates = self._near(x, y)
@@ -319,7 +324,7 @@ class DirectChipmunk(PlainPymunk):
         return planes
 
     def first_alpha(self, start: tuple[float, float], end: tuple[float, float]) -> float | None:
-        if self._lib.cpSpaceSegmentQueryFirst(self._space, start, end, 0.0, self.sense_filter, self._segment) == self._null:
+        if self._segment_first(self._space, start, end, 0.0, self.sense_filter, self._segment) == self._null:
             return None
         return self._segment.alpha
 

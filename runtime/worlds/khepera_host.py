@@ -191,9 +191,9 @@ class KheperaHost(World):
     def reset(self, seed: int) -> None:
         self.simulator.reset(seed=seed, pose=self.start(seed))
         self.history = History()
-        pose = self.simulator.pose
-        self.history.x.append(pose.x)
-        self.history.y.append(pose.y)
+        x, y = self.simulator.centre()
+        self.history.x.append(x)
+        self.history.y.append(y)
 
     def observe(self) -> Observation:
         readings = self.simulator.observe()
@@ -203,15 +203,12 @@ class KheperaHost(World):
 
     def act(self, outputs: Outputs, selected: int | None) -> None:
         simulator, history = self.simulator, self.history
-        before = simulator.battery
-        charging = bool(outputs.get("charge", False)) and simulator.in_area()
-        simulator.act(outputs)
-        pose = simulator.pose
-        history.x.append(pose.x)
-        history.y.append(pose.y)
-        history.battery.append(before)
+        history.battery.append(simulator.battery)
+        history.charged.append(simulator.act(outputs))
+        x, y = simulator.centre()
+        history.x.append(x)
+        history.y.append(y)
         history.selected.append(selected)
-        history.charged.append(charging)
 
     def position(self) -> tuple[float, float]:
         """The robot's centre (mm), for the livelock check."""
