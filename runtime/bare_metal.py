@@ -14,7 +14,7 @@ from __future__ import annotations
 import struct
 from typing import Any, Iterable, Iterator, Mapping
 
-from bndsl import ir
+from bndsl import ir, rules
 from bndsl.runtime.interpreter import Interpreter
 from bndsl.runtime.trace import json_number
 
@@ -41,17 +41,24 @@ def trace_records(network: ir.Network, lines: Iterable[str]) -> Iterator[dict[st
     """The trace records of the harness's output ``lines`` (spec/c_backend.md section 11)."""
     names = [b.name for b in network.behaviors]
     outputs = network.outputs
+    ebn = rules.is_ebn(network.params.rule)
+    resources = [r.name for r in network.resources]
     for line in lines:
         if not line.strip():
             continue
         fields = line.split()
         tick, theta, rounds, selected, executable = fields[:5]
-        numbers = [_double(f) for f in fields[5:]]
-        if len(executable) != len(names) or len(numbers) != len(names) + len(outputs):
+        numbers, running = fields[5:], None
+        if ebn:              # the running set after the outputs, then the thresholds
+            at = len(names) + len(outputs) + 5
+            numbers = fields[5:at] + fields[at + 1:]
+            running = [] if fields[at:at + 1] == ["-"] else [names[int(k)] for k in fields[at].split(",")]
+        numbers = [_double(f) for f in numbers]
+        if len(executable) != len(names) or len(numbers) != len(names) + len(outputs) + ebn * len(resources):
             raise ValueError(f"harness line does not fit network `{network.name}`: {line[:80]}")
-        activation, values = numbers[:len(names)], numbers[len(names):]
+        activation, values = numbers[:len(names)], numbers[len(names):len(names) + len(outputs)]
         chosen = int(selected)
-        yield {
+        record = {
             "tick": int(tick),
             "theta": _double(theta),
             "rounds": int(rounds),
@@ -61,4 +68,8 @@ def trace_records(network: ir.Network, lines: Iterable[str]) -> Iterator[dict[st
             "outputs": {o.name: (value != 0.0 if o.type.base == ir.BOOL else json_number(value))
                         for o, value in zip(outputs, values)},
         }
+        if ebn:
+            record["running"] = running
+            record["thresholds"] = dict(zip(resources, numbers[len(names) + len(outputs):]))
+        yield record
 

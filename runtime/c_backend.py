@@ -265,11 +265,14 @@ class CompiledNetwork:
             "init": (None, [vp]), "init_inputs": (None, [vp]),
             "inputs_from_doubles": (None, [vp, _DOUBLES]), "outputs_to_doubles": (None, [vp, _DOUBLES]),
             "perceive": (None, [vp, vp]), "spread": (c_int, [vp, vp]), "commit": (c_int, [vp, c_int]),
-            "spread_evaluated": (c_int, [vp, _BYTES, _DOUBLES]),
             "outputs_of": (None, [vp, vp, c_int, vp]), "step": (c_int, [vp, vp, vp]),
-            "load_state": (None, [vp, _DOUBLES, c_double, _INTS, ctypes.c_long]),
-            "read_state": (None, [vp, _DOUBLES, _DOUBLES, _BYTES, _BYTES, _DOUBLES]),
         }
+        if self.generated.context.ebn is None:     # rule ebn's host calls are `runtime.c_ebn`'s
+            signatures.update({
+                "spread_evaluated": (c_int, [vp, _BYTES, _DOUBLES]),
+                "load_state": (None, [vp, _DOUBLES, c_double, _INTS, ctypes.c_long]),
+                "read_state": (None, [vp, _DOUBLES, _DOUBLES, _BYTES, _BYTES, _DOUBLES]),
+            })
         if self.has_planner:
             signatures.update({
                 "sizeof_planner": (ctypes.c_ulong, []), "plan": (c_int, [vp, vp, vp, vp]),

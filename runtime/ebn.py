@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bndsl import ir, linkplan
+from bndsl import ebnlinks, ir, linkplan
 from bndsl.rules.ebn import EXECUTION_FLOOR, THRESHOLD_FLOOR
 from bndsl.runtime import ebn_kernels, expressions
 from bndsl.runtime.kernels import SMALL_NETWORK
@@ -93,49 +93,22 @@ class EbnLinks:
         self.plan = plan = linkplan.derive(network)
         B, G = plan.n_behaviors, plan.n_goals
         self.gamma, self.delta = float(params.gamma), float(params.delta)
-        effect = {}
-        for k, behavior in enumerate(network.behaviors):
-            for e in behavior.effects:
-                if e.sensor is not None:
-                    effect[(k, "sensor", e.sensor, e.adds)] = (e.prob, e.degree)
-                if e.goal is not None:
-                    effect[(k, "goal", e.goal, e.adds)] = (e.prob, e.degree)
-
-        def expectation(k: int, kind: str, index: int, adds: bool) -> tuple[float, int]:
-            key = (k, kind, index, adds)
-            if kind == "goal" and network.goals[index].negated:    # reached by the opposite sensor entry
-                key = (k, "sensor", network.goals[index].sensor, not adds)
-            prob, degree = effect.get(key, (1.0, None))
-            return prob, -1 if degree is None else degree
-
-        goal_rows = []
-        for k in range(B):
-            for g in plan.add_goals[k]:
-                goal_rows.append((k, g, self.gamma, *expectation(k, "goal", g, True)))
-            for g in plan.del_goals[k]:
-                goal_rows.append((k, g, -self.delta, *expectation(k, "goal", g, False)))
-        self.goal_target = np.array([r[0] for r in goal_rows], dtype=np.intp)
-        self.goal_goal = np.array([r[1] for r in goal_rows], dtype=np.intp)
-        self.goal_gain = np.array([r[2] for r in goal_rows], dtype=np.float64)
-        self.goal_prob = np.array([r[3] for r in goal_rows], dtype=np.float64)
-        self.goal_degree = np.array([r[4] for r in goal_rows], dtype=np.intp)
-        rows = []
-        negated = [set(row) for row in plan.pre_negated] if plan.pre_negated else [set()] * B
-        for kind, pairs, gain in (("succ", plan.enabling, self.gamma), ("conf", plan.conflicting, -self.delta)):
-            for pair in pairs:
-                for p in pair.shared:
-                    inverted = p in negated[pair.holder]       # the holder needs `not p`
-                    rows.append((pair.holder, pair.other, p, gain, kind == "succ",
-                                 *expectation(pair.other, "sensor", p, (kind == "succ") != inverted), inverted))
-        self.n_links = len(rows)
-        self.link_source = np.array([r[0] for r in rows], dtype=np.intp)
-        self.link_target = np.array([r[1] for r in rows], dtype=np.intp)
-        self.link_sensor = np.array([r[2] for r in rows], dtype=np.intp)
-        self.link_gain = np.array([r[3] for r in rows], dtype=np.float64)
-        self.link_successor = np.array([r[4] for r in rows], dtype=bool)
-        self.link_prob = np.array([r[5] for r in rows], dtype=np.float64)
-        self.link_degree = np.array([r[6] for r in rows], dtype=np.intp)
-        self.link_negated = np.array([r[7] for r in rows], dtype=bool)
+        entries = ebnlinks.derive(network, plan)
+        goals, links = entries.goals, entries.links
+        self.goal_target = np.array([e.behavior for e in goals], dtype=np.intp)
+        self.goal_goal = np.array([e.goal for e in goals], dtype=np.intp)
+        self.goal_gain = np.array([e.gain for e in goals], dtype=np.float64)
+        self.goal_prob = np.array([e.prob for e in goals], dtype=np.float64)
+        self.goal_degree = np.array([e.degree for e in goals], dtype=np.intp)
+        self.n_links = len(links)
+        self.link_source = np.array([e.source for e in links], dtype=np.intp)
+        self.link_target = np.array([e.target for e in links], dtype=np.intp)
+        self.link_sensor = np.array([e.sensor for e in links], dtype=np.intp)
+        self.link_gain = np.array([e.gain for e in links], dtype=np.float64)
+        self.link_successor = np.array([e.successor for e in links], dtype=bool)
+        self.link_prob = np.array([e.prob for e in links], dtype=np.float64)
+        self.link_degree = np.array([e.degree for e in links], dtype=np.intp)
+        self.link_negated = np.array([e.negated for e in links], dtype=bool)
         """Per link entry, whether the holder's precondition is ``not p`` (truth 1 − τ(p))."""
         order = np.argsort(self.link_target, kind="stable")
         self.by_target = order
@@ -145,6 +118,7 @@ class EbnLinks:
         width = max((len(row) for row in plan.pre), default=0)
         self.pre_columns = np.full((B, width), -1, dtype=np.intp)
         self.pre_negated = np.zeros((B, width), dtype=bool)
+        negated = [set(row) for row in plan.pre_negated] if plan.pre_negated else [set()] * B
         for k, row in enumerate(plan.pre):
             self.pre_columns[k, :len(row)] = row
             self.pre_negated[k, :len(row)] = [p in negated[k] for p in row]

@@ -47,6 +47,7 @@ TICK_BACKENDS: dict[str, str] = {
 
 RULE_BACKENDS: dict[tuple[str, str], str] = {
     ("py", "ebn"): "bndsl.runtime.ebn:EbnEngine",
+    ("c", "ebn"): "bndsl.runtime.c_ebn:CEbnEngine",
 }
 """A backend's implementation for a rule with a tick of its own (spec/semantics.md
 section 14), in place of the backend's threshold-loop one."""

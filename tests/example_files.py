@@ -15,8 +15,8 @@ VALID_EXAMPLES = [path for path in ALL_EXAMPLES if path.name not in INVALID_NAME
 
 
 def has_c_engine(path: Path) -> bool:
-    """Whether the C backend has an engine for the rule of the program at ``path`` (rule
-    ebn has none yet: `runtime.backends.check_engine` refuses it)."""
+    """Whether the C backend has an engine for the rule of the program at ``path``
+    (`runtime.backends.check_engine` decides)."""
     import bndsl
     from bndsl.runtime.backends import check_engine
 

@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 import bndsl
-from bndsl import codegen, ir
+from bndsl import codegen, ir, rules
 from bndsl.runtime import c_backend
 from bndsl.runtime.trace import format_record, run_trace
 
@@ -79,10 +79,12 @@ def assert_traces_match(c_lines: list[str], py_lines: list[str]) -> None:
     for c_line, py_line in zip(c_lines, py_lines):
         got, want = json.loads(c_line), json.loads(py_line)
         assert list(got) == list(want)
-        for key in ("tick", "rounds", "executable", "selected"):
-            assert got[key] == want[key], (key, c_line, py_line)
+        for key in ("tick", "rounds", "executable", "selected", "running"):
+            assert got.get(key) == want.get(key), (key, c_line, py_line)
         assert close(got["theta"], want["theta"])
-        for field in ("activation", "outputs"):
+        for field in ("activation", "outputs", "thresholds"):
+            if field not in want:
+                continue
             assert list(got[field]) == list(want[field])
             for name in want[field]:
                 assert close(got[field][name], want[field][name]), (field, name, c_line, py_line)
@@ -101,8 +103,11 @@ def c_lines(network: ir.Network, records: list[dict], rule: str | None = None, f
 # --- examples -------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("rule", ["mkc", "maes89"])
-@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.stem)
+EXAMPLE_RULES = [(path, rule) for path in EXAMPLES for rule in rules.same_kind(bndsl.load(path).params.rule)]
+"""Each example under every rule that can run it (ebn programs under ebn alone)."""
+
+
+@pytest.mark.parametrize("path, rule", EXAMPLE_RULES, ids=[f"{p.stem}-{r}" for p, r in EXAMPLE_RULES])
 def test_examples_match_the_interpreter(path: Path, rule: str):
     network = bndsl.load(path)
     records = random_records(network, seed=len(path.stem), ticks=60)
@@ -134,7 +139,6 @@ def test_random_networks_give_the_same_bytes_on_every_engine(data):
     """Every engine variant (`runtime.backends.ENGINES`: numpy, compiled; the general C
     loop and, for mkc, the written-out one) forced by name, in both dialects: the same
     trace to the byte."""
-    from bndsl import rules
     from strategies import input_records, networks
 
     network = data.draw(networks())

@@ -1,7 +1,7 @@
 """The generated C on other instruction sets, compilers and bare metal: the interpreter's bytes.
 
 Every conformance case (spec/conformance/, the Khepera recording and the 55-behavior
-network that fused multiply-adds used to change among them) in both dialects, built
+network that fused multiply-adds used to change among them) under every rule that runs them, built
 once per target as one executable (tests/cross_targets.py) and run under qemu-user for
 32-bit ARM, 64-bit ARM and big-endian s390x, natively with gcc and clang at
 ``-std=gnu11 -O3 -march=native``, and as `bnc compile --target cortex-m` harnesses on
@@ -20,17 +20,19 @@ from pathlib import Path
 import pytest
 
 import bndsl
-from bndsl import codegen
+from bndsl import codegen, rules
 from bndsl.runtime.trace import format_record, run_trace
 from cross_targets import (BARE_METAL_TARGETS, HOST_TARGETS, LINUX_TARGETS, STRICT, Case, Target, build_corpus, corpus_sources,
                            run_corpus)
 from example_files import has_c_engine
 from test_conformance import CASES, CORPUS, load_case
 
-RULES = ("mkc", "maes89")
 NETWORKS = {name: bndsl.load(CORPUS / name / "network.bn") for name in CASES}
 CROSS_CASES = [Case(name, NETWORKS[name], rule, CORPUS / name / "inputs.jsonl")
-               for name in CASES if has_c_engine(CORPUS / name / "network.bn") for rule in RULES]
+               for name in CASES if has_c_engine(CORPUS / name / "network.bn")
+               for rule in rules.same_kind(NETWORKS[name].params.rule)]
+"""Every case under each rule that can run it: the threshold-loop cases under mkc and
+maes89, the ebn cases under ebn."""
 GUARANTEES = re.compile(r"/\* The arithmetic this file needs.*?#endif\n(?=#if INT_MAX)", re.S)
 
 

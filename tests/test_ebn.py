@@ -237,19 +237,6 @@ def test_another_rule_on_an_ebn_network_is_a_usage_error(tmp_path, capsys) -> No
     assert "Traceback" not in err and "ebn" in err
 
 
-def test_running_an_ebn_network_on_a_backend_without_an_ebn_engine_is_a_usage_error(capsys) -> None:
-    from pathlib import Path
-
-    from bndsl.runtime.backends import unavailable_reason
-
-    if unavailable_reason("c") is not None:
-        pytest.skip(unavailable_reason("c"))
-    program = Path(__file__).parent.parent / "spec" / "conformance" / "ebn_exclusive" / "network.bn"
-    status = main(["run", str(program), "--world", "symbolic", "--backend", "c", "--max-ticks", "2", "--json"])
-    err = capsys.readouterr().err
-    assert status == 2 and "Traceback" not in err and "ebn" in err
-
-
 @pytest.mark.parametrize("engine", ["unrolled"])
 def test_an_engine_variant_without_an_ebn_form_is_a_usage_error(tmp_path, capsys, engine: str) -> None:
     program = tmp_path / "dorer.bn"

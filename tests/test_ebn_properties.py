@@ -203,8 +203,10 @@ behavior b3 { pre s0, s2  add s1, g1  del s2 }
 @settings(max_examples=15, deadline=None, suppress_health_check=list(HealthCheck))
 @given(st.data())
 def test_random_ebn_networks_give_the_same_bytes_on_every_engine(data) -> None:
-    """The numpy engine and the written-out round (`runtime.ebn_kernels`), each forced by
-    name, with and without the logistic transfer: the same trace to the byte."""
+    """The numpy engine, the written-out round (`runtime.ebn_kernels`) and the generated C
+    (when a compiler is installed), each forced by name, with and without the logistic
+    transfer: the same trace to the byte."""
+    from bndsl.runtime import c_backend
     from bndsl.runtime.trace import format_record, run_trace
 
     text = data.draw(ebn_programs())
@@ -214,7 +216,10 @@ def test_random_ebn_networks_give_the_same_bytes_on_every_engine(data) -> None:
     records = input_ticks(data.draw, Interpreter(network), 8)
     traces = {engine: [format_record(r) for r in run_trace(network, records, None, engine)]
               for engine in ("numpy", "compiled")}
+    if c_backend.available():
+        traces["general"] = list(c_backend.run_trace_lines(network, records, engine="general"))
     assert traces["numpy"] == traces["compiled"]
+    assert traces.get("general", traces["numpy"]) == traces["numpy"]
 
 
 @settings(max_examples=15, deadline=None, suppress_health_check=list(HealthCheck))

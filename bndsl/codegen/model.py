@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 from bndsl import ir, linkplan, reals, rules
+from bndsl.codegen import ebn as ebn_c
 from bndsl.codegen import tables as tbl
 from bndsl.codegen.expressions import ExpressionEmitter, SharedReduction
 from bndsl.codegen.layout import Field, Table, index_ctype, struct_size
@@ -178,6 +179,8 @@ class Context:
     permanent_goals: tuple[int, ...] = ()
     real: str = reals.DOUBLE
     """The precision of `real` values (`bndsl.reals`): their C type is `real_ctype`."""
+    ebn: ebn_c.EbnContext | None = None
+    """Rule ebn's tick (`spread_ebn.c.j2`) in place of the threshold loop; None otherwise."""
 
     @property
     def real_ctype(self) -> str:
@@ -347,6 +350,9 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
         raise ValueError(f"unknown C engine `{engine}` (expected one of {', '.join(ENGINES)})")
     if engine == "unrolled" and not spec.written_out:
         raise ValueError(f"rule `{rule}` has no written-out C loop (engine `unrolled`)")
+    ebn = rules.is_ebn(rule)
+    if ebn and real != reals.DOUBLE:
+        raise ValueError(f"rule `{rule}` runs in double only (no --real {real})")
     links = linkplan.derive(network)
     prefix = c_prefix(network.name)
     PREFIX = prefix.upper()
@@ -374,16 +380,21 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                           default=c_bool(bool(o.default)) if o.type.base == ir.BOOL else c_real(o.default, real))
                for i, o in enumerate(network.outputs)]
 
-    emitter = ExpressionEmitter(prefix, network.inputs, lambda i: f"in->{inputs[i].ident}",
-                                lambda i: f"sensor[{sensors[i].ident}]", real)
+    sensor_idents = [s.ident for s in sensors]
+    read_sensor = ebn_c.sensor_reader(network, sensor_idents) if ebn else lambda i: f"sensor[{sensor_idents[i]}]"
+    emitter = ExpressionEmitter(prefix, network.inputs, lambda i: f"in->{inputs[i].ident}", read_sensor, real)
     order = list(network.sensor_order)
     shared = emitter.share([network.sensors[i].expr for i in order] + [g.expr for g in network.goals if g.expr is not None])
-    sensor_code = [Computed(i, sensors[i].ident, emitter.emit(network.sensors[i].expr)) for i in order]
+    sensor_code = [Computed(i, sensors[i].ident, ebn_c.sensor_code(network, emitter, i) if ebn
+                            else emitter.emit(network.sensors[i].expr)) for i in order]
     goal_code = []
     for j, g in enumerate(network.goals):
         if g.expr is not None:
             emitter.helpers.add("clip01")
             goal_code.append(Computed(j, goals[j].ident, f"{prefix}_clip01({emitter.emit_real(g.expr)})"))
+        elif ebn:       # 1 - the truth of the goal's condition, p or `not p`
+            condition = f"(1.0 - truth[{sensors[g.sensor].ident}])" if g.negated else f"truth[{sensors[g.sensor].ident}]"
+            goal_code.append(Computed(j, goals[j].ident, f"(1.0 - {condition})"))
         else:
             goal_code.append(Computed(j, goals[j].ident, f"(sensor[{sensors[g.sensor].ident}] ? "
                                                          f"{c_real(0.0, real)} : {c_real(1.0, real)})"))
@@ -404,18 +415,24 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     nb, ns, ng = len(behaviors), len(sensors), len(goals)
     n_enable, n_conflict = len(links.enabling), len(links.conflicting)
     pair_type = index_ctype(max(n_enable, n_conflict, 1))
-    state_fields = _state_fields(spec, nb, ns, ng, n_enable, n_conflict, pair_type, bool(links.permanent_goals),
-                                 real)
     unrolled = engine == "unrolled" or (engine is None and spec.written_out and nb <= UNROLL_BEHAVIORS
                                         and n_enable + n_conflict <= UNROLL_PAIRS)
-    tables = tbl.written_out_tables(links, prefix) if unrolled else (
-        tbl.spreading_tables(links, prefix) + tbl.weight_tables(links, spec, p, prefix, real))
+    ebn_context = ebn_c.build_ebn(network, links, prefix, [g.ident for g in goals], emitter) if ebn else None
+    if ebn_context is not None:
+        state_fields = ebn_c.state_fields(nb, ns, ng, ebn_context, index_ctype(max(nb - 1, 0)))
+        tables = ebn_context.tables
+        finite_weights = positive_weights = True
+    else:
+        state_fields = _state_fields(spec, nb, ns, ng, n_enable, n_conflict, pair_type, bool(links.permanent_goals),
+                                     real)
+        tables = tbl.written_out_tables(links, prefix) if unrolled else (
+            tbl.spreading_tables(links, prefix) + tbl.weight_tables(links, spec, p, prefix, real))
+        finite_weights, positive_weights = _weight_facts(spec, links, p, real)
     input_fields = [Field(i.ctype, i.ident, i.size, f"input `{i.name}`") for i in inputs]
     output_fields = [Field(o.ctype, o.ident, None, f"output `{o.name}`") for o in outputs]
     init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
 
-    plan_context = build_plan(network, links, prefix, emitter) if plan else None
-    finite_weights, positive_weights = _weight_facts(spec, links, p, real)
+    plan_context = build_plan(network, links, prefix, emitter) if plan and not ebn else None
     return Context(prefix=prefix, PREFIX=PREFIX, network=network, source=network.source,
                    behaviors=behaviors, sensors=sensors, goals=goals, inputs=inputs, outputs=outputs,
                    state_sensors=state_sensors, sensor_code=sensor_code, goal_code=goal_code,
@@ -431,4 +448,4 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
                    n_goal_behaviors=len(links.goal_behaviors),
                    add_goals=any(links.add_goals), del_goals=any(links.del_goals),
                    positive_weights=positive_weights, finite_weights=finite_weights,
-                   permanent_goals=links.permanent_goals, real=real)
+                   permanent_goals=links.permanent_goals, real=real, ebn=ebn_context)

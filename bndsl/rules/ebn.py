@@ -41,9 +41,10 @@ class ResourceRule:
     unused_settings: tuple[str, ...] = ()
     written_out: bool = False
     engine: str = "ebn"
-    engines: tuple[str, ...] = ("numpy", "compiled")
+    engines: tuple[str, ...] = ("numpy", "compiled", "general")
     """The engine variants that run this rule: the numpy engine and the written-out
-    Python round (the written-out C loop of the threshold rules has no ebn form)."""
+    Python round, and the generated C loops over flat link tables (`general`; the
+    written-out C loop of the threshold rules has no ebn form)."""
 
 
 RULE = ResourceRule(name="ebn", summary="Dorer's extended behavior networks", c_template="spread_ebn.c.j2",

@@ -55,6 +55,8 @@ def run(args: argparse.Namespace) -> int:
     spec = rules.get(args.rule or network.params.rule)
     if rules.is_ebn(spec.name) and "general" not in spec.engines:
         raise UsageError(f"the C backend has no engine for rule `{spec.name}`")
+    if rules.is_ebn(spec.name) and args.real not in (None, "double"):
+        raise UsageError(f"rule `{spec.name}` runs in double only (no --real {args.real})")
     harness = None
     if args.target == "cortex-m":
         harness = _harness_table(network, args.inputs)

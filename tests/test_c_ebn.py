@@ -1,0 +1,96 @@
+"""Rule ebn on the C backend: the compiled tick against the Python engine, byte for byte.
+
+The conformance corpus runs the ebn cases on the C engine (`general`) with every other
+variant (tests/test_conformance.py) and the random-network property does too
+(tests/test_ebn_properties.py); here: `bnc run --backend c` against `--backend py` (the
+tick backend `runtime.c_ebn.CEbnEngine`, planner included), the host calls in any order,
+and what the C refuses.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import bndsl
+from bndsl.cli.main import main
+from bndsl.runtime import c_backend
+from bndsl.runtime.interpreter import Interpreter
+
+pytestmark = pytest.mark.skipif(not c_backend.available(), reason="no C compiler")
+
+ROOT = Path(__file__).resolve().parent.parent
+CORPUS = ROOT / "spec" / "conformance"
+
+
+def run_both(capsys, tmp_path, arguments: list[str]) -> dict[str, tuple[str, list[str]]]:
+    """stdout and the trace's tick and tree lines of `bnc run ARGUMENTS` on each backend."""
+    found = {}
+    for backend in ("py", "c"):
+        trace = tmp_path / f"{backend}.jsonl"
+        assert main(["run", *arguments, "--json", "--backend", backend, "--trace", str(trace)]) == 0
+        found[backend] = (capsys.readouterr().out, trace.read_text().splitlines()[1:])
+    return found
+
+
+def test_bnc_run_on_the_c_backend_gives_the_python_trace(capsys, tmp_path) -> None:
+    program = CORPUS / "ebn_exclusive" / "network.bn"
+    both = run_both(capsys, tmp_path, [str(program), "--world", "symbolic", "--max-ticks", "6"])
+    assert both["c"] == both["py"] and len(both["py"][1]) == 6
+
+
+def test_a_planned_khepera_ebn_run_on_the_c_backend_gives_the_python_trace(capsys, tmp_path) -> None:
+    program = ROOT / "examples" / "khepera_ebn.bn"
+    both = run_both(capsys, tmp_path, [str(program), "--world", "khepera", "--plan", "--seed", "2",
+                                       "--max-ticks", "25"])
+    assert both["c"] == both["py"]
+    assert any('"record": "tree"' in line for line in both["py"][1])
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=list(HealthCheck))
+@given(st.data())
+def test_c_engine_calls_in_any_order_match_the_python_engine(data) -> None:
+    """Spreads from the real state and from evaluated truths, forced commits of any
+    executable behavior and the outputs of every running set: the same states, spreads and
+    outputs from both backends."""
+    name = data.draw(st.sampled_from(["ebn_drive_scan", "ebn_dorer", "ebn_exclusive", "ebn_negation"]))
+    network = bndsl.load(CORPUS / name / "network.bn")
+    py, c = Interpreter(network), Interpreter(network, backend="c")
+    assert c.engine == "general"
+    states = [py.initial_state(), c.initial_state()]
+    records = [json.loads(line) for line in (CORPUS / name / "inputs.jsonl").read_text().splitlines() if line]
+    for record in records[:6]:
+        evaluated = data.draw(st.booleans())
+        spreads = []
+        for interpreter, state in zip((py, c), states):
+            if evaluated:
+                values, _ = interpreter.convert_inputs(record)
+                truths, goals = py.evaluate(values, state.counts)
+                spreads.append(interpreter.spread_evaluated(state, truths, goals, state.counts, values))
+            else:
+                spreads.append(interpreter.spread(state, record))
+        a, b = spreads
+        assert a.running == b.running and a.rounds == b.rounds and a.theta == b.theta
+        for field in ("activation", "goal_activation", "executability", "thresholds", "truths", "goals"):
+            assert getattr(a, field).tobytes() == getattr(b, field).tobytes(), field
+        assert a.thresholds_after == b.thresholds_after and a.requested == b.requested
+        choices = [None, a.winner, *np.flatnonzero(a.executable).tolist()]
+        forced = data.draw(st.sampled_from(choices))
+        results = [interpreter.commit(state, spread, forced) for interpreter, state, spread in zip((py, c), states, spreads)]
+        assert results[0].running == results[1].running and results[0].outputs == results[1].outputs
+        assert states[0].key() == states[1].key()
+
+
+def test_the_c_ebn_engine_refuses_float_and_the_unrolled_loop(tmp_path, capsys) -> None:
+    program = CORPUS / "ebn_dorer" / "network.bn"
+    assert main(["compile", str(program), "-o", str(tmp_path), "--real", "float"]) == 2
+    inputs = tmp_path / "in.jsonl"
+    inputs.write_text("{}\n")
+    assert main(["step", str(program), "--inputs", str(inputs), "--backend", "c", "--engine", "unrolled"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "ebn" in err
