@@ -13,7 +13,11 @@ from bndsl.runtime.trace import format_record, trace_record
 from strategies import input_records, networks
 from test_interpreter_properties import EXAMPLES, runs
 
-SOURCE = settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+SOURCE = settings(max_examples=EXAMPLES, deadline=None, derandomize=True,
+                  suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+"""About half of the random IR networks name a proposition in both a behavior's add and
+delete lists, which no program can write (`NotPrintable`): the filtering is by design,
+and a fixed seed keeps the suite's examples the same from run to run."""
 
 
 def trace(network, records) -> list[str]:
