@@ -361,6 +361,8 @@ class EbnEngine(PythonBackend):
         self._fewest_units = [min((units for uses in self._uses for r, units in uses if r == resource),
                                   default=math.inf) for resource in range(len(self.resource_names))]
         self._indices = range(len(network.behaviors))
+        self._unit_list = tuple(self._units.tolist())
+        self._concurrent = bool(params.concurrent)
         self._any_do_reads_sensors = any(self._do_reads_sensors)
         compiled = engine == "compiled" or (engine is None and len(network.behaviors) <= SMALL_NETWORK)
         self.engine = "compiled" if compiled else "numpy"
@@ -466,8 +468,7 @@ class EbnEngine(PythonBackend):
         for rounds in range(1, self.params.max_rounds + 1):
             P, a, value = round_(P, a, e, GT, F, X)
             tested = thresholds
-            running, requested = grant(value, sorted(indices, key=value.__getitem__, reverse=True), tested)
-            thresholds = self._next_thresholds(tested, requested, running)
+            running, requested, thresholds = grant(value, sorted(indices, key=value.__getitem__, reverse=True), tested)
             if running:
                 break
         return (rounds, running, tested, requested, thresholds, np.array(a, dtype=np.float64),
@@ -491,8 +492,7 @@ class EbnEngine(PythonBackend):
             value = executability * activation
             tested = thresholds
             order = np.argsort(-value, kind="stable").tolist()     # descending, ties by index
-            running, requested = self._grant(value.tolist(), order, tested)
-            thresholds = self._next_thresholds(tested, requested, running)
+            running, requested, thresholds = self._grant(value.tolist(), order, tested)
             if running:
                 break
         return rounds, running, tested, requested, thresholds, activation, per_goal, executability
@@ -518,8 +518,10 @@ class EbnEngine(PythonBackend):
         flat = [1.0 / (1.0 + math.exp(gain * (sigma - x))) for x in values.ravel().tolist()]
         return np.array(flat, dtype=np.float64).reshape(values.shape)
 
-    def _grant(self, value: list[float], order: list[int], thresholds: list[float]) -> tuple[tuple[int, ...], list[bool]]:
-        """The behaviors granted in one round, in grant order, and the resources requested.
+    def _grant(self, value: list[float], order: list[int],
+               thresholds: list[float]) -> tuple[tuple[int, ...], list[bool], list[float]]:
+        """The behaviors granted in one round, in grant order, the resources requested,
+        and the thresholds after the round (`_next_thresholds`).
 
         ``order`` is the behaviors by descending ``value`` (executability × activation),
         ties in declaration order.  One runs when its value is at least the execution floor
@@ -527,8 +529,9 @@ class EbnEngine(PythonBackend):
         it marks the resource requested) with its units free; its units are then taken.
         Without `concurrent` only the first behavior tried may run.
         """
-        free = self._units.tolist()
+        free = list(self._unit_list)
         requested = [False] * len(thresholds)
+        taken = [False] * len(thresholds)
         running = []
         for k in order:
             activity = value[k]
@@ -543,13 +546,17 @@ class EbnEngine(PythonBackend):
             if granted:
                 for resource, units in self._uses[k]:
                     free[resource] -= units
+                    taken[resource] = True
                 running.append(k)
             elif self._all_use_resources and all(requested) and all(
                     activity < t or f < fewest for t, f, fewest in zip(thresholds, free, self._fewest_units)):
                 break     # no later behavior (value at most this one's) passes any resource
-            if not self.params.concurrent:
+            if not self._concurrent:
                 break
-        return tuple(running), requested
+        theta, reduction = self._theta, self._reduction
+        after = [theta if took else (max(t - reduction, THRESHOLD_FLOOR) if asked else t)
+                 for t, asked, took in zip(thresholds, requested, taken)]
+        return tuple(running), requested, after
 
     def _next_thresholds(self, tested: list[float], requested, running) -> list[float]:
         """After a round: a resource whose units were taken returns to θ; another that was
