@@ -270,8 +270,10 @@ def goal_activations(links: EbnLinks, terms: np.ndarray, spread_from: np.ndarray
     high, low = _entry_extremes(active, spread_from)
     total = high + low
     chosen = np.where(total >= 0.0, high, low)
-    for r, g in zip(*np.nonzero((total == 0.0) & (high != 0.0))):     # +x and −x: the first wins
-        chosen[r, g] = _first_of_magnitude(active, spread_from, int(r), int(g), high[r, g])
+    even = np.flatnonzero(total == 0.0)
+    for cell in even[high.ravel()[even] != 0.0].tolist():       # +x and −x: the first wins
+        r, g = divmod(cell, high.shape[1])
+        chosen[r, g] = _first_of_magnitude(active, spread_from, r, g, float(high[r, g]))
     result = np.zeros_like(terms)
     result[active.receivers] = chosen
     k, g = links.goal_target, links.goal_goal
@@ -500,8 +502,9 @@ class EbnEngine(PythonBackend):
     def _spread_goals(self, previous: np.ndarray, terms: np.ndarray, factor: np.ndarray, ex: np.ndarray,
                       active: ActiveLinks | None = None) -> np.ndarray:
         transfer = self._transfer
-        if not self._sequential:
-            return goal_activations(self.links, terms, transfer(previous), factor, ex, active)
+        if not self._sequential:         # reads σ(previous) only: no copy without a transfer
+            spread_from = transfer(previous) if self.params.transfer else previous
+            return goal_activations(self.links, terms, spread_from, factor, ex, active)
         current = previous.copy()
         spread_from = transfer(current)
         for k in range(len(current)):
