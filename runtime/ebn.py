@@ -359,7 +359,9 @@ class EbnEngine(PythonBackend):
         self._whole_list = self._all_computed and not self._state_sensors
         computed = set(order)
         self._counted = all(sensor.is_state or i in computed for i, sensor in enumerate(network.sensors))
-        self._all_use_resources = all(self._uses)
+        self._stop_early = all(self._uses) and len(self._uses) > SMALL_NETWORK
+        """Whether the grant looks for the point where no later behavior can run: when every
+        behavior uses a resource, and the order is long enough for the test to pay."""
         self._fewest_units = [min((units for uses in self._uses for r, units in uses if r == resource),
                                   default=math.inf) for resource in range(len(self.resource_names))]
         self._indices = range(len(network.behaviors))
@@ -551,7 +553,7 @@ class EbnEngine(PythonBackend):
                     free[resource] -= units
                     taken[resource] = True
                 running.append(k)
-            elif self._all_use_resources and all(requested) and all(
+            elif self._stop_early and all(requested) and all(
                     activity < t or f < fewest for t, f, fewest in zip(thresholds, free, self._fewest_units)):
                 break     # no later behavior (value at most this one's) passes any resource
             if not self._concurrent:

@@ -302,18 +302,29 @@ behavior b { add p  del q }
 @pytest.mark.parametrize("engine", ["numpy", "compiled"])
 def test_a_behavior_tried_after_the_units_ran_out_still_requests_its_resource(engine: str) -> None:
     """`a` (activation 0.8 = θ) takes wheels' one unit; `b` then fails on wheels, but `c`
-    is still tried and requests the camera below its threshold, which falls to 0.7."""
-    net = network("""
+    is still tried and requests the camera below its threshold, which falls to 0.7.  The
+    25 weak camera users make the network large enough for the grant to look for the
+    point where nothing later can run (it must not stop before `c`)."""
+    weak = "\n".join(f"behavior d{i} {{ add g prob 0.05  uses camera }}" for i in range(25))
+    net = network(f"""
 network grant_order
-params { rule = ebn }
+params {{ rule = ebn }}
 resource wheels = 1
 resource camera = 1
 goal g = 1
-behavior a { add g  uses wheels }
-behavior b { add g prob 0.6  uses wheels }
-behavior c { add g prob 0.3  uses camera }
+behavior a {{ add g  uses wheels }}
+behavior b {{ add g prob 0.6  uses wheels }}
+behavior c {{ add g prob 0.3  uses camera }}
+{weak}
 """)
-    interpreter = Interpreter(net, engine=engine)
-    state = interpreter.initial_state()
-    assert interpreter.tick(state, {}).running == (0,)
-    assert interpreter.tick(state, {}).thresholds.tolist() == [0.8, 0.8 - 0.1]
+    from oracle_ebn import EbnOracle
+
+    interpreter, oracle = Interpreter(net, engine=engine), EbnOracle(net)
+    state, reference = interpreter.initial_state(), oracle.initial_state()
+    results = []
+    for _ in range(3):
+        got, want = interpreter.tick(state, {}), oracle.tick(reference, {})
+        assert (list(got.running), got.thresholds.tolist()) == (want.running, want.thresholds)
+        results.append(got)
+    assert results[0].running == (0,)
+    assert results[1].thresholds.tolist() == [0.8, 0.8 - 0.1]
