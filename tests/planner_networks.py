@@ -59,3 +59,22 @@ plan_settings = st.builds(
     depth=st.integers(1, 5),
     score=st.sampled_from([None, "paper"]),
 )
+
+
+def symbolic_trees(network: ir.Network):
+    """The Python planner's tree of one decision from the initial state on the symbolic
+    model, and the generated planner's chosen path and node count for the same decision
+    (the compiled network's `NAME_plan` with the symbolic model)."""
+    from bndsl.runtime import c_backend
+    from bndsl.runtime.interpreter import Interpreter
+    from bndsl.runtime.planner import Planner
+    from bndsl.runtime.worlds.symbolic import SymbolicModel
+
+    interpreter = Interpreter(network)
+    tree = Planner(interpreter, SymbolicModel(interpreter, network.init)).build(interpreter.initial_state())
+    compiled = c_backend.CompiledNetwork(network)
+    state, inputs, planner = compiled.buffer("state"), compiled.buffer("inputs"), compiled.buffer("planner")
+    compiled.init(state)
+    compiled.init_inputs(inputs)
+    length = compiled.plan(planner, state, inputs, None)
+    return tree, tuple(compiled.plan_step(planner, i) for i in range(length)), compiled.plan_nodes(planner)

@@ -267,23 +267,14 @@ def test_c_interpreter_ticks_like_the_interpreter():
 def test_generated_planner_chooses_the_python_planners_path(name: str, score, rule):
     import dataclasses
 
-    from bndsl.runtime.interpreter import Interpreter
-    from bndsl.runtime.planner import Planner
-    from bndsl.runtime.worlds.symbolic import SymbolicModel
+    from planner_networks import symbolic_trees
 
     network = bndsl.load(ROOT / "examples" / f"{name}.bn")
     network = dataclasses.replace(network, plan=dataclasses.replace(network.plan, score=score, transpositions=False),
                                   params=dataclasses.replace(network.params, rule=rule))
-    interpreter = Interpreter(network)
-    tree = Planner(interpreter, SymbolicModel(interpreter, network.init)).build(interpreter.initial_state())
-    compiled = c_backend.CompiledNetwork(network)
-    state, inputs, planner = compiled.buffer("state"), compiled.buffer("inputs"), compiled.buffer("planner")
-    compiled.init(state)
-    compiled.init_inputs(inputs)
-    length = compiled.plan(planner, state, inputs, None)
-    assert tuple(compiled.plan_step(planner, i) for i in range(length)) == tree.sequence
-    assert compiled.plan_nodes(planner) == tree.nodes
-    assert compiled.plan_nodes(planner) <= sum(network.plan.breadth ** d for d in range(network.plan.depth + 1))
+    tree, path, nodes = symbolic_trees(network)
+    assert path == tree.sequence and nodes == tree.nodes
+    assert nodes <= sum(network.plan.breadth ** d for d in range(network.plan.depth + 1))
 
 
 # --- the command --------------------------------------------------------------------------------

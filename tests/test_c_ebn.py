@@ -94,3 +94,42 @@ def test_the_c_ebn_engine_refuses_float_and_the_unrolled_loop(tmp_path, capsys) 
     assert main(["step", str(program), "--inputs", str(inputs), "--backend", "c", "--engine", "unrolled"]) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err and "ebn" in err
+
+
+TWO_HANDS = """
+network two_hands
+params { rule = ebn }
+resource left = 1
+resource right = 1
+sensor a_held
+sensor b_held
+sensor a_placed
+sensor b_placed
+goal a_placed importance 0.9
+goal b_placed importance 0.6
+behavior take_a { pre not a_held, not a_placed  add a_held  uses left }
+behavior take_b { pre not b_held, not b_placed  add b_held  uses right }
+behavior place_a { pre a_held  add a_placed  del a_held  uses left }
+behavior place_b { pre b_held  add b_placed  del b_held  uses right }
+behavior drop_a { pre a_held  del a_held  uses left }
+"""
+"""Two hands, a take and a place each: the first tick's running set takes both things."""
+
+
+@pytest.mark.parametrize("score", [None, "paper"])
+@pytest.mark.parametrize("name, breadth, depth", [("ebn_exclusive", 2, 5), ("two_hands", 2, 4), ("two_hands", 3, 3)])
+def test_the_generated_ebn_planner_chooses_the_python_planners_path(name: str, breadth: int, depth: int, score):
+    """NAME_plan on the symbolic model (the inputs held, effects on the counts) against
+    `runtime.planner.Planner`: children by executability x activation, the first child's
+    step the tick's whole running set (all its deletes, then all its adds)."""
+    import dataclasses
+
+    from planner_networks import symbolic_trees
+
+    from bndsl import check_source, ir
+
+    network = check_source(TWO_HANDS)[0] if name == "two_hands" else bndsl.load(CORPUS / name / "network.bn")
+    network = dataclasses.replace(network, plan=ir.Plan(breadth=breadth, depth=depth, score=score,
+                                                        transpositions=False))
+    tree, path, nodes = symbolic_trees(network)
+    assert path == tree.sequence and nodes == tree.nodes and nodes > 1

@@ -178,12 +178,12 @@ def state_fields(nb: int, ns: int, ng: int, ebn: EbnContext, behavior_type: str)
     cells, nr = nb * ng, ebn.n_resources
     return [
         Field("double", "activation", nb, "a(k) after the last round"),
-        Field("double", "goal_activation", cells, "a(k, g) after the last round, behavior-major"),
-        *([] if ebn.params.sequential else
-          [Field("double", "next_goal_activation", cells, "scratch: the round's a(k, g) being computed")]),
+        *([Field("double", "goal_activation", cells, "a(k, g) after the last round, behavior-major")]
+          if ebn.params.sequential else
+          [Field("double", "goal_activation", 2 * cells, "a(k, g), behavior-major: the last round's, and the next"),
+           Field("int", "side", None, "which half of goal_activation holds the last round's")]),
         *([Field("double", "spread_from", cells, "scratch: sigma(a(k, g)) as the links read it")]
           if ebn.params.transfer else []),
-        Field("double", "magnitude", ng, "scratch: |a(k, g)| of the row being computed"),
         Field("double", "truth", ns + 1, "sensor truths of the last perception, then 1.0"),
         Field("double", "goal", ng, "goal activations of the last perception"),
         Field("double", "strength", ng, "goal strengths (importance * relevance) of the last perception"),

@@ -432,7 +432,7 @@ def build_context(network: ir.Network, plan: bool = True, rule: str | None = Non
     output_fields = [Field(o.ctype, o.ident, None, f"output `{o.name}`") for o in outputs]
     init_counts = [(sensors[i].ident, int(network.init[i])) for i in range(ns) if network.init and network.init[i]]
 
-    plan_context = build_plan(network, links, prefix, emitter) if plan and not ebn else None
+    plan_context = build_plan(network, links, prefix, emitter) if plan else None
     return Context(prefix=prefix, PREFIX=PREFIX, network=network, source=network.source,
                    behaviors=behaviors, sensors=sensors, goals=goals, inputs=inputs, outputs=outputs,
                    state_sensors=state_sensors, sensor_code=sensor_code, goal_code=goal_code,
