@@ -289,6 +289,17 @@ class Planner:
     def new_tree(self, root: SearchNode) -> SearchTree:
         return SearchTree(root=root, best=root, score_mode=self.score_mode)
 
+    def step(self, node: SearchNode) -> tuple[int, ...]:
+        """The behaviors ``node``'s step runs: under rule ebn the parent's running set when
+        ``node``'s behavior is its first (the node `_predict` rolled with all of them),
+        otherwise the behavior alone; nothing at the root."""
+        if node.behavior is None:
+            return ()
+        parent = node.parent
+        if self.interpreter.ebn is not None and parent is not None and parent.tick is not None:
+            return self.interpreter.running_set(parent.tick, node.behavior)
+        return (node.behavior,)
+
     def _predict(self, node: SearchNode, behavior: int) -> Any:
         """The model state after ``behavior``'s step from ``node``: under rule ebn the step
         of the tick's first behavior is its whole running set, predicted with all their

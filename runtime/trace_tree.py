@@ -16,7 +16,7 @@ the build's milliseconds (``ms``).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -26,10 +26,12 @@ from bndsl.runtime.trace import json_number
 
 
 def tree_root_json(tree: SearchTree, behavior_names: tuple[str, ...] | list[str], *,
-                   trace: bool) -> dict[str, Any]:
+                   trace: bool, step: Callable[[SearchNode], tuple[int, ...]] | None = None) -> dict[str, Any]:
     """The nodes from the root down.  For a ``trace`` each expanded node lists the
     executable behaviors beyond the breadth, and a non-finite score is a string
-    (`trace.json_number`: trace lines are strict JSON)."""
+    (`trace.json_number`: trace lines are strict JSON).  With ``step`` (rule ebn:
+    `Planner.step`) every node below the root lists ``running``, the behaviors its step
+    runs in grant order, ``behavior`` the first of them."""
     number = json_number if trace else (lambda value: value)
     chosen = {id(node) for node in tree.best.path()} | {id(tree.root)}
 
@@ -41,6 +43,8 @@ def tree_root_json(tree: SearchTree, behavior_names: tuple[str, ...] | list[str]
             "goals_achieved": node.achieved,
             "chosen": id(node) in chosen,
         }
+        if step is not None and node.behavior is not None:
+            item["running"] = [behavior_names[b] for b in step(node)]
         if node.stop is not None:
             item["stop"] = node.stop
             if node.score is not None:
@@ -75,14 +79,16 @@ def tree_counts(tree: SearchTree, plan: ir.Plan) -> dict[str, Any]:
 
 
 def plan_json(network_name: str, tree: SearchTree, behavior_names: tuple[str, ...] | list[str],
-              plan: ir.Plan) -> dict[str, Any]:
-    """What `bnc plan --format json` prints."""
+              plan: ir.Plan, step: Callable[[SearchNode], tuple[int, ...]] | None = None) -> dict[str, Any]:
+    """What `bnc plan --format json` prints (``step``: see `tree_root_json`)."""
     return {
         "network": network_name,
         **tree_counts(tree, plan),
         "ms": round(tree.seconds * 1000, 3),
         "sequence": [behavior_names[b] for b in tree.sequence],
-        "tree": tree_root_json(tree, behavior_names, trace=False),
+        **({"running": [[behavior_names[b] for b in step(node)] for node in tree.best.path()]}
+           if step is not None else {}),
+        "tree": tree_root_json(tree, behavior_names, trace=False, step=step),
     }
 
 

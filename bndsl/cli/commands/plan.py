@@ -88,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.format == "json":
         p = planner.plan_settings
-        document = plan_json(network.name, tree, [b.name for b in network.behaviors], p)
+        document = plan_json(network.name, tree, [b.name for b in network.behaviors], p,
+                             planner.step if planner.interpreter.ebn is not None else None)
         text = json.dumps(document, indent=2) + "\n"
     elif args.format == "dot":
         text = tree_dot(network, planner, tree)
@@ -106,12 +107,10 @@ def run(args: argparse.Namespace) -> int:
 
 def _draw(path: str, network: ir.Network, planner: Planner, tree: SearchTree) -> None:
     """The tree as a picture (`_plan_picture.draw_tree`), labelled as the DOT view is."""
-    names = [b.name for b in network.behaviors]
-
     def label(node: SearchNode) -> str:
         if node.behavior is None:
             return "root"
-        text = f"B{node.depth}: {names[node.behavior]}\na={_number(node.activation)}"
+        text = f"B{node.depth}: {_step_name(network, planner, node)}\na={_number(node.activation)}"
         if node.stop is not None:
             text += f"\n[{node.stop}]"
             if node.score is not None:
@@ -189,6 +188,14 @@ def _chosen(tree: SearchTree) -> set[int]:
     return {id(node) for node in tree.best.path()} | {id(tree.root)}
 
 
+def _step_name(network: ir.Network, planner: Planner, node: SearchNode) -> str:
+    """The behaviors of ``node``'s step: under rule ebn a concurrent set joined by ``+``
+    (``go_straight + charge``), otherwise the one behavior; ``root`` at the root."""
+    if node.behavior is None:
+        return "root"
+    return " + ".join(network.behaviors[b].name for b in planner.step(node))
+
+
 def _number(value: float) -> str:
     return f"{value:.3f}".rstrip("0").rstrip(".") if math.isfinite(value) else str(value)
 
@@ -214,14 +221,12 @@ def _header(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
 def tree_text(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
     """The tree as indented lines; ``*`` marks the chosen path (py_trees style)."""
     chosen = _chosen(tree)
-    names = [b.name for b in network.behaviors]
     lines = [_header(network, planner, tree)]
     goals = len(network.goals)
 
     def label(node: SearchNode) -> str:
         mark = "*" if id(node) in chosen else " "
-        name = "root" if node.behavior is None else names[node.behavior]
-        text = f"{mark} {name}"
+        text = f"{mark} {_step_name(network, planner, node)}"
         if node.behavior is not None:
             text += f"  a={_number(node.activation)}"
         text += f"  goals {node.achieved}/{goals}"
@@ -239,7 +244,7 @@ def tree_text(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
             walk(child, child_prefix, i == len(node.children) - 1, False)
 
     walk(tree.root, "", True, True)
-    sequence = [names[b] for b in tree.sequence]
+    sequence = [_step_name(network, planner, node) for node in tree.best.path()]
     lines.append("chosen: " + (" -> ".join(sequence) if sequence else "(nothing executable)"))
     return "\n".join(lines) + "\n"
 
@@ -248,7 +253,6 @@ def tree_dot(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
     """Graphviz DOT: one box per node, labelled as Figure 2 (B_ij, the j-th node of level
     i, with its behavior and a_ij), the chosen path bold."""
     chosen = _chosen(tree)
-    names = [b.name for b in network.behaviors]
     out = [f"digraph {json.dumps(network.name + '_plan')} {{",
            f"  label={json.dumps(_header(network, planner, tree))};",
            "  node [shape=box, fontname=Helvetica];"]
@@ -258,7 +262,7 @@ def tree_dot(network: ir.Network, planner: Planner, tree: SearchTree) -> str:
     def visit(node: SearchNode) -> None:
         numbers[id(node)] = len(numbers)
         per_level[node.depth] = j = per_level.get(node.depth, 0) + 1
-        name = "root" if node.behavior is None else names[node.behavior]
+        name = _step_name(network, planner, node)
         label = name if node.behavior is None else f"B{node.depth},{j}: {name}\\na={_number(node.activation)}"
         if node.stop is not None:
             label += f"\\n[{node.stop}]"
