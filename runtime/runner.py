@@ -116,11 +116,14 @@ class RunRecord:
     stuck: Stuck | None = None
     """Where and with which behaviors the run livelocked, when ``stop`` is ``stuck`` for that
     reason (`runtime.livelock`)."""
+    running: list[list[str]] | None = None
+    """Under rule ebn, beside each entry of ``sequence`` the tick's whole running set in
+    grant order (its first is that entry); None under the single-winner rules."""
 
     def as_json(self) -> dict[str, Any]:
-        """``ticks``, ``selections``, ``sequence``, ``goals``, ``achieved``, ``stop``, the
-        world's measures, ``stuck`` (when the run livelocked), ``planning`` (when planning)
-        and ``world_summary``."""
+        """``ticks``, ``selections``, ``sequence``, ``goals``, ``achieved``, ``stop``,
+        ``running`` (rule ebn), the world's measures, ``stuck`` (when the run livelocked),
+        ``planning`` (when planning) and ``world_summary``."""
         document: dict[str, Any] = {
             "ticks": self.ticks,
             "selections": self.selections,
@@ -128,6 +131,7 @@ class RunRecord:
             "goals": dict(self.goals),
             "achieved": self.achieved,
             "stop": self.stop,
+            **({"running": [list(names) for names in self.running]} if self.running is not None else {}),
             **self.measures,
         }
         if self.stuck is not None:
@@ -200,6 +204,9 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
     observe, stop_reason, act, spread_of, commit = (world.observe, world.stop_reason, world.act,
                                                      interpreter.spread, interpreter.commit)
     names, sequence, static = [b.name for b in network.behaviors], record.sequence, world.static
+    if interpreter.ebn is not None:
+        record.running = []
+    running_sets = record.running
     goals = ()
     while True:
         world.tick = record.ticks
@@ -236,6 +243,8 @@ def _loop(network, world, interpreter, record, plan, planning, seed, max_ticks, 
         if selected is not None:
             record.selections += 1
             sequence.append(names[selected])
+            if running_sets is not None:
+                running_sets.append([names[b] for b in result.running])
             if selected == until or until in getattr(result, "running", ()):   # ebn runs several
                 record.stop, record.achieved = STOP_UNTIL, True
                 break
