@@ -144,3 +144,20 @@ def test_a_minigrid_trace_carries_the_grid_and_its_frame_draws_it(tmp_path, caps
     assert main(["view", str(trace), "--frame", "3", "-o", str(svg)]) == 0
     x, y, _ = ticks[2]["world"]["agent"]
     assert f"agent x {x}, y {y}, facing" in svg.read_text()
+
+
+def test_an_ebn_frame_title_names_the_running_set(tmp_path, capsys):
+    from test_ebn_concurrency import DRIVE_AND_CHARGE
+
+    from bndsl.runtime.trace_read import load
+    from bndsl.runtime.viewer.frame import frame_title
+
+    source, trace = tmp_path / "dc.bn", tmp_path / "dc.jsonl"
+    source.write_text(DRIVE_AND_CHARGE)
+    assert main(["run", str(source), "--world", "symbolic", "--max-ticks", "2", "--trace", str(trace)]) == 0
+    loaded = load(str(trace))[0]
+    title = frame_title(loaded.header["network"], loaded.ticks()[0])
+    assert title.startswith("drive_and_charge: tick 1, running drive + charge, θ = ")
+    assert main(["view", str(trace), "--frame", "1", "-o", str(tmp_path / "f.svg")]) == 0
+    robot = load(str(GOLDEN))[0]
+    assert ", selected " in frame_title(robot.header["network"], robot.ticks()[0])

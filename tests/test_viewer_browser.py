@@ -311,3 +311,60 @@ def test_live_mode_follows_a_run_as_it_goes_and_ctrl_c_stops_both(open_page, tmp
     lines = trace.read_text().splitlines()
     records = [json.loads(line) for line in lines]               # every line whole
     assert records[0]["record"] == "header" and len([r for r in records if "record" not in r]) > seen
+
+
+FETCH_AND_WATCH = """
+network fetch_and_watch
+params { rule = ebn }
+resource wheels = 1
+resource camera = 1
+sensor near
+sensor holding
+sensor seen
+goal holding importance 1
+goal seen importance 0.5
+behavior approach { pre not near  add near  uses wheels }
+behavior grab { pre near, not holding  add holding  uses wheels }
+behavior retreat { pre holding  del near  uses wheels }
+behavior look { pre not seen  add seen  uses camera }
+"""
+"""Rule ebn in the symbolic world: tick 1 runs approach + look (nothing true), tick 2 grab
+(near and seen true)."""
+
+
+def test_an_ebn_trace_shows_the_running_set_and_dorers_links(open_page, tmp_path, capsys):
+    source, path = tmp_path / "fw.bn", tmp_path / "fw.jsonl"
+    source.write_text(FETCH_AND_WATCH)
+    assert main(["run", str(source), "--world", "symbolic", "--trace", str(path)]) == 0
+    capsys.readouterr()
+    assert [t["running"] for t in ticks_of(path)] == [["approach", "look"], ["grab"]]
+    page = open_page(write_page(path, tmp_path))
+
+    def active() -> set[str]:
+        return set(page.evaluate("Array.from(document.querySelectorAll('#graph-svg path.link.active'))"
+                                 ".map((p) => p.querySelector('title').textContent)"))
+
+    def ringed(kind: str) -> set[str]:
+        return {el.get_attribute("data-name") for el in page.locator(f"#graph-svg .node.behavior.{kind}").all()}
+
+    page.evaluate("bnView.setCursor(0)")
+    assert text(page, "#insp-running") == "approach + look" and "running approach + look" in text(page, "#tick-label")
+    assert "wheels" in text(page, "#insp-thresholds")
+    assert ringed("selected") == {"approach"} and ringed("running") == {"look"}
+    links = active()
+    # successor from the holder of `near` (grab) to what makes it true, while near is false
+    assert "successor: grab → approach (via near)" in links
+    assert "sensor: near → approach (via not near)" in links                 # τ(not near) = 1
+    assert "successor: approach → retreat (via not near)" not in links       # already true
+    assert "conflictor: grab → retreat (via near)" not in links              # near is false
+    assert "goal: holding → grab (via holding)" in links
+    page.keyboard.press("ArrowRight")
+    assert text(page, "#insp-running") == "grab" and "running" not in text(page, "#tick-label")
+    assert ringed("running") == set()
+    links = active()
+    assert "conflictor: grab → retreat (via near)" in links
+    assert "successor: approach → retreat (via not near)" in links
+    assert "successor: grab → approach (via near)" not in links
+    assert "sensor: near → approach (via not near)" not in links
+    assert "predecessor" not in page.inner_text("#graph-legend")
+    assert "successor: the target makes its precondition true" in page.inner_text("#graph-legend")

@@ -39,9 +39,7 @@ def render_frame(trace: LoadedTrace, index: int, path: str, fmt: str) -> None:
     ax = figure.add_axes((0.01, 0.22, share - 0.02, 0.7))
     draw_graph(ax, graph, layout, activation=record["activation"], selected=record["selected"],
                true_sensors=record.get("true"), scale=scale)
-    theta = record["theta"]
-    ax.set_title(f"{graph.get('network', '')}: tick {record['tick']}, selected "
-                 f"{record['selected'] or '(none)'}, θ = {theta:.4f}, {record['rounds']} rounds", fontsize=10)
+    ax.set_title(frame_title(graph, record), fontsize=10)
     if world_panel:
         world_ax = figure.add_axes((share + 0.01, 0.1, 1.0 - share - 0.02, 0.8))
         if grid:
@@ -51,6 +49,16 @@ def render_frame(trace: LoadedTrace, index: int, path: str, fmt: str) -> None:
         else:
             draw_propositions(world_ax, record)
     save_figure(figure, path, fmt)
+
+
+def frame_title(graph: Mapping[str, Any], record: Mapping[str, Any]) -> str:
+    """The graph panel's title: the tick, what ran (under rule ebn a concurrent running set
+    joined by ``+``, selected first), θ and the rounds."""
+    running = record.get("running")
+    ran = f"running {' + '.join(running)}" if running and len(running) > 1 else \
+        f"selected {record['selected'] or '(none)'}"
+    return (f"{graph.get('network', '')}: tick {record['tick']}, {ran}, θ = {record['theta']:.4f}, "
+            f"{record['rounds']} rounds")
 
 
 def draw_khepera(ax, scene: Mapping[str, Any], ticks: list[dict[str, Any]], index: int) -> None:

@@ -13,6 +13,7 @@ from importlib import resources
 from typing import Any, Iterable, Mapping
 
 from bndsl.graph_layout import layered_layout
+from bndsl.linkgraph import EBN_LINK_MEANINGS
 from bndsl.runtime.trace_read import LoadedTrace
 
 
@@ -26,7 +27,7 @@ def layout_json(header: Mapping[str, Any]) -> dict[str, Any]:
 
 def build_page(data: Mapping[str, Any], title: str) -> str:
     """The page with ``data`` (``traces`` and optionally ``live``) embedded."""
-    text = json.dumps(data, allow_nan=False, separators=(",", ":"))
+    text = json.dumps({**data, "ebn_links": EBN_LINK_MEANINGS}, allow_nan=False, separators=(",", ":"))
     # inside <script>, "</" could close the element and "<!--" open a comment; "<" only
     # occurs inside JSON strings, where "\u003c" means the same
     text = text.replace("<", "\\u003c")

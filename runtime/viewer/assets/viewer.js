@@ -131,7 +131,7 @@
       }
       graph.nodes.set(n.id, { g, rect, node: n });
     }
-    $("graph-legend").innerHTML = [
+    $("graph-legend").innerHTML = isEbn(trace) ? ebnLegend() : [
       ["predecessor", "predecessor (solid): needs what the target adds"],
       ["successor", "successor (dashed): adds what the target needs"],
       ["conflictor", "conflictor (red): target deletes its precondition"],
@@ -140,6 +140,32 @@
       ["protected_goal", "protected goal (red dotted): undoes it"],
     ].map(([k, label]) => `<span><svg><line class="link active ${k}" x1="0" y1="5" x2="28" y2="5"/></svg>${label}</span>`).join("")
       + `<span>colour: activation · <b style="color:#d62728">red ring</b>: selected · yellow: true sensor · links drawn bold carry activation this tick</span>`;
+  }
+
+  function isEbn(trace) {
+    const params = trace.header && trace.header.network.params;
+    return !!params && params.rule === "ebn";
+  }
+
+  function ebnLegend() {
+    /* rule ebn's link kinds (bndsl.linkgraph.EBN_LINK_MEANINGS; resources have no node here) */
+    const meanings = DATA.ebn_links || {};
+    return Object.keys(meanings).filter((k) => k !== "resource")
+      .map((k) => `<span><svg><line class="link active ${k}" x1="0" y1="5" x2="28" y2="5"/></svg>${meanings[k]}</span>`).join("")
+      + `<span>colour: activation · <b style="color:#d62728">red ring</b>: selected · <b style="color:#e67e00">orange ring</b>: ` +
+        `runs beside it · yellow: truth above 0 · links drawn bold carry activation this tick</span>`;
+  }
+
+  function ebnLinkActive(kind, link, truths, exec) {
+    /* Dorer's links (spec/semantics.md section 14) read from the trace: a sensor is true when
+       its truth is above 0 (the trace's `true`), so a partly true precondition counts as true.
+       A literal `not p` is true when p is not. */
+    const negated = link.via.startsWith("not "), name = negated ? link.via.slice(4) : link.via;
+    const holds = truths.has(name) !== negated;
+    if (kind === "sensor") return holds || exec.has(link.to);      // an executable behavior has every truth > 0
+    if (kind === "successor") return !holds;                        // γ · (1 − λ): the holder's literal is not yet true
+    if (kind === "conflictor") return holds;                        // −δ · λ: the literal the target undoes is true
+    return kind === "goal" || kind === "protected_goal";            // ι · r: the trace holds no relevance, drawn as carrying
   }
 
   function activationFill(v, peak) {
@@ -153,6 +179,7 @@
     if (!rec) return;
     const exec = new Set(rec.executable);
     const truths = rec.true ? new Set(rec.true) : null;
+    const ebn = isEbn(trace), running = new Set(rec.running || []);
     for (const [id, item] of graph.nodes) {
       const n = item.node;
       if (n.kind === "behavior") {
@@ -160,6 +187,7 @@
         const v = b === undefined ? 0 : trace.activation(i, b);
         item.rect.setAttribute("fill", activationFill(v, trace.peak));
         item.g.classList.toggle("selected", rec.selected === n.name);
+        item.g.classList.toggle("running", running.has(n.name) && rec.selected !== n.name);
         item.g.classList.toggle("executable", exec.has(n.name));
         item.rect.setAttribute("height", 18);
       } else if (n.kind === "sensor" && truths) {
@@ -168,7 +196,7 @@
     }
     // with --terms the links between behaviors are drawn by what they carried (Δ3, all rounds)
     let carried = null, most = 0;
-    if (rec.terms) {
+    if (rec.terms && !ebn) {
       carried = new Map();
       for (const [target, t] of Object.entries(rec.terms.behaviors))
         for (const d of t.delta3) {
@@ -184,6 +212,11 @@
         const amount = carried.get(`${kind}|${l.link.from}|${l.link.to}`) || 0;
         active = amount > 0;
         strength = most > 0 ? amount / most : 0;
+      } else if (truths && ebn) {
+        active = ebnLinkActive(kind, l.link, truths, exec);
+        if (active && l.source !== undefined && (kind === "successor" || kind === "conflictor"))
+          strength = Math.abs(trace.activation(i, l.source)) / trace.peak;
+        else if (active) strength = 0.4;
       } else if (truths) {
         const via = truths.has(l.link.via);
         if (kind === "sensor") active = via;
@@ -543,8 +576,11 @@
     let html = `<dl class="readout">
       <dt>tick</dt><dd id="insp-tick">${rec.tick}</dd>
       <dt>selected</dt><dd id="insp-selected">${rec.selected === null ? "(none)" : rec.selected}</dd>` +
+      (rec.running ? `<dt>running</dt><dd id="insp-running">${rec.running.join(" + ") || "(none)"}</dd>` : "") +
       (rec.winner !== undefined ? `<dt>network's winner</dt><dd id="insp-winner">${rec.winner === null ? "(none)" : rec.winner}</dd>` : "") +
-      `<dt>θ</dt><dd id="insp-theta">${fixed(rec.theta, 4)}</dd>
+      `<dt>θ</dt><dd id="insp-theta">${fixed(rec.theta, 4)}</dd>` +
+      (rec.thresholds ? `<dt>resource thresholds</dt><dd id="insp-thresholds">${Object.entries(rec.thresholds)
+        .map(([r, v]) => `${r} ${fixed(v, 4)}`).join(", ")}</dd>` : "") + `
       <dt>rounds</dt><dd id="insp-rounds">${rec.rounds}</dd>
       <dt>executable</dt><dd>${rec.executable.join(", ") || "(none)"}</dd>
       <dt>outputs</dt><dd>${outputs || "(none)"}</dd>
@@ -648,7 +684,9 @@
     const started = performance.now();
     const i = view.cursor;
     $("scrubber").value = String(i);
-    $("tick-label").textContent = `tick ${trace.ticks[i].tick} / ${trace.ticks[trace.ticks.length - 1].tick}`;
+    const running = trace.ticks[i].running;
+    $("tick-label").textContent = `tick ${trace.ticks[i].tick} / ${trace.ticks[trace.ticks.length - 1].tick}` +
+      (running && running.length > 1 ? ` · running ${running.join(" + ")}` : "");
     const parts = [renderGraph, renderCharts, renderWorld, renderInspector, renderTree];
     const spent = parts.map((draw) => { const t0 = performance.now(); draw(trace, i); return performance.now() - t0; });
     view.partTimes = spent;
