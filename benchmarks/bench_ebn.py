@@ -4,10 +4,12 @@ Pairs: the Khepera program (examples/khepera.bn, mkc) and its extended-behavior-
 version (examples/khepera_ebn.bn) on the same random sensor readings; and a random network
 of 1,000 behaviors (bench_interpreter.py's: 3 preconditions, 3 add entries, 1 delete entry
 over 2,000 state propositions, a goal per 10 behaviors) under mkc, and the same lists under
-ebn with 3 resources of 3 units, each behavior using one or two of them.  Every tick draws
-fresh proposition truths.  Interpreter: each network's default engine (the generated
-kernels for Khepera, numpy for 1,000 behaviors).  C: the generated driver, when a C
-compiler is installed and the C backend has an ebn engine.
+ebn with 3 resources of 3 units, each behavior using one or two of them.  The random ticks
+cycle through 200 drawn truth patterns (Khepera's through 2,000 readings), so mkc serves a
+pattern's links from its cache after the first pass; ebn has no such cache.  Interpreter:
+each network's default engine (the generated kernels for Khepera, numpy for 1,000
+behaviors).  C: the generated driver, when a C compiler is installed and the C backend has
+an ebn engine.
 
 Target (issue 13): ebn at least half of mkc's ticks/s on each pair.  A second table keeps
 the random network's lists and resources and varies its number of goals G (1, 3, 10 and
