@@ -133,3 +133,66 @@ def test_the_generated_ebn_planner_chooses_the_python_planners_path(name: str, b
                                                         transpositions=False))
     tree, path, nodes = symbolic_trees(network)
     assert path == tree.sequence and nodes == tree.nodes and nodes > 1
+
+
+def test_a_host_world_model_predicts_the_running_set_like_the_python_planner():
+    """NAME_plan with host callbacks: the first child's step reaches the model as
+    predict_running with the whole set, any other child's as predict; a model that
+    applies the effects so gives the Python planner's path and node count."""
+    import ctypes
+    import dataclasses
+
+    from bndsl import check_source, ir
+    from bndsl.runtime.forward_model import ForwardModel, Observation
+    from bndsl.runtime.planner import Planner
+
+    network = dataclasses.replace(check_source(TWO_HANDS)[0], plan=ir.Plan(breadth=2, depth=4, transpositions=False))
+    interpreter = Interpreter(network)
+    sets: list[tuple[int, ...]] = []
+
+    class Model(ForwardModel):
+        def initial(self):
+            return tuple(network.init)
+
+        def predict(self, state, behavior, controller):
+            return tuple(interpreter.apply_effects(state, behavior).tolist())
+
+        def predict_running(self, state, running, controller):
+            sets.append(running)
+            return tuple(interpreter.apply_running(state, running).tolist())
+
+        def observe(self, state):
+            return Observation({}, state)
+
+    tree = Planner(interpreter, Model()).build(interpreter.initial_state())
+    compiled = c_backend.CompiledNetwork(network)
+    slots = [tuple(network.init)] * (network.plan.depth + 1)
+    c_sets: list[tuple[int, ...]] = []
+    predict_type = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_int)
+    observe_type = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(ctypes.c_int))
+    running_type = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.POINTER(ctypes.c_int),
+                                    ctypes.c_int)
+
+    def predict(_context, source, target, behavior):
+        slots[target] = tuple(interpreter.apply_effects(slots[source], behavior).tolist())
+
+    def predict_running(_context, source, target, running, n):
+        c_sets.append(tuple(running[i] for i in range(n)))
+        slots[target] = tuple(interpreter.apply_running(slots[source], c_sets[-1]).tolist())
+
+    def observe(_context, slot, _inputs, counts):
+        for i, count in enumerate(slots[slot]):
+            counts[i] = count
+
+    class WorldModel(ctypes.Structure):
+        _fields_ = [("context", ctypes.c_void_p), ("predicts_inputs", ctypes.c_int), ("predict", predict_type),
+                    ("observe", observe_type), ("predict_running", running_type)]
+
+    model = WorldModel(None, 0, predict_type(predict), observe_type(observe), running_type(predict_running))
+    state, inputs, planner = compiled.buffer("state"), compiled.buffer("inputs"), compiled.buffer("planner")
+    compiled.init(state)
+    compiled.init_inputs(inputs)
+    length = compiled.plan(planner, state, inputs, ctypes.addressof(model))
+    assert sets and all(len(s) > 1 for s in sets) and c_sets == sets
+    assert tuple(compiled.plan_step(planner, i) for i in range(length)) == tree.sequence
+    assert compiled.plan_nodes(planner) == tree.nodes
