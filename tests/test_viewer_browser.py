@@ -368,3 +368,6 @@ def test_an_ebn_trace_shows_the_running_set_and_dorers_links(open_page, tmp_path
     assert "sensor: near → approach (via not near)" not in links
     assert "predecessor" not in page.inner_text("#graph-legend")
     assert "successor: the target makes its precondition true" in page.inner_text("#graph-legend")
+    page.fill("#search", "look")              # look ran only beside approach, in tick 1
+    page.press("#search", "Enter")
+    assert text(page, "#insp-tick") == "1"

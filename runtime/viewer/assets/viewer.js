@@ -9,6 +9,7 @@
   const COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
                    "#7f7f7f", "#bcbd22", "#17becf"];
   const UNIT_X = 11, UNIT_Y = 15;   // one layout unit is one em of the 11 px labels
+  const NONE = [];                  // no behavior ran beside the selected one
 
   function svg(tag, attrs, parent) {
     const el = document.createElementNS(SVG, tag);
@@ -27,6 +28,7 @@
     this.header = null;
     this.ticks = [];          // raw tick records
     this.sel = [];            // selected behavior index per tick (-1: none)
+    this.beside = [];         // rule ebn: per tick the indices running beside the selected one
     this.act = [];            // activations, flattened tick-major
     this.peak = 1;
     this.trees = new Map();   // decision -> tree record
@@ -42,6 +44,7 @@
     this.ticks.push(record);
     const s = record.selected;
     this.sel.push(s === null || s === undefined ? -1 : this.index.get(s));
+    this.beside.push(record.running && record.running.length > 1 ? record.running.slice(1).map((n) => this.index.get(n)) : NONE);
     for (let b = 0; b < names.length; b++) {
       const v = record.activation[names[b]] || 0;
       this.act.push(v);
@@ -295,6 +298,13 @@
       const x = left + (n === 1 ? 0 : i * seqW / (n - 1));
       s.fillStyle = colour(b);
       s.fillRect(x, 2 + b * rowH + 1, Math.max(1, seqW / n), rowH - 2);
+      if (!trace.beside[i].length) continue;
+      s.globalAlpha = 0.45;     // the behaviors ebn ran beside it, paler
+      for (const other of trace.beside[i]) {
+        s.fillStyle = colour(other);
+        s.fillRect(x, 2 + other * rowH + 1, Math.max(1, seqW / n), rowH - 2);
+      }
+      s.globalAlpha = 1;
     }
     s.fillStyle = "#666"; s.fillText("rows: behaviors in declaration order (1 = " + (trace.names[0] || "") + ")", left, h2 - 2);
     charts.seq = seq;
@@ -732,7 +742,7 @@
     const set = new Set(wanted);
     for (let k = 1; k <= n; k++) {
       const i = (view.cursor + k) % n;
-      if (set.has(t.sel[i])) return setCursor(i);
+      if (set.has(t.sel[i]) || t.beside[i].some((b) => set.has(b))) return setCursor(i);
     }
   }
 
