@@ -29,6 +29,11 @@ def check_source(source: str, filename: str = "<input>"):
         program, diagnostics = parse(source, filename)
         network, more = check_program(program, filename) if program is not None else (None, [])
     finally:
+        # Everything allocated meanwhile still counts as young: the next collections would
+        # walk it all twice to age it.  A freeze and unfreeze moves it to the oldest
+        # generation in one step, where full collections still find any cycle.
+        gc.freeze()
+        gc.unfreeze()
         if enabled:
             gc.enable()
     diagnostics = diagnostics + more
