@@ -433,16 +433,26 @@ class _Checker:
             self.sink.error("BN0605", name.span, f"{what} names `{name.id}`, but the network declares no resource",
                             hint=f"declare it with `resource {name.id} = 1`")
             return None
+        symbol = self._symbol_of_kind(name, "resource", "BN0604", f"{what} names a resource",
+                                      "resources", self.resource_decls)
+        return None if symbol is None else symbol.index
+
+    def _symbol_of_kind(self, name: ast.Name, kind: str, code: str, expected: str, candidates: str,
+                        decls) -> Symbol | None:
+        """The symbol ``name`` names when it is a ``kind``; else None after BN0104 (nothing
+        by that name: the nearest of ``decls`` as a hint) or ``code`` (something else,
+        ``expected`` saying what belongs there)."""
+        symbol = self.symbols.get(name.id)
         if symbol is None:
             if name.id not in self.program.broken_names:
                 self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
-                                hint=self._suggest(name.id, "resources", lambda: (d.name.id for d in self.resource_decls)))
+                                hint=self._suggest(name.id, candidates, lambda: (d.name.id for d in decls)))
             return None
-        if symbol.kind != "resource":
-            self.sink.error("BN0604", name.span, f"`{name.id}` is {KIND_WORDS[symbol.kind]}; {what} names a resource",
+        if symbol.kind != kind:
+            self.sink.error(code, name.span, f"`{name.id}` is {KIND_WORDS[symbol.kind]}; {expected}",
                             secondary=symbol.decl.name.span, secondary_message=f"`{name.id}` declared here")
             return None
-        return symbol.index
+        return symbol
 
     def _sensor_type(self, decl: ast.SensorDecl) -> ir.ValueType:
         if decl.type_name is None or decl.type_name.id == "bool":
@@ -637,15 +647,9 @@ class _Checker:
         return effects
 
     def _degree(self, name: ast.Name) -> int | None:
-        symbol = self.symbols.get(name.id)
+        symbol = self._symbol_of_kind(name, "sensor", "BN0607", "`degree` names a sensor", "sensor names",
+                                      self.sensor_decls)
         if symbol is None:
-            if name.id not in self.program.broken_names:
-                self.sink.error("BN0104", name.span, f"unknown name `{name.id}`",
-                                hint=self._suggest(name.id, "sensor names", lambda: (d.name.id for d in self.sensor_decls)))
-            return None
-        if symbol.kind != "sensor":
-            self.sink.error("BN0607", name.span, f"`{name.id}` is {KIND_WORDS[symbol.kind]}; `degree` names a sensor",
-                            secondary=symbol.decl.name.span, secondary_message=f"`{name.id}` declared here")
             return None
         self.exprs.read_sensors.add(symbol.index)
         return symbol.index
