@@ -148,6 +148,19 @@ def rank_executable(activation, executable, limit: int, chooser=select) -> list[
     return rank(remaining, [values[i] for i in remaining], limit, chooser)
 
 
+def node_step(interpreter: Interpreter, node: SearchNode) -> tuple[int, ...]:
+    """The behaviors ``node``'s step runs: under rule ebn the parent's running set when
+    ``node``'s behavior is its first (the node `Planner._predict` rolled with all of them),
+    otherwise the behavior alone; nothing at the root.  A function of the tree alone, so
+    a trace's tree record names the steps the planner predicted."""
+    if node.behavior is None:
+        return ()
+    parent = node.parent
+    if interpreter.ebn is not None and parent is not None and parent.tick is not None:
+        return interpreter.running_set(parent.tick, node.behavior)
+    return (node.behavior,)
+
+
 def goal_activations(interpreter: Interpreter, observation: Observation, counts) -> tuple[float, ...]:
     """The goals' activations in ``observation``, without spreading; ``counts`` stand in
     when the observation carries none (a world without state propositions)."""
@@ -290,15 +303,8 @@ class Planner:
         return SearchTree(root=root, best=root, score_mode=self.score_mode)
 
     def step(self, node: SearchNode) -> tuple[int, ...]:
-        """The behaviors ``node``'s step runs: under rule ebn the parent's running set when
-        ``node``'s behavior is its first (the node `_predict` rolled with all of them),
-        otherwise the behavior alone; nothing at the root."""
-        if node.behavior is None:
-            return ()
-        parent = node.parent
-        if self.interpreter.ebn is not None and parent is not None and parent.tick is not None:
-            return self.interpreter.running_set(parent.tick, node.behavior)
-        return (node.behavior,)
+        """The behaviors ``node``'s step runs (`node_step`)."""
+        return node_step(self.interpreter, node)
 
     def _predict(self, node: SearchNode, behavior: int) -> Any:
         """The model state after ``behavior``'s step from ``node``: under rule ebn the step

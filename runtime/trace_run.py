@@ -7,12 +7,14 @@ records through it, and `close()` ends every trace.  A run's tick record is `bnc
 plus, after those keys: ``true`` (the true sensors), ``goals`` (goal activations),
 ``world`` (the world's state the network observed, `trace_world`), with planning
 ``winner`` (the network's own choice, which the plan may override) and ``decision`` (the
-tree record whose plan chose the behavior), and with ``terms`` the inspector's terms
+tree record whose plan chose the behavior; under rule ebn a tree record names each node's
+running set, `trace_tree`), and with ``terms`` the inspector's terms
 (`trace_terms`, off by default: it replays every tick).
 """
 
 from __future__ import annotations
 
+from functools import partial
 from typing import Any, Mapping
 
 from bndsl import ir, rules
@@ -67,13 +69,15 @@ class RunTrace:
             self.sink.write(self.header)
 
     def on_tree(self, tree) -> None:
+        from bndsl.runtime.planner import node_step
         from bndsl.runtime.trace_tree import tree_record
 
         self._start()
         self.decision = 0 if self.decision is None else self.decision + 1
         tick = tree.root.network_state.tick + 1
+        step = partial(node_step, self.interpreter) if getattr(self.interpreter, "ebn", None) is not None else None
         self.sink.write(tree_record(tree, self.interpreter.behavior_names, self.decision, tick,
-                                    self.plan or ir.Plan()))
+                                    self.plan or ir.Plan(), step))
 
     def _flush(self) -> None:
         """Write the tick held back for a world's own ``state()``, now that its action ran

@@ -10,8 +10,11 @@ achieved there, whether it lies on the chosen path (the root always does), why i
 (``depth``, ``goals``, ``dead_end``, or ``transposition``: a duplicate of an earlier node,
 not expanded) with the leaf's ``score``, and in a trace, for an expanded node, ``pruned``:
 the executable behaviors it did not expand because only the ``breadth`` most active are.
-A trace stores no wall-clock time, so the same run writes the same bytes; `bnc plan` adds
-the build's milliseconds (``ms``).
+Under rule ebn a node's step may run several behaviors (the parent tick's running set,
+spec/planner.md section 1), so both places give every node below the root ``running``,
+and the document the chosen path's running sets beside ``sequence``; the other rules'
+output has no such key and keeps its bytes.  A trace stores no wall-clock time, so the
+same run writes the same bytes; `bnc plan` adds the build's milliseconds (``ms``).
 """
 
 from __future__ import annotations
@@ -78,6 +81,16 @@ def tree_counts(tree: SearchTree, plan: ir.Plan) -> dict[str, Any]:
     }
 
 
+def plan_steps(tree: SearchTree, behavior_names: tuple[str, ...] | list[str],
+               step: Callable[[SearchNode], tuple[int, ...]] | None) -> dict[str, Any]:
+    """``sequence``, the chosen path's behaviors, and with ``step`` (rule ebn) ``running``,
+    each of its steps' running sets."""
+    steps: dict[str, Any] = {"sequence": [behavior_names[b] for b in tree.sequence]}
+    if step is not None:
+        steps["running"] = [[behavior_names[b] for b in step(node)] for node in tree.best.path()]
+    return steps
+
+
 def plan_json(network_name: str, tree: SearchTree, behavior_names: tuple[str, ...] | list[str],
               plan: ir.Plan, step: Callable[[SearchNode], tuple[int, ...]] | None = None) -> dict[str, Any]:
     """What `bnc plan --format json` prints (``step``: see `tree_root_json`)."""
@@ -85,21 +98,20 @@ def plan_json(network_name: str, tree: SearchTree, behavior_names: tuple[str, ..
         "network": network_name,
         **tree_counts(tree, plan),
         "ms": round(tree.seconds * 1000, 3),
-        "sequence": [behavior_names[b] for b in tree.sequence],
-        **({"running": [[behavior_names[b] for b in step(node)] for node in tree.best.path()]}
-           if step is not None else {}),
+        **plan_steps(tree, behavior_names, step),
         "tree": tree_root_json(tree, behavior_names, trace=False, step=step),
     }
 
 
 def tree_record(tree: SearchTree, behavior_names: tuple[str, ...] | list[str], decision: int, tick: int,
-                plan: ir.Plan) -> dict[str, Any]:
-    """The trace record of decision number ``decision``, planned at ``tick``."""
+                plan: ir.Plan, step: Callable[[SearchNode], tuple[int, ...]] | None = None) -> dict[str, Any]:
+    """The trace record of decision number ``decision``, planned at ``tick`` (``step``:
+    see `tree_root_json`)."""
     return {
         "record": "tree",
         "decision": decision,
         "tick": tick,
         **tree_counts(tree, plan),
-        "sequence": [behavior_names[b] for b in tree.sequence],
-        "root": tree_root_json(tree, behavior_names, trace=True),
+        **plan_steps(tree, behavior_names, step),
+        "root": tree_root_json(tree, behavior_names, trace=True, step=step),
     }

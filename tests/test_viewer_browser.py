@@ -22,6 +22,7 @@ import pytest
 
 from bndsl.cli.main import main
 from long_trace import write_long_trace
+from test_plan_ebn_views import FETCH_AND_WATCH   # tick 1 runs approach + look, tick 2 grab
 
 ROOT = Path(__file__).resolve().parent.parent
 KHEPERA = str(ROOT / "examples" / "khepera.bn")
@@ -313,23 +314,6 @@ def test_live_mode_follows_a_run_as_it_goes_and_ctrl_c_stops_both(open_page, tmp
     assert records[0]["record"] == "header" and len([r for r in records if "record" not in r]) > seen
 
 
-FETCH_AND_WATCH = """
-network fetch_and_watch
-params { rule = ebn }
-resource wheels = 1
-resource camera = 1
-sensor near
-sensor holding
-sensor seen
-goal holding importance 1
-goal seen importance 0.5
-behavior approach { pre not near  add near  uses wheels }
-behavior grab { pre near, not holding  add holding  uses wheels }
-behavior retreat { pre holding  del near  uses wheels }
-behavior look { pre not seen  add seen  uses camera }
-"""
-"""Rule ebn in the symbolic world: tick 1 runs approach + look (nothing true), tick 2 grab
-(near and seen true)."""
 
 
 def test_an_ebn_trace_shows_the_running_set_and_dorers_links(open_page, tmp_path, capsys):
@@ -371,3 +355,19 @@ def test_an_ebn_trace_shows_the_running_set_and_dorers_links(open_page, tmp_path
     page.fill("#search", "look")              # look ran only beside approach, in tick 1
     page.press("#search", "Enter")
     assert text(page, "#insp-tick") == "1"
+
+
+def test_an_ebn_plan_tree_names_each_step_by_its_running_set(open_page, tmp_path, capsys):
+    source, path = tmp_path / "fw.bn", tmp_path / "fw.jsonl"
+    source.write_text(FETCH_AND_WATCH)
+    assert main(["run", str(source), "--world", "symbolic", "--plan", "--trace", str(path)]) == 0
+    capsys.readouterr()
+    page = open_page(write_page(path, tmp_path))
+    page.evaluate("bnView.setCursor(0)")
+    assert "plan approach + look → grab." in text(page, "#tree-caption")
+    concurrent = page.locator("#tree-body svg .tnode.concurrent")
+    assert concurrent.count() == 1 and "chosen" in concurrent.get_attribute("class")
+    assert concurrent.locator("text").first.text_content() == "approach + look"
+    assert "runs approach + look" in concurrent.locator("title").text_content()
+    labels = [t.text_content() for t in page.locator("#tree-body svg .tnode text:first-of-type").all()]
+    assert "look" in labels and "grab" in labels

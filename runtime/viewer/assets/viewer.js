@@ -646,7 +646,10 @@
       placed.push(item);
       return item;
     })(tree.root, 0);
-    const dx = 86, dy = 46, W = Math.max(1, column) * dx + 20, H = (deepest + 1) * dy + 20;
+    // rule ebn: a node is named by its step, the running set (the behavior alone elsewhere)
+    const stepName = (n) => (n.running && n.running.length > 1 ? n.running.join(" + ") : n.behavior);
+    const longest = placed.reduce((most, it) => Math.max(most, it.node.behavior === null ? 0 : stepName(it.node).length), 0);
+    const dx = Math.max(86, 6 * longest + 14), dy = 46, W = Math.max(1, column) * dx + 20, H = (deepest + 1) * dy + 20;
     // shrunk to the panel's width, to half size at most (then it scrolls)
     const root = svg("svg", { viewBox: `0 0 ${W} ${H}`, width: "100%", style: `max-width:${W}px;min-width:${W / 2}px` });
     const pos = (it) => [10 + it.x * dx + dx / 2, 14 + it.depth * dy];
@@ -657,22 +660,27 @@
     for (const it of placed) {
       const [x, y] = pos(it);
       const n = it.node;
-      const cls = "tnode" + (n.chosen ? " chosen" : "") + (n.stop === "transposition" ? " transposition" : "") + (it.pruned ? " pruned" : "");
+      const concurrent = n.running && n.running.length > 1;
+      const cls = "tnode" + (n.chosen ? " chosen" : "") + (n.stop === "transposition" ? " transposition" : "") +
+        (it.pruned ? " pruned" : "") + (concurrent ? " concurrent" : "");
       const g = svg("g", { class: cls, transform: `translate(${x},${y})` }, root);
       svg("rect", { x: -dx / 2 + 3, y: -11, width: dx - 6, height: 24, rx: 3 }, g);
       svg("title", {}, g).textContent = `${n.behavior === null ? "root" : n.behavior}: activation ${fixed(n.activation, 4)}` +
+        (concurrent ? `, runs ${n.running.join(" + ")}` : "") +
         (n.goals_achieved !== undefined ? `, ${n.goals_achieved} goals achieved` : "") + (n.stop ? `, leaf (${n.stop})` : "") +
         (n.score !== undefined ? `, score ${[].concat(n.score).map((v) => fixed(v, 3)).join(", ")}` : "");
       const t1 = svg("text", { "text-anchor": "middle", y: -1 }, g);
-      t1.textContent = n.behavior === null ? "root (tick " + tree.tick + ")" : n.behavior;
+      t1.textContent = n.behavior === null ? "root (tick " + tree.tick + ")" : stepName(n);
       const t2 = svg("text", { "text-anchor": "middle", y: 10, fill: "#555" }, g);
       t2.textContent = n.behavior === null ? `${tree.nodes} nodes` :
         `a=${fixed(n.activation, 1)}${n.stop ? " · " + (n.stop === "transposition" ? "duplicate" : n.stop) : ""}` +
         (it.hidden ? ` · +${it.hidden}` : "");
     }
     host.innerHTML = `<p class="muted" id="tree-caption">decision ${tree.decision} at tick ${tree.tick}: ` +
-      `${tree.nodes} nodes, breadth ${tree.breadth}, depth ${tree.depth}, plan ${tree.sequence.join(" → ") || "(empty)"}. ` +
+      `${tree.nodes} nodes, breadth ${tree.breadth}, depth ${tree.depth}, plan ` +
+      `${(tree.running ? tree.running.map((set) => set.join(" + ")) : tree.sequence).join(" → ") || "(empty)"}. ` +
       `Blue: chosen path · dashed: duplicate state (not expanded) · dotted grey: pruned (beyond breadth)` +
+      (tree.running ? " · orange: a step running several behaviors" : "") +
       (fold ? " · +N: nodes folded below an alternative" : "") + ".</p>";
     host.appendChild(root);
   }
