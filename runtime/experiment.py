@@ -9,7 +9,10 @@ selected (``--until``, else the world's `default_until`: the Khepera task ends a
 `recharge_battery`), or after ``max_ticks``, or when the world ends it.  The measure is the
 number of behavior selections; the world's own measures (`measures()`: a Gymnasium world's
 ``env_steps`` and ``reward``) and its optimum (`optimum()`, when it can compute one) are
-reported beside it.  A trial that went round in circles ends *stuck* (`runtime.livelock`);
+reported beside it.  Under rule ebn a tick may run several behaviors, one of them the
+selection, so a trial also counts ``running``, the behaviors that ran summed over its
+ticks, and ``running_behaviors``, the ticks each ran (`running_counts`); the statistics
+summarise ``running`` per condition.  Other rules' records have neither key.  A trial that went round in circles ends *stuck* (`runtime.livelock`);
 any other trial that does not achieve is *censored*.  Both count with the selections they
 made (a lower bound); the table says how many of each there were (and where each stuck trial
 stuck), and the plots mark them.
@@ -91,6 +94,7 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
         "measures": record.measures,
         "optimum": optimum,
         "behaviors": {name: record.sequence.count(name) for name in names},
+        **running_counts(record, names),
         "decisions": planning["decisions"] if planning else 0,
         "world_summary": record.world_summary,
         "sequence": [names.index(name) for name in record.sequence],
@@ -101,6 +105,17 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
                    "ticks_per_second": record.ticks / seconds if seconds > 0 else None},
         "trace": trace.sink.records if trace is not None else None,   # the first trial's, for `bnc view`
     }
+
+
+def running_counts(record, names: list[str]) -> dict[str, Any]:
+    """Under rule ebn (``record.running`` set): ``running``, every behavior of every
+    tick's running set counted once per tick, and ``running_behaviors``, per behavior the
+    ticks it ran, selected or beside the selected one.  Nothing under the single-winner
+    rules, where each selection is the one behavior that ran."""
+    if record.running is None:
+        return {}
+    ran = [name for running in record.running for name in running]
+    return {"running": len(ran), "running_behaviors": {name: ran.count(name) for name in names}}
 
 
 class _FirstTrial:
@@ -152,6 +167,11 @@ class ExperimentResult:
         return [(by_key[i, "network"], by_key[i, "planning"]) for i in trials
                 if (i, "network") in by_key and (i, "planning") in by_key]
 
+    @property
+    def counts_running(self) -> bool:
+        """Whether the trials count running behaviors (rule ebn, `running_counts`)."""
+        return bool(self.trials) and all("running" in t for t in self.trials)
+
     def measure_names(self) -> list[str]:
         """The world's numeric measures, in the order the first trial reports them."""
         names: list[str] = []
@@ -184,6 +204,9 @@ def compute_statistics(result: ExperimentResult) -> dict[str, Any]:
             entry["measures"][measure] = _location(values)
         entry["selections_achieved"] = _location([t["selections"] for t in achieved])
         conditions[name] = entry
+    if result.counts_running:      # drawn after the selections' resamples, which stay as they are
+        for index, name in enumerate(CONDITIONS):
+            conditions[name]["running"] = asdict(summarize([p[index]["running"] for p in pairs], rng))
     optima = [a["optimum"] for a, _ in pairs if a.get("optimum") is not None]
     return {
         "pairs": len(pairs),

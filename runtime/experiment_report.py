@@ -34,6 +34,14 @@ def format_table(result: ExperimentResult) -> str:
         lines.append(line)
     lines.append("selections: median, mean, IQR and interval over all trials (censored ones count with "
                  "their selections so far)" + ("; the world's measures over achieved trials" if measures else ""))
+    if result.counts_running:
+        cells = []
+        for name in CONDITIONS:
+            c = stats["conditions"][name]["running"]
+            cells.append(f"{CONDITION_TITLES[name]} median {_number(c['median'])}, mean {_number(c['mean'])}, "
+                         f"IQR {_number(c['q25'], 0)}-{_number(c['q75'], 0)}")
+        lines.append("behaviors run (rule ebn: each tick's whole running set, the selection and the behaviors "
+                     "beside it): " + "; ".join(cells))
     if stats.get("optimum"):
         lines.append(f"optimum (shortest solution, from the world): mean {_number(stats['optimum']['mean'], 2)} "
                      f"over {stats['optimum']['n']} trials")
@@ -66,6 +74,7 @@ def csv_fields(result: ExperimentResult) -> list[str]:
     fields = ["trial", "seed", "optimum"]
     for name in CONDITIONS:
         fields += [f"{name}_selections", f"{name}_ticks", f"{name}_achieved", f"{name}_stop"]
+        fields += [f"{name}_running"] if result.counts_running else []
         fields += [f"{name}_{measure}" for measure in measures]
     return fields + ["planning_decisions"]
 
@@ -92,6 +101,8 @@ def write_results(result: ExperimentResult, out: str | Path, *, plots: bool = Tr
             for name, trial in zip(CONDITIONS, pair):
                 row.update({f"{name}_selections": trial["selections"], f"{name}_ticks": trial["ticks"],
                             f"{name}_achieved": trial["achieved"], f"{name}_stop": trial["stop"]})
+                if result.counts_running:
+                    row[f"{name}_running"] = trial["running"]
                 row.update({f"{name}_{m}": trial["measures"].get(m) for m in measures})
             writer.writerow(row)
     written.append(path)

@@ -9,8 +9,12 @@ bootstrap intervals, the ratio of medians, the paired Wilcoxon signed-rank test)
 measure: the selections and the ticks to the end of the episode (the first
 ``until`` -- Khepera's `recharge_battery` -- when it is reached) and the *collisions*, the
 ticks in which the robot touches a wall or an obstacle (a world with a `clearance()` query;
-none elsewhere).  As in the paper's comparison, every result depends only on the task's
-arguments, so the files are identical for any number of workers.
+none elsewhere).  When either program is under rule ebn, whose ticks may run several
+behaviors, a fourth measure, ``running``, counts the behaviors that ran (each tick's whole
+running set; a single-winner program's is its selections, one behavior per selection),
+and each ebn trial lists the ticks each behavior ran (``running_behaviors``).  As in the
+paper's comparison, every result depends only on the task's arguments, so the files are
+identical for any number of workers.
 """
 
 from __future__ import annotations
@@ -21,10 +25,12 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from bndsl import ir
+from bndsl import ir, rules
 from bndsl.runtime.statistics import bootstrap_rng, ratio_of_medians, summarize, wilcoxon_signed_rank
 
 MEASURES = ("selections", "ticks", "collisions")
+RUNNING = "running"
+"""The measure added when a program runs concurrent behaviors (rule ebn)."""
 CONTACT_MM = 0.5
 """A tick counts as a collision when the robot's rim is within this of a wall or obstacle."""
 
@@ -53,9 +59,16 @@ class _Contacts:
         pass
 
 
+def measures(networks: tuple[ir.Network, ir.Network]) -> tuple[str, ...]:
+    """The measures compared: `MEASURES`, and `RUNNING` when a program is under rule ebn
+    (last, so the other measures' bootstrap draws are the same either way)."""
+    return MEASURES + ((RUNNING,) if any(rules.is_ebn(n.params.rule) for n in networks) else ())
+
+
 def versus_task(shared: VersusShared, arm: int, trial: int, seed: int) -> dict[str, Any]:
     """One trial of one network, without planning."""
     from bndsl.runtime.episodes import run_episode
+    from bndsl.runtime.experiment import running_counts
 
     network = shared.networks[arm]
     contacts: list[_Contacts] = []
@@ -66,9 +79,12 @@ def versus_task(shared: VersusShared, arm: int, trial: int, seed: int) -> dict[s
 
     record, _world = run_episode(network, shared.world, seed, plan=False, max_ticks=shared.max_ticks,
                                  until=shared.until, world_options=dict(shared.world_options), watch=watch)
-    return {"trial": trial, "condition": network.name, "seed": seed, "achieved": record.achieved,
-            "stop": record.stop, "selections": record.selections, "ticks": record.ticks,
-            "collisions": contacts[0].count if contacts and contacts[0].clearance is not None else None}
+    row = {"trial": trial, "condition": network.name, "seed": seed, "achieved": record.achieved,
+           "stop": record.stop, "selections": record.selections, "ticks": record.ticks,
+           "collisions": contacts[0].count if contacts and contacts[0].clearance is not None else None}
+    if RUNNING in measures(shared.networks):
+        row |= running_counts(record, [b.name for b in network.behaviors]) or {RUNNING: record.selections}
+    return row
 
 
 def run_versus(networks: tuple[ir.Network, ir.Network], *, trials: int, seed: int, executor, world: str,
@@ -94,11 +110,12 @@ def run_versus(networks: tuple[ir.Network, ir.Network], *, trials: int, seed: in
     rows.sort(key=lambda r: (r["trial"], names.index(r["condition"])))
     config = {"networks": names, "sources": [n.source for n in networks], "world": world, "trials": trials,
               "seed": seed, "max_ticks": max_ticks, "world_options": dict(options), "until": until}
-    return {"config": config, "statistics": versus_statistics(rows, names, seed), "trials": rows,
-            "failures": sorted(failures)}
+    return {"config": config, "statistics": versus_statistics(rows, names, seed, measures(networks)),
+            "trials": rows, "failures": sorted(failures)}
 
 
-def versus_statistics(rows: list[dict], names: list[str], seed: int) -> dict[str, Any]:
+def versus_statistics(rows: list[dict], names: list[str], seed: int,
+                      compared: tuple[str, ...] = MEASURES) -> dict[str, Any]:
     """Per measure: each network's summary, the ratio of medians (first over second) and
     the signed-rank test of the paired differences; per network, how many trials reached
     the task."""
@@ -108,7 +125,7 @@ def versus_statistics(rows: list[dict], names: list[str], seed: int) -> dict[str
              if (t, names[0]) in by_key and (t, names[1]) in by_key]
     rng = bootstrap_rng(seed)
     measures = {}
-    for measure in MEASURES:
+    for measure in compared:
         usable = [(a[measure], b[measure]) for a, b in pairs if a[measure] is not None and b[measure] is not None]
         if not usable:
             continue
@@ -159,7 +176,9 @@ def write_versus(result: dict[str, Any], out: str | Path) -> list[Path]:
     json_path = directory / "results.json"
     json_path.write_text(json.dumps(result, indent=1) + "\n")
     csv_path = directory / "results.csv"
-    header = ["trial", "condition", "seed", "achieved", "stop", *MEASURES]
-    lines = [",".join(header)] + [",".join("" if r[k] is None else str(r[k]) for k in header) for r in result["trials"]]
+    compared = MEASURES + ((RUNNING,) if RUNNING in result["statistics"]["measures"] else ())
+    header = ["trial", "condition", "seed", "achieved", "stop", *compared]
+    lines = [",".join(header)] + [",".join("" if r.get(k) is None else str(r[k]) for k in header)
+                                  for r in result["trials"]]
     csv_path.write_text("\n".join(lines) + "\n")
     return [json_path, csv_path]

@@ -48,7 +48,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-plots", action="store_true", help="write the results only (default: results and plots)")
     parser.add_argument("--versus", metavar="FILE2",
                         help="compare FILE with a second program for the same world instead, both without "
-                             "planning (selections, ticks, collisions; runtime/experiment_versus.py)")
+                             "planning (selections, ticks, collisions, and under rule ebn the behaviors that ran; "
+                             "runtime/experiment_versus.py)")
     add_real_option(parser)
     add_execution_options(parser)
     parser.set_defaults(func=run)

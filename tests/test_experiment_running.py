@@ -1,0 +1,74 @@
+"""`bnc experiment` under rule ebn counts the behaviors that ran beside the selections
+(``running``, ``running_behaviors``; spec/khepera.md section 5): in the paper's comparison
+of a network with itself planning, and in `--versus`, where a single-winner program's
+behaviors run equal its selections.  Single-winner experiments carry no such key."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+from test_plan_ebn_views import FETCH_AND_WATCH   # tick 1 runs approach + look, tick 2 grab
+
+from bndsl.cli.main import main
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def experiment(capsys, out: Path, *args: str) -> str:
+    assert main(["experiment", *args, "--trials", "2", "--seed", "3", "--workers", "0", "--no-plots",
+                 "--out", str(out)]) == 0
+    return capsys.readouterr().out
+
+
+def test_ebn_trials_count_every_behavior_of_each_running_set(tmp_path, capsys) -> None:
+    source = tmp_path / "fw.bn"
+    source.write_text(FETCH_AND_WATCH)
+    table = experiment(capsys, tmp_path / "out", str(source), "--world", "symbolic")
+    document = json.loads((tmp_path / "out" / "results.json").read_text())
+    for trial in document["trials"]:          # both conditions run approach + look, then grab
+        assert (trial["selections"], trial["ticks"], trial["running"]) == (2, 2, 3)
+        assert trial["behaviors"] == {"approach": 1, "grab": 1, "retreat": 0, "look": 0}
+        assert trial["running_behaviors"] == {"approach": 1, "grab": 1, "retreat": 0, "look": 1}
+    for condition in document["statistics"]["conditions"].values():
+        assert condition["median"] == 2 and condition["running"]["median"] == 3
+    assert "behaviors run (rule ebn" in table and "network alone median 3.0" in table
+    rows = list(csv.DictReader((tmp_path / "out" / "results.csv").open()))
+    assert [(r["network_running"], r["planning_running"]) for r in rows] == [("3", "3"), ("3", "3")]
+
+
+def test_single_winner_trials_have_no_running_counts(tmp_path, capsys) -> None:
+    table = experiment(capsys, tmp_path / "out", str(ROOT / "examples" / "two_handed_robot.bn"),
+                       "--world", "symbolic")
+    document = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert all("running" not in t and "running_behaviors" not in t for t in document["trials"])
+    assert all("running" not in c for c in document["statistics"]["conditions"].values())
+    assert "behaviors run" not in table and "running" not in (tmp_path / "out" / "results.csv").read_text()
+
+
+def test_versus_an_ebn_program_compares_the_behaviors_that_ran(tmp_path, capsys) -> None:
+    table = experiment(capsys, tmp_path / "out", str(ROOT / "examples" / "khepera.bn"), "--versus",
+                       str(ROOT / "examples" / "khepera_ebn.bn"), "--world", "khepera")
+    document = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert list(document["statistics"]["measures"]) == ["selections", "ticks", "collisions", "running"]
+    for row in document["trials"]:
+        if row["condition"] == "khepera":     # one behavior per selection
+            assert row["running"] == row["selections"] and "running_behaviors" not in row
+        else:                                 # the charger runs beside the wheels' behavior
+            assert row["running"] == sum(row["running_behaviors"].values()) > row["selections"]
+            assert row["running_behaviors"]["recharge_battery"] >= 1
+    assert any(line.startswith("running ") for line in table.splitlines())
+    header = (tmp_path / "out" / "results.csv").read_text().splitlines()[0]
+    assert header.endswith(",collisions,running")
+
+
+def test_versus_two_single_winner_programs_keeps_three_measures(tmp_path, capsys) -> None:
+    renamed = tmp_path / "khepera_copy.bn"
+    text = (ROOT / "examples" / "khepera.bn").read_text()
+    renamed.write_text(text.replace("network khepera", "network khepera_copy", 1))
+    experiment(capsys, tmp_path / "out", str(ROOT / "examples" / "khepera.bn"), "--versus", str(renamed),
+               "--world", "khepera", "--max-ticks", "200")
+    document = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert list(document["statistics"]["measures"]) == ["selections", "ticks", "collisions"]
+    assert all("running" not in row for row in document["trials"])
