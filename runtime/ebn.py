@@ -11,9 +11,11 @@ Symbols: β (beta) share of the previous activation kept, γ (gamma) gain of goa
 successor links, δ (delta) loss of protected-goal and conflictor links, θ (theta) a
 resource's initial threshold, τ a truth, ι a goal's importance, r its relevance, ex an
 effect's expectation (probability × the truth of its degree), σ the optional transfer
-function.  The synchronous spread is vectorized over the link entries; the sequential
-one, and a plain synchronous reference for tests (`goal_activations_plain`), go behaviour
-by behaviour through `_row`, the one statement of a behavior's per-goal absmax.
+function.  The synchronous spread is vectorized over the link entries
+(`runtime.ebn_absmax`), from what a truth pattern fixes, kept per pattern
+(`runtime.ebn_patterns`); the sequential one, and a plain synchronous reference for tests
+(`goal_activations_plain`), go behaviour by behaviour through `_row`, the one statement of
+a behavior's per-goal absmax.
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ import numpy as np
 from bndsl import ebnlinks, ir, linkplan
 from bndsl.rules.ebn import EXECUTION_FLOOR, THRESHOLD_FLOOR
 from bndsl.runtime import ebn_kernels, expressions
+from bndsl.runtime.ebn_absmax import absmax, goal_sums, slot_layout
+from bndsl.runtime.ebn_patterns import PatternCache, PatternTerms
 from bndsl.runtime.kernels import SMALL_NETWORK
 from bndsl.runtime.python_backend import PythonBackend
 from bndsl.runtime.tick import Spread, State, TickResult
@@ -100,6 +104,8 @@ class EbnLinks:
         self.goal_gain = np.array([e.gain for e in goals], dtype=np.float64)
         self.goal_prob = np.array([e.prob for e in goals], dtype=np.float64)
         self.goal_degree = np.array([e.degree for e in goals], dtype=np.intp)
+        self.goal_cell = self.goal_target * G + self.goal_goal
+        """Per goal entry its cell in a flat behavior-major [B, G] array."""
         self.n_links = len(links)
         self.link_source = np.array([e.source for e in links], dtype=np.intp)
         self.link_target = np.array([e.target for e in links], dtype=np.intp)
@@ -154,10 +160,21 @@ class EbnLinks:
     def goal_terms(self, truths: np.ndarray, strengths: np.ndarray) -> np.ndarray:
         """float64[B, G]: each behavior's goal or protected-goal link value per goal (0.0
         where it has none): (gain · ι·r) · ex."""
+        return self.dense_terms(self.goal_values(self.goal_expectations(truths), strengths))
+
+    def goal_expectations(self, truths: np.ndarray) -> np.ndarray:
+        """Per goal entry its expectation ex."""
+        return self._expectations(self.goal_prob, self.goal_degree, truths)
+
+    def goal_values(self, goal_ex: np.ndarray, strengths: np.ndarray) -> np.ndarray:
+        """Per goal entry its link value (gain · ι·r) · ex."""
+        return (self.goal_gain * strengths[self.goal_goal]) * goal_ex
+
+    def dense_terms(self, values: np.ndarray) -> np.ndarray:
+        """float64[B, G]: the goal entries' ``values`` in their cells, 0.0 elsewhere."""
         terms = np.zeros((self.plan.n_behaviors, self.n_goals))
         if len(self.goal_target):
-            ex = self._expectations(self.goal_prob, self.goal_degree, truths)
-            terms[self.goal_target, self.goal_goal] = (self.goal_gain * strengths[self.goal_goal]) * ex
+            terms[self.goal_target, self.goal_goal] = values
         return terms
 
     def link_factors(self, truths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -195,130 +212,9 @@ def _row(links: EbnLinks, k: int, terms: np.ndarray, spread_from: np.ndarray, fa
 def goal_activations_plain(links: EbnLinks, terms: np.ndarray, spread_from: np.ndarray, factor: np.ndarray,
                            ex: np.ndarray) -> np.ndarray:
     """The synchronous per-goal activations, behavior by behavior (the reference the
-    vectorized `goal_activations` is tested against)."""
+    vectorized `ebn_absmax.goal_activations` is tested against)."""
     return np.array([_row(links, k, terms, spread_from, factor, ex) for k in range(links.plan.n_behaviors)],
                     dtype=np.float64).reshape(links.plan.n_behaviors, links.n_goals)
-
-
-@dataclass(frozen=True)
-class ActiveLinks:
-    """The link entries of one tick that can carry anything (factor and expectation both
-    nonzero: a zero product never beats the initial 0.0), laid out slot by slot.
-
-    ``receivers`` are the behaviors receiving at least one entry, by descending number of
-    entries (ties by index); slot j, ``slots[j] = (begin, end)``, holds the j-th entry in
-    tie order of each of the first ``end − begin`` receivers.  So one pass per slot
-    compares a contiguous block of entries with the best so far of a prefix of the
-    receivers, in the order the plain spread (`_row`) compares them."""
-
-    source: np.ndarray
-    factor: np.ndarray
-    ex: np.ndarray
-    receivers: np.ndarray
-    slots: tuple[tuple[int, int], ...]
-
-
-IDLE_CELLS = 20_000
-"""How many idle cells (link entries that carry nothing this tick, times goals) the
-absmax may pass over rather than lay the carrying entries out anew: a new layout costs
-about a hundred microseconds, some tens of thousands of cells of arithmetic."""
-
-
-def active_links(links: EbnLinks, factor: np.ndarray, ex: np.ndarray, keep_idle: bool | None = None) -> ActiveLinks:
-    """The tick's `ActiveLinks`: every entry in the network's own layout (``keep_idle``;
-    an idle entry's 0.0 changes no largest or smallest value that decides), or only the
-    carrying ones laid out anew; None chooses by `IDLE_CELLS`."""
-    carrying = (factor != 0.0) & (ex != 0.0)
-    if keep_idle is None:
-        keep_idle = (links.n_links - int(np.count_nonzero(carrying))) * links.n_goals <= IDLE_CELLS
-    if keep_idle:
-        entries, receivers, slots = links.layout
-    else:
-        order = links.by_target[carrying[links.by_target]]
-        entries, receivers, slots = slot_layout(links, order)
-    return ActiveLinks(links.link_source[entries], factor[entries], ex[entries], receivers, slots)
-
-
-def slot_layout(links: EbnLinks, order: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[tuple[int, int], ...]]:
-    """The entries ``order`` (by receiver, in tie order) slot by slot (`ActiveLinks`): the
-    entries' positions, the receivers and the slots."""
-    if not len(order):
-        return order, order, ()
-    receiving = links.link_target[order]
-    first = np.flatnonzero(np.concatenate(([True], receiving[1:] != receiving[:-1])))
-    counts = np.diff(np.append(first, len(order)))
-    by_count = np.argsort(-counts, kind="stable")
-    first, counts = first[by_count], counts[by_count]
-    sizes = np.searchsorted(-counts, -np.arange(int(counts[0])), side="left")   # receivers with > j entries
-    ends = np.cumsum(sizes).tolist()
-    return order[_slot_entries(first, sizes)], receiving[first], tuple(zip([0] + ends[:-1], ends))
-
-
-def goal_activations(links: EbnLinks, terms: np.ndarray, spread_from: np.ndarray, factor: np.ndarray,
-                     ex: np.ndarray, active: ActiveLinks | None = None) -> np.ndarray:
-    """The synchronous per-goal activations, vectorized over the link entries and goals.
-
-    Slot by slot (`ActiveLinks`) each receiver's largest and smallest entry per goal; of
-    the two the one of larger magnitude (the rounded high + low has the sign of the exact
-    sum), and where they are exact opposites the first of them in tie order.  The
-    goal-link term (``terms`` as `EbnLinks.goal_terms` gives them: 0.0 but where a
-    behavior has a goal link) comes before every entry, so it stays on a tie.  ``active``
-    (`active_links`) may be passed once per tick."""
-    active = active if active is not None else active_links(links, factor, ex)
-    if not (active.slots and links.n_goals):
-        return terms + 0.0                         # −0.0 never beats 0.0
-    high, low = _entry_extremes(active, spread_from)
-    total = high + low
-    chosen = np.where(total >= 0.0, high, low)
-    even = np.flatnonzero(total == 0.0)
-    for cell in even[high.ravel()[even] != 0.0].tolist():       # +x and −x: the first wins
-        r, g = divmod(cell, high.shape[1])
-        chosen[r, g] = _first_of_magnitude(active, spread_from, r, g, float(high[r, g]))
-    result = np.zeros_like(terms)
-    result[active.receivers] = chosen
-    k, g = links.goal_target, links.goal_goal
-    if len(k):
-        own, entry = terms[k, g], result[k, g]
-        result[k, g] = np.where(np.abs(own) >= np.abs(entry), own, entry)
-    result += 0.0                                  # −0.0 never beats 0.0
-    return result
-
-
-def _entry_extremes(active: ActiveLinks, spread_from: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per receiver and goal, the largest and the smallest entry value (factor · σ(a)) · ex,
-    computed slot by slot so that each block stays in cache."""
-    factor, ex, source = active.factor[:, None], active.ex[:, None], active.source
-    certain = bool((active.ex == 1.0).all())      # x · 1.0 is x: no pass for it
-    high = low = spread_from[:0]
-    for begin, end in active.slots:
-        n = end - begin
-        values = spread_from[source[begin:end]]
-        np.multiply(factor[begin:end], values, out=values)
-        if not certain:
-            np.multiply(values, ex[begin:end], out=values)
-        if begin == 0:
-            high, low = values, values.copy()
-        else:
-            np.maximum(high[:n], values, out=high[:n])
-            np.minimum(low[:n], values, out=low[:n])
-    return high, low
-
-
-def _first_of_magnitude(active: ActiveLinks, spread_from: np.ndarray, r: int, g: int, magnitude: float) -> float:
-    """Receiver ``r``'s first entry (slot order) for goal ``g`` of the given magnitude."""
-    for begin, end in active.slots:
-        if r >= end - begin:
-            break
-        entry = begin + r
-        value = (float(active.factor[entry]) * float(spread_from[active.source[entry], g])) * float(active.ex[entry])
-        if abs(value) == magnitude:
-            return value
-    raise AssertionError("no entry of the largest magnitude")
-
-
-def _slot_entries(first: np.ndarray, sizes: np.ndarray) -> np.ndarray:
-    """Positions of the entries slot by slot: for slot j, ``first[:sizes[j]] + j``."""
-    return np.concatenate([first[:n] + j for j, n in enumerate(sizes.tolist())])
 
 
 class EbnEngine(PythonBackend):
@@ -341,6 +237,7 @@ class EbnEngine(PythonBackend):
         self.sensor_names = tuple(s.name for s in network.sensors)
         self._init_counts = np.array(list(network.init) or [0] * len(network.sensors), dtype=np.int64)
         self.links = EbnLinks(network)
+        self._patterns = PatternCache(self.links)
         self.resource_names = tuple(r.name for r in network.resources)
         self._units = np.array([r.units for r in network.resources], dtype=np.int64)
         self._uses = [tuple(b.uses) for b in network.behaviors]
@@ -444,15 +341,15 @@ class EbnEngine(PythonBackend):
         return self._spread(state, truths, truths.tolist(), goals, strengths.tolist(), counts, values)
 
     def _spread(self, state: EbnState, truths: np.ndarray, truth_list: list, goals: np.ndarray,
-                strengths: list[float], counts, values: tuple) -> EbnSpread:
+                strengths: list[float], counts, values: tuple, key: bytes | None = None) -> EbnSpread:
         if self._round is not None:
-            rounds, running, tested, requested, thresholds, activation, per_goal, executability = \
+            rounds, running, tested, requested, thresholds, activation, per_goal, executability, executable = \
                 self._written_out_rounds(state, truth_list, strengths)
         else:
-            rounds, running, tested, requested, thresholds, activation, per_goal, executability = \
-                self._numpy_rounds(state, truths, np.array(strengths, dtype=np.float64))
+            rounds, running, tested, requested, thresholds, activation, per_goal, executability, executable = \
+                self._numpy_rounds(state, truths, np.array(strengths, dtype=np.float64), key)
         theta = min(tested) if tested else EXECUTION_FLOOR
-        spread = EbnSpread(state.tick + 1, theta, theta, rounds, activation, executability > 0.0,
+        spread = EbnSpread(state.tick + 1, theta, theta, rounds, activation, executable,
                            running[0] if running else None, truths, goals,
                            state.counts if counts is None else counts, values,
                            running=running, executability=executability, goal_activation=per_goal,
@@ -472,41 +369,44 @@ class EbnEngine(PythonBackend):
         for rounds in range(1, self.params.max_rounds + 1):
             P, a, value = round_(P, a, e, GT, F, X)
             tested = thresholds
-            running, requested, thresholds = grant(value, sorted(indices, key=value.__getitem__, reverse=True), tested)
+            order = sorted(indices, key=value.__getitem__, reverse=True)      # descending, ties by index
+            running, requested, thresholds = grant(order, [value[k] for k in order], tested)
             if running:
                 break
+        executability = np.array(e, dtype=np.float64)
         return (rounds, running, tested, requested, thresholds, np.array(a, dtype=np.float64),
-                np.array(P, dtype=np.float64).reshape(state.goal_activation.shape), np.array(e, dtype=np.float64))
+                np.array(P, dtype=np.float64).reshape(state.goal_activation.shape), executability,
+                executability > 0.0)
 
-    def _numpy_rounds(self, state: EbnState, truths: np.ndarray, strengths: np.ndarray):
-        """The rounds of the numpy engine, vectorized over the link entries."""
-        links = self.links
-        executability = links.executability(truths)
-        terms = links.goal_terms(truths, strengths)
-        factor, ex = links.link_factors(truths)
-        active = active_links(links, factor, ex)
+    def _numpy_rounds(self, state: EbnState, truths: np.ndarray, strengths: np.ndarray, key: bytes | None):
+        """The rounds of the numpy engine, vectorized over the link entries, from the
+        pattern's terms (`runtime.ebn_patterns`)."""
+        pattern = self._patterns.terms(truths, key)
+        own = self.links.goal_values(pattern.goal_ex, strengths)
+        executability = pattern.executability
         activation, per_goal = state.activation, state.goal_activation
         thresholds = tested = state.thresholds.tolist()
         running: tuple[int, ...] = ()
         requested: list[bool] = [False] * len(thresholds)
         rounds = 0
         for rounds in range(1, self.params.max_rounds + 1):
-            per_goal = self._spread_goals(per_goal, terms, factor, ex, active)
+            per_goal = self._spread_goals(per_goal, own, pattern)
             activation = activation * self._beta + goal_sums(per_goal)
-            value = executability * activation
             tested = thresholds
-            order = np.argsort(-value, kind="stable").tolist()     # descending, ties by index
-            running, requested, thresholds = self._grant(value.tolist(), order, tested)
+            running, requested, thresholds = self._grant(*grant_order(executability * activation), tested)
             if running:
                 break
-        return rounds, running, tested, requested, thresholds, activation, per_goal, executability
+        return (rounds, running, tested, requested, thresholds, activation, per_goal, executability,
+                pattern.executable)
 
-    def _spread_goals(self, previous: np.ndarray, terms: np.ndarray, factor: np.ndarray, ex: np.ndarray,
-                      active: ActiveLinks | None = None) -> np.ndarray:
+    def _spread_goals(self, previous: np.ndarray, own: np.ndarray, pattern: PatternTerms) -> np.ndarray:
+        """One round's per-goal activations from ``previous``; ``own`` the goal entries'
+        link values."""
         transfer = self._transfer
         if not self._sequential:         # reads σ(previous) only: no copy without a transfer
             spread_from = transfer(previous) if self.params.transfer else previous
-            return goal_activations(self.links, terms, spread_from, factor, ex, active)
+            return absmax(self.links, own, spread_from, pattern.active)
+        terms, factor, ex = self.links.dense_terms(own), pattern.factor, pattern.ex
         current = previous.copy()
         spread_from = transfer(current)
         for k in range(len(current)):
@@ -523,13 +423,14 @@ class EbnEngine(PythonBackend):
         flat = [1.0 / (1.0 + math.exp(gain * (sigma - x))) for x in values.ravel().tolist()]
         return np.array(flat, dtype=np.float64).reshape(values.shape)
 
-    def _grant(self, value: list[float], order: list[int],
+    def _grant(self, order: list[int], activities: list[float],
                thresholds: list[float]) -> tuple[tuple[int, ...], list[bool], list[float]]:
         """The behaviors granted in one round, in grant order, the resources requested,
         and the thresholds after the round (`_next_thresholds`).
 
-        ``order`` is the behaviors by descending ``value`` (executability × activation),
-        ties in declaration order.  One runs when its value is at least the execution floor
+        ``order`` is the behaviors by descending value v (executability × activation),
+        ties in declaration order, with their values ``activities``; it may end at the
+        first below the execution floor (`grant_order`).  One runs when its value is at least the execution floor
         and, resource by resource (ascending), at least the resource's threshold (testing
         it marks the resource requested) with its units free; its units are then taken.
         Without `concurrent` only the first behavior tried may run.
@@ -538,8 +439,7 @@ class EbnEngine(PythonBackend):
         requested = [False] * len(thresholds)
         taken = [False] * len(thresholds)
         running = []
-        for k in order:
-            activity = value[k]
+        for k, activity in zip(order, activities):
             if activity < EXECUTION_FLOOR:
                 break                    # every later one is below the floor too
             granted = True
@@ -639,19 +539,19 @@ class EbnEngine(PythonBackend):
         activation after it (for tests and tools: ebn has no Δ1/Δ2/Δ3)."""
         current = self._current(values, counts)
         truths = np.array(current, dtype=np.float64)
-        links = self.links
-        terms = links.goal_terms(truths, self.strengths(values, truths, current))
-        factor, ex = links.link_factors(truths)
-        per_goal = self._spread_goals(state.goal_activation, terms, factor, ex)
-        return terms, per_goal, state.activation * self._beta + goal_sums(per_goal)
+        pattern = self._patterns.terms(truths)
+        own = self.links.goal_values(pattern.goal_ex, self.strengths(values, truths, current))
+        per_goal = self._spread_goals(state.goal_activation, own, pattern)
+        return self.links.dense_terms(own), per_goal, state.activation * self._beta + goal_sums(per_goal)
 
 
-def goal_sums(per_goal: np.ndarray) -> np.ndarray:
-    """Each behavior's per-goal activations added left to right from 0.0, goal by goal."""
-    total = np.zeros(per_goal.shape[0])
-    for g in range(per_goal.shape[1]):
-        total = total + per_goal[:, g]
-    return total
+def grant_order(value: np.ndarray) -> tuple[list[int], list[float]]:
+    """The behaviors by descending ``value``, ties by index, and their values, as far as
+    the grant can go: it stops at the first below the execution floor, so only those at or
+    above it are sorted (a few dozen of a thousand)."""
+    candidates = np.flatnonzero(value >= EXECUTION_FLOOR)
+    order = candidates[np.argsort(-value[candidates], kind="stable")]
+    return order.tolist(), value[order].tolist()
 
 
 def _goals_and_strengths_source(network: ir.Network) -> list[str]:

@@ -2,7 +2,7 @@
 
 The per-goal absmax of spec/semantics.md section 14 written out for one network: one
 local per behavior and goal, every link entry a multiplication and a comparison, in the
-order the numpy engine (`bndsl.runtime.ebn.goal_activations`) and the scalar reference
+order the numpy engine (`bndsl.runtime.ebn_absmax.absmax`) and the scalar reference
 use, so all give the same bits.  Small networks spend their time in numpy's per-call
 overhead, not in arithmetic; the written-out round avoids it, as `runtime.kernels` does
 for the threshold loop.  The per-tick terms come in as lists and are unpacked into

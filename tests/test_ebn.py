@@ -15,7 +15,8 @@ import pytest
 
 from bndsl import check_source
 from bndsl.cli.main import main
-from bndsl.runtime.ebn import EbnEngine, active_links, goal_activations, goal_activations_plain
+from bndsl.runtime.ebn import EbnEngine, goal_activations_plain
+from bndsl.runtime.ebn_absmax import active_links, goal_activations
 from bndsl.runtime.interpreter import Interpreter
 
 DORER = """
