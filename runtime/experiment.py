@@ -12,7 +12,9 @@ number of behavior selections; the world's own measures (`measures()`: a Gymnasi
 reported beside it.  Under rule ebn a tick may run several behaviors, one of them the
 selection, so a trial also counts ``running``, the behaviors that ran summed over its
 ticks, and ``running_behaviors``, the ticks each ran (`running_counts`); the statistics
-summarise ``running`` per condition.  Other rules' records have neither key.  A trial that went round in circles ends *stuck* (`runtime.livelock`);
+summarise ``running`` per condition; and beside ``optimum`` (one behavior a step) comes
+``concurrent_optimum``, the fewest ticks of concurrent sets, where the world computes it
+(the symbolic world).  Other rules' records have none of these keys.  A trial that went round in circles ends *stuck* (`runtime.livelock`);
 any other trial that does not achieve is *censored*.  Both count with the selections they
 made (a lower bound); the table says how many of each there were (and where each stuck trial
 stuck), and the plots mark them.
@@ -30,7 +32,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
-from bndsl import ir
+from bndsl import ir, rules
 from bndsl.runtime.livelock import STOP_STUCK
 from bndsl.runtime.statistics import bootstrap_rng, ratio_of_medians, summarize, wilcoxon_signed_rank
 
@@ -81,7 +83,12 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
     seconds = time.perf_counter() - started
     names = [b.name for b in network.behaviors]
     planning = record.planning.as_json() if record.planning is not None else None
-    optimum = (world.optimum() or {}).get("optimum") if arm == 0 else None
+    found = (world.optimum() or {}) if arm == 0 else {}
+    concurrent = {}
+    if rules.is_ebn(network.params.rule):     # ticks of concurrent sets (the symbolic world's)
+        concurrent = {key: found[key] for key in ("concurrent_optimum", "concurrent_optimum_unknown")
+                      if key in found}
+        concurrent.setdefault("concurrent_optimum", None)
     return {
         "trial": trial,
         "condition": CONDITIONS[arm],
@@ -92,7 +99,8 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
         "stop": record.stop,
         "stuck": None if record.stuck is None else record.stuck.as_json(),
         "measures": record.measures,
-        "optimum": optimum,
+        "optimum": found.get("optimum"),
+        **concurrent,
         "behaviors": {name: record.sequence.count(name) for name in names},
         **running_counts(record, names),
         "decisions": planning["decisions"] if planning else 0,
@@ -208,10 +216,12 @@ def compute_statistics(result: ExperimentResult) -> dict[str, Any]:
         for index, name in enumerate(CONDITIONS):
             conditions[name]["running"] = asdict(summarize([p[index]["running"] for p in pairs], rng))
     optima = [a["optimum"] for a, _ in pairs if a.get("optimum") is not None]
+    concurrent = [a["concurrent_optimum"] for a, _ in pairs if a.get("concurrent_optimum") is not None]
     return {
         "pairs": len(pairs),
         "conditions": conditions,
         "optimum": _location(optima) if optima else None,
+        **({"concurrent_optimum": _location(concurrent)} if concurrent else {}),
         "ratio_of_medians": {"value": ratio, "ci_low": ratio_low, "ci_high": ratio_high},
         "planning_wins": sum(1 for a, b in zip(network, planning) if b < a),
         "ties": sum(1 for a, b in zip(network, planning) if b == a),

@@ -45,6 +45,12 @@ def format_table(result: ExperimentResult) -> str:
     if stats.get("optimum"):
         lines.append(f"optimum (shortest solution, from the world): mean {_number(stats['optimum']['mean'], 2)} "
                      f"over {stats['optimum']['n']} trials")
+    if stats.get("concurrent_optimum"):
+        lines.append(f"concurrent optimum (fewest ticks running sets of behaviors, rule ebn): mean "
+                     f"{_number(stats['concurrent_optimum']['mean'], 2)} over {stats['concurrent_optimum']['n']} trials")
+    unknown = sorted({t["concurrent_optimum_unknown"] for t in result.trials if "concurrent_optimum_unknown" in t})
+    if unknown:
+        lines.append("concurrent optimum " + "; ".join(unknown))
     r = stats["ratio_of_medians"]
     w = stats["wilcoxon"]
     lines.append(f"ratio of medians (network / planning): {_number(r['value'], 2)}  "
@@ -71,7 +77,7 @@ def format_table(result: ExperimentResult) -> str:
 
 def csv_fields(result: ExperimentResult) -> list[str]:
     measures = result.measure_names()
-    fields = ["trial", "seed", "optimum"]
+    fields = ["trial", "seed", "optimum"] + (["concurrent_optimum"] if result.counts_running else [])
     for name in CONDITIONS:
         fields += [f"{name}_selections", f"{name}_ticks", f"{name}_achieved", f"{name}_stop"]
         fields += [f"{name}_running"] if result.counts_running else []
@@ -98,6 +104,8 @@ def write_results(result: ExperimentResult, out: str | Path, *, plots: bool = Tr
         for pair in result.paired():
             row = {"trial": pair[0]["trial"], "seed": pair[0]["seed"], "optimum": pair[0].get("optimum"),
                    "planning_decisions": pair[1]["decisions"]}
+            if result.counts_running:
+                row["concurrent_optimum"] = pair[0].get("concurrent_optimum")
             for name, trial in zip(CONDITIONS, pair):
                 row.update({f"{name}_selections": trial["selections"], f"{name}_ticks": trial["ticks"],
                             f"{name}_achieved": trial["achieved"], f"{name}_stop": trial["stop"]})

@@ -1,7 +1,8 @@
 """`bnc experiment` under rule ebn counts the behaviors that ran beside the selections
 (``running``, ``running_behaviors``; spec/khepera.md section 5): in the paper's comparison
 of a network with itself planning, and in `--versus`, where a single-winner program's
-behaviors run equal its selections.  Single-winner experiments carry no such key."""
+behaviors run equal its selections; and beside the symbolic world's optimum its
+concurrent optimum.  Single-winner experiments carry none of these keys."""
 
 from __future__ import annotations
 
@@ -34,15 +35,22 @@ def test_ebn_trials_count_every_behavior_of_each_running_set(tmp_path, capsys) -
     for condition in document["statistics"]["conditions"].values():
         assert condition["median"] == 2 and condition["running"]["median"] == 3
     assert "behaviors run (rule ebn" in table and "network alone median 3.0" in table
+    # the world's optimum, one behavior a step, and the fewest ticks of concurrent sets
+    assert [(t["optimum"], t["concurrent_optimum"]) for t in document["trials"]] == [(3, 2), (None, None)] * 2
+    assert document["statistics"]["concurrent_optimum"] == {"n": 2, "mean": 2.0, "median": 2}
+    assert "concurrent optimum (fewest ticks running sets of behaviors, rule ebn): mean 2.00 over 2 trials" in table
     rows = list(csv.DictReader((tmp_path / "out" / "results.csv").open()))
     assert [(r["network_running"], r["planning_running"]) for r in rows] == [("3", "3"), ("3", "3")]
+    assert [r["concurrent_optimum"] for r in rows] == ["2", "2"]
 
 
 def test_single_winner_trials_have_no_running_counts(tmp_path, capsys) -> None:
     table = experiment(capsys, tmp_path / "out", str(ROOT / "examples" / "two_handed_robot.bn"),
                        "--world", "symbolic")
     document = json.loads((tmp_path / "out" / "results.json").read_text())
-    assert all("running" not in t and "running_behaviors" not in t for t in document["trials"])
+    assert all("running" not in t and "running_behaviors" not in t and "concurrent_optimum" not in t
+               for t in document["trials"])
+    assert "concurrent_optimum" not in document["statistics"]
     assert all("running" not in c for c in document["statistics"]["conditions"].values())
     assert "behaviors run" not in table and "running" not in (tmp_path / "out" / "results.csv").read_text()
 

@@ -5,9 +5,11 @@ an expression), starting from the program's `init` block.  Selecting a behavior 
 its effects through the interpreter (`Interpreter.apply_effects`: add increments, delete
 decrements, true while positive), so the world and the network agree on the meaning of
 a proposition by construction.  Under rule ebn every behavior of the tick's running set
-acts (`Interpreter.apply_running`: all their deletes, then all their adds).  The same counts are the states of the symbolic forward
-model and of the breadth-first baseline `shortest_plan`, which gives the optimum the
-planner is measured against.
+acts (`Interpreter.apply_running`: all their deletes, then all their adds).  The same
+counts are the states of the symbolic forward model and of the breadth-first baselines:
+`shortest_plan`, the optimum the planner is measured against (one behavior a step), and
+under rule ebn `shortest_concurrent_plan`, the fewest ticks when a tick may run any set of
+executable behaviors whose resources fit together.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from __future__ import annotations
 from collections import deque
 
 import numpy as np
-from typing import Any, Hashable, Mapping
+from typing import Any, Callable, Hashable, Mapping
 
 from bndsl import ir
 from bndsl.runtime.forward_model import Controller, ForwardModel, Observation, Outputs
@@ -141,10 +143,92 @@ class SymbolicWorld(World):
 
     def optimum(self) -> dict[str, Any]:
         """The shortest behavior sequence from `init` that achieves every goal (by
-        breadth-first search; None for both keys when there is none)."""
+        breadth-first search; None for both keys when there is none), and under rule ebn
+        the concurrent optimum beside it (`concurrent_optimum`)."""
         best = shortest_plan(self.interpreter, tuple(self.network.init))
-        return {"optimum": None if best is None else len(best),
-                "optimal_sequence": None if best is None else [self.network.behaviors[b].name for b in best]}
+        names = [b.name for b in self.network.behaviors]
+        found = {"optimum": None if best is None else len(best),
+                 "optimal_sequence": None if best is None else [names[b] for b in best]}
+        if self.interpreter.ebn is not None:
+            found |= concurrent_optimum(self.interpreter, tuple(self.network.init))
+        return found
+
+
+CONCURRENT_STATES = 50_000
+"""Most distinct states the concurrent search stores (as `shortest_plan`)."""
+CONCURRENT_STEPS = 1_000_000
+"""Most steps of work the concurrent search takes: a step is one behavior looked at while
+enumerating a state's running sets, or one behavior's effects applied.  A state with E
+executable behaviors on free resources has up to 2^E − 1 sets, so states alone bound
+nothing; at a few µs a step the bound is a few seconds."""
+
+
+class SearchBoundExceeded(Exception):
+    """The concurrent search stopped at its bound before it could say whether, or in how
+    many ticks, the goals can be reached; the message says which bound."""
+
+
+def concurrent_optimum(interpreter: Interpreter, counts: Counts) -> dict[str, Any]:
+    """``concurrent_optimum`` (ticks) and ``concurrent_optimal_sequence`` (each tick's set
+    of names, in declaration order), None when no sequence of sets exists; both None and
+    ``concurrent_optimum_unknown`` the reason when the search reached its bound."""
+    names = interpreter.behavior_names
+    try:
+        best = shortest_concurrent_plan(interpreter, counts)
+    except SearchBoundExceeded as exc:
+        return {"concurrent_optimum": None, "concurrent_optimal_sequence": None,
+                "concurrent_optimum_unknown": str(exc)}
+    return {"concurrent_optimum": None if best is None else len(best),
+            "concurrent_optimal_sequence": None if best is None else [[names[b] for b in step] for step in best]}
+
+
+def running_sets(executable: list[int], uses: list[tuple[tuple[int, int], ...]], units: list[int],
+                 concurrent: bool = True, spend: Callable[[int], None] = lambda steps: None):
+    """Every non-empty set of the ``executable`` behaviors (ascending) whose resource units
+    fit together (``uses[k]``: behavior k's (resource, units); ``units``: each resource's),
+    as ascending tuples; without ``concurrent`` the single behaviors.  Larger sets of
+    earlier behaviors come first: a depth-first walk that takes each behavior that fits
+    before leaving it out, kept iterative (a network may have thousands of behaviors) and
+    charging ``spend`` one step per behavior it looks at."""
+    if not concurrent:
+        for k in executable:
+            spend(1)
+            yield (k,)
+        return
+    free = list(units)
+    chosen: list[int] = []
+    taken: list[bool] = []              # taken[i]: executable[i] is in the set
+    while True:
+        while len(taken) < len(executable):
+            spend(1)
+            k = executable[len(taken)]
+            fits = all(free[r] >= n for r, n in uses[k])
+            if fits:
+                for r, n in uses[k]:
+                    free[r] -= n
+                chosen.append(k)
+            taken.append(fits)
+        if chosen:
+            yield tuple(chosen)
+        while taken and not taken[-1]:  # back to the last behavior taken, and leave it out
+            taken.pop()
+        if not taken:
+            return
+        taken[-1] = False
+        for r, n in uses[chosen.pop()]:
+            free[r] += n
+
+
+def steps_to(parents: dict, state: Counts) -> tuple:
+    """The steps from a breadth-first search's start to ``state``, read back through
+    ``parents`` (state -> (previous state, step), None at the start)."""
+    steps = []
+    step = parents[state]
+    while step is not None:
+        state, taken = step
+        steps.append(taken)
+        step = parents[state]
+    return tuple(reversed(steps))
 
 
 def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 50_000) -> tuple[int, ...] | None:
@@ -167,13 +251,7 @@ def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 50
         state = queue.popleft()
         truths, goals = interpreter.evaluate((), np.array(state, dtype=np.int64))
         if not goals.any():
-            sequence: list[int] = []
-            step = parents[state]
-            while step is not None:
-                state, behavior = step
-                sequence.append(behavior)
-                step = parents[state]
-            return tuple(reversed(sequence))
+            return steps_to(parents, state)
         for behavior in np.flatnonzero(interpreter.executable(truths)).tolist():
             successor = tuple(interpreter.apply_effects(state, behavior).tolist())
             if successor not in parents:
@@ -181,4 +259,69 @@ def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 50
                     return None
                 parents[successor] = (state, behavior)
                 queue.append(successor)
+    return None
+
+
+def shortest_concurrent_plan(interpreter: Interpreter, counts: Counts, max_states: int | None = None,
+                             max_steps: int | None = None) -> tuple[tuple[int, ...], ...] | None:
+    """The fewest ticks from ``counts`` to every goal when a tick may run any set of the
+    behaviors executable there whose resources fit together (`running_sets`), the set
+    acting as a tick's running set does (`Interpreter.apply_running`: every delete, then
+    every add): exact breadth-first search over states, a state's sets in `running_sets`
+    order, so the first shortest sequence found is returned.  A goal is tested when its
+    state is first reached, which ends the search one level early.
+
+    None when the goals cannot be reached (the reachable states are exhausted), and, as
+    `shortest_plan`, for a network without goals or with inputs; the empty sequence when
+    the goals already hold.  Raises `SearchBoundExceeded` once ``max_states`` distinct
+    states are stored or ``max_steps`` steps taken without an answer (None: the module's
+    `CONCURRENT_STATES` and `CONCURRENT_STEPS`).
+    """
+    max_states = CONCURRENT_STATES if max_states is None else max_states
+    max_steps = CONCURRENT_STEPS if max_steps is None else max_steps
+    network = interpreter.network
+    if not network.goals or network.inputs:
+        return None
+    uses = [b.uses for b in network.behaviors]
+    units = [r.units for r in network.resources]
+    concurrent = network.params.concurrent
+
+    def evaluate(state: Counts) -> tuple[bool, list[int]]:
+        truths, goals = interpreter.evaluate((), np.array(state, dtype=np.int64))
+        return not goals.any(), np.flatnonzero(interpreter.executable(truths)).tolist()
+
+    def stop(bound: str) -> SearchBoundExceeded:
+        return SearchBoundExceeded(
+            f"not computed: the breadth-first search over running sets reached its bound of {bound} "
+            f"({len(parents):,} states, {applied:,} sets applied, {len(steps_to(parents, state)):,} ticks deep) "
+            f"without reaching the goals")
+
+    def spend(steps: int) -> None:
+        nonlocal work
+        work += steps
+        if work > max_steps:
+            raise stop(f"{max_steps:,} steps")
+
+    start = state = tuple(counts)
+    achieved, executable = evaluate(start)
+    if achieved:
+        return ()
+    parents: dict[Counts, tuple[Counts, tuple[int, ...]] | None] = {start: None}
+    queue: deque[tuple[Counts, list[int]]] = deque([(start, executable)])
+    work = applied = 0
+    while queue:
+        state, executable = queue.popleft()
+        for running in running_sets(executable, uses, units, concurrent, spend):
+            spend(len(running))
+            applied += 1
+            successor = tuple(interpreter.apply_running(state, running).tolist())
+            if successor in parents:
+                continue
+            if len(parents) >= max_states:
+                raise stop(f"{max_states:,} states")
+            parents[successor] = (state, running)
+            achieved, following = evaluate(successor)
+            if achieved:
+                return steps_to(parents, successor)
+            queue.append((successor, following))
     return None

@@ -4,7 +4,8 @@ The contract: with ``--json`` the last stdout line is a JSON object with ``ticks
 ``selections``, ``sequence``, ``goals``, ``achieved``, ``stop`` and the world's measures
 (``reward`` and ``env_steps`` for Gymnasium worlds), then ``world``, ``plan`` (planning on or
 off), ``optimum`` (the world's shortest solution from the start: behaviors for symbolic
-worlds, environment steps for MiniGrid; null when the world cannot compute one),
+worlds, environment steps for MiniGrid; null when the world cannot compute one; a
+symbolic world under rule ebn adds ``concurrent_optimum``, in ticks of concurrent sets),
 ``planning`` (trees built and their nodes; with ``--plan`` only), ``stuck`` (with
 ``stop: "stuck"`` for a run that went round in circles: where and which behaviors,
 `runtime.livelock`) and ``world_summary`` (whatever the world reports).  The summary depends
@@ -234,6 +235,10 @@ def describe(network: ir.Network, record, summary: dict, verbose: bool = False) 
     line = f"{network.name}: {verdict} ({record.stop}) after {record.ticks} ticks, {record.selections} selections"
     if summary.get("optimum") is not None:
         line += f"; shortest possible: {summary['optimum']}"
+    if summary.get("concurrent_optimum") is not None:
+        line += f"; fewest ticks with concurrent sets: {summary['concurrent_optimum']}"
+    elif "concurrent_optimum_unknown" in summary:
+        line += f"; fewest ticks with concurrent sets {summary['concurrent_optimum_unknown']}"
     if "planning" in summary:
         p = summary["planning"]
         line += f"; {p['decisions']} plans, {p['nodes_per_decision']} nodes per plan"
