@@ -179,6 +179,8 @@ class _Checker:
         self._rule_settings(params)
         plan_blocks = get(ast.PlanBlock)
         plan = self._settings(plan_blocks, PLAN, "plan") if plan_blocks else None
+        self.resource_units: list[int | None] = []          # None: reported invalid
+        self.uses_reported: set[str] = set()                 # behaviors with a reported `uses` entry
         resources = [self._resource(d) for d in self.resource_decls]
         outputs = [self._output(d, i) for i, d in enumerate(self.output_decls)]
         self.sensor_deps: dict[int, set[int]] = {}
@@ -294,6 +296,7 @@ class _Checker:
             self.sink.error("BN0405", extra.span, f"a file has at most one `{block_name}` block",
                             secondary=blocks[0].span, secondary_message="first block here")
         seen: dict[str, ast.Setting] = {}
+        accepted: set[str] = set()
         for block in blocks[:1]:
             for setting in block.settings:
                 name = setting.name.id
@@ -310,8 +313,9 @@ class _Checker:
                 value = self._setting_value(setting, spec)
                 if value is not None:
                     values[name] = value
+                    accepted.add(name)
         if block_name == "params":
-            self.params_seen = seen
+            self.params_seen, self.params_accepted = seen, accepted
         if block_name == "plan" and values.get("score") == "default":
             values["score"] = None
         if block_name == "plan" and plan_nodes(values["breadth"], values["depth"]) > MAX_PLAN_NODES:
@@ -357,6 +361,7 @@ class _Checker:
         shared settings left unset take Dorer's defaults, and γ, δ stay at most 1."""
         ebn = rules.RULES["ebn"]
         seen = getattr(self, "params_seen", {})
+        self.params_accepted = getattr(self, "params_accepted", set())
         for name, setting in seen.items():
             if self.ebn and name in ebn.unused_settings:
                 self.sink.error("BN0601", setting.name.span, f"`{name}` has no meaning under `rule = ebn`",
@@ -370,7 +375,7 @@ class _Checker:
             if name not in seen:
                 params[name] = value
         for name in ("gamma", "delta"):
-            if name in seen and params[name] > EBN_GAIN_LIMIT:
+            if name in self.params_accepted and params[name] > EBN_GAIN_LIMIT:
                 self.sink.error("BN0402", seen[name].value.span,
                                 f"under `rule = ebn`, `{name}` must be at most {number_text(EBN_GAIN_LIMIT)}, "
                                 f"not {number_text(params[name])}",
@@ -421,7 +426,9 @@ class _Checker:
 
     def _resource(self, decl: ast.ResourceDecl) -> ir.Resource:
         self._ebn_only(decl.name, f"resource `{decl.name.id}`")
-        return ir.Resource(decl.name.id, self._units(decl.units, f"resource `{decl.name.id}`") or 1)
+        units = self._units(decl.units, f"resource `{decl.name.id}`")
+        self.resource_units.append(units)
+        return ir.Resource(decl.name.id, units or 1)
 
     def _resource_index(self, name: ast.Name, what: str) -> int | None:
         """The resource ``name`` names (BN0605 when there is none at all, BN0604 when it
@@ -668,22 +675,20 @@ class _Checker:
             seen[use.name.id] = use
             index = self._resource_index(use.name, f"`uses` of `{behavior}`")
             units = 1 if use.units is None else self._units(use.units, f"the units `{behavior}` uses of `{use.name.id}`")
-            if index is None or units is None:
+            available = None if index is None else self.resource_units[index]
+            if units is None or available is None:
+                self.uses_reported.add(behavior)
                 continue
-            available = self._resource_units(index)
-            if available is not None and units > available:
+            if units > available:
                 self.sink.error("BN0608", use.span,
-                                f"`{behavior}` uses {units} units of `{use.name.id}`, which has {available}",
+                                f"`{behavior}` uses {units} unit{'s' if units != 1 else ''} of `{use.name.id}`, "
+                                f"which has {available}",
                                 secondary=self.resource_decls[index].name.span, secondary_message="declared here",
                                 hint="such a behavior could never run")
+                self.uses_reported.add(behavior)
                 continue
             claimed[index] = units
         return tuple(sorted(claimed.items()))
-
-    def _resource_units(self, index: int) -> int | None:
-        value = self.exprs.check(self.resource_decls[index].units, CONSTANT_KINDS)
-        return int(value.value) if isinstance(value, ir.Const) and value.type == ir.REAL_T \
-            and value.value == int(value.value) else None
 
     def _output_writers(self, outputs: list[ir.Output], behaviors: list[ir.Behavior],
                         resources: list[ir.Resource]) -> None:
@@ -695,6 +700,12 @@ class _Checker:
             return
         for index, output in enumerate(outputs):
             writers = [k for k, b in enumerate(behaviors) if any(a.output == index for a in b.actions)]
+            # what the writers hold is unknown where an error was reported on it already
+            if self.output_decls[index].resource is not None and output.resource is None:
+                continue
+            if output.resource is not None and self.resource_units[output.resource] is None:
+                continue
+            writers = [k for k in writers if self.behavior_decls[k].name.id not in self.uses_reported]
             if output.resource is None:
                 if len(writers) > 1:
                     first, second = (self.behavior_decls[k] for k in writers[:2])

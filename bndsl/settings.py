@@ -40,10 +40,15 @@ thousand million ticks still fit a 32-bit C `int`."""
 
 
 def number_text(value: float) -> str:
-    """A number as messages show it: ``20``, ``0.9``, ``1e6``, ``1e-300``."""
+    """A number as messages show it: ``20``, ``0.9``, ``1e6``, ``1e-300``, and exactly
+    (``2147483648``, not ``2.14748e9``) where six digits would not give it back."""
+    if not math.isfinite(value):
+        return str(value)
     if value == int(value) and abs(value) < 1e5:
         return str(int(value))
-    return re.sub(r"e([+-])0*(\d)", lambda m: f"e{'-' if m[1] == '-' else ''}{m[2]}", f"{value:g}")
+    forms = [repr(float(value)).removesuffix(".0")] + ([f"{value:g}"] if float(f"{value:g}") == value else [])
+    forms = [re.sub(r"e([+-])0*(\d)", lambda m: f"e{'-' if m[1] == '-' else ''}{m[2]}", f) for f in forms]
+    return min(forms, key=len)
 
 
 @dataclass(frozen=True)

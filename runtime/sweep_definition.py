@@ -14,9 +14,10 @@ import math
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-from bndsl import ir
+from bndsl import ir, rules
 from bndsl.runtime.execution import Task, task_seed
-from bndsl.runtime.sweep_values import Parameter, SweepError
+from bndsl.runtime.sweep_values import Parameter, SweepError, format_value
+from bndsl.settings import EBN_GAIN_LIMIT
 
 MAX_TASKS = 10_000_000
 METRICS = ("selections", "ticks", "achieved")
@@ -39,6 +40,35 @@ def apply_setting(network: ir.Network, parameters: Iterable[Parameter], values: 
         replaced["plan"] = dataclasses.replace(network.plan or ir.Plan(), **changes["plan"])
     return dataclasses.replace(network, **replaced) if replaced else network
 
+
+def check_rule_settings(network: ir.Network, parameters: Iterable[Parameter]) -> None:
+    """SweepError for a setting the checker refuses under the network's rule (BN0601, and
+    ebn's bound on γ and δ), or a swept rule of the other kind (`rules.check_override`):
+    a swept setting is judged as it would be in the program's `params` block."""
+    written = network.params.rule
+    for parameter in parameters:
+        if parameter.name != "rule":
+            continue
+        for value in parameter.values:
+            try:
+                rules.check_override(written, value)
+            except ValueError as exc:
+                raise SweepError(f"--param rule={value}: {exc}") from None
+    ebn = rules.RULES["ebn"]
+    for parameter in parameters:
+        if parameter.section != "params":
+            continue
+        if rules.is_ebn(written) and parameter.name in ebn.unused_settings:
+            raise SweepError(f"--param {parameter.name}: `{parameter.name}` has no meaning under `rule = ebn` "
+                             f"(ebn's settings are {', '.join(ebn.own_settings)})")
+        if not rules.is_ebn(written) and parameter.name in ebn.own_settings:
+            raise SweepError(f"--param {parameter.name}: `{parameter.name}` is a setting of `rule = ebn` only, "
+                             f"and `{network.name}` is written for `rule = {written}`")
+        if rules.is_ebn(written) and parameter.name in ("gamma", "delta"):
+            for value in parameter.values:
+                if float(value) > EBN_GAIN_LIMIT:
+                    raise SweepError(f"--param {parameter.name}={format_value(value)}: out of range, under "
+                                     f"`rule = ebn` {parameter.name} must be at most {format_value(EBN_GAIN_LIMIT)}")
 
 
 @dataclass(frozen=True)
@@ -69,6 +99,7 @@ class SweepDefinition:
             raise SweepError(f"--seed must be 0 or more, got {self.seed}")
         if self.metric not in METRICS:
             raise SweepError(f"--metric must be one of {', '.join(METRICS)}")
+        check_rule_settings(self.network, self.parameters)
         plan_settings = [p.name for p in self.parameters if p.section == "plan"]
         if plan_settings and not self.planning:
             raise SweepError(f"--param {plan_settings[0]} is a plan setting, but planning is off (add --plan)")
