@@ -9,11 +9,15 @@ from what its tick records name (the behaviors, in the order of their activation
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from bndsl.runtime.trace import HEADER, TRACE_FORMAT, record_kind
+
+MAX_LINE_CHARS = 64 << 20
+"""One trace line holds at most 64 MiB (a best-first search tree's record is the longest)."""
 
 
 class TraceError(ValueError):
@@ -48,33 +52,112 @@ def synthesized_header(records: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def read_trace(path: str | Path) -> LoadedTrace:
-    """The records of the trace at ``path``; `TraceError` for unreadable files and lines."""
+    """The records of the trace at ``path``; `TraceError` for unreadable files and lines,
+    and for records without the fields the viewer reads (`check_record`)."""
     path = Path(path)
     records: list[dict[str, Any]] = []
     try:
-        with open(path, encoding="utf-8") as stream:
-            for number, line in enumerate(stream, start=1):
+        with open(path, encoding="utf-8-sig") as stream:
+            number = 0
+            while line := stream.readline(MAX_LINE_CHARS + 1):
+                number += 1
+                if len(line) > MAX_LINE_CHARS:
+                    raise TraceError(f"{path}:{number}: the line is longer than {MAX_LINE_CHARS} characters")
                 if not line.strip():
                     continue
-                try:
-                    record = json.loads(line)
-                except json.JSONDecodeError as exc:
-                    raise TraceError(f"{path}:{number}: malformed JSON: {exc.msg} (column {exc.colno})") from None
-                if not isinstance(record, dict):
-                    raise TraceError(f"{path}:{number}: expected a JSON object (a trace record)")
+                record = _parse(line, f"{path}:{number}")
                 kind = record_kind(record)
                 if kind == HEADER and number != 1 and records:
                     raise TraceError(f"{path}:{number}: a header record after the first line")
-                if kind == "tick" and not isinstance(record.get("activation"), dict):
-                    raise TraceError(f"{path}:{number}: not a trace record (no `activation` object)")
                 if kind not in (HEADER, "tree", "tick"):
                     raise TraceError(f"{path}:{number}: unknown record kind `{kind}`")
+                problem = check_record(record)
+                if problem:
+                    raise TraceError(f"{path}:{number}: not a trace record as bndsl writes it: {problem}")
                 records.append(record)
     except OSError as exc:
         raise TraceError(f"cannot read `{path}`: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
         raise TraceError(f"{path}: not valid UTF-8") from None
     return LoadedTrace(path.name, records)
+
+
+def _refuse_constant(name: str):
+    raise ValueError(f"`{name}` is not JSON (a trace writes non-finite numbers as strings, \"{name}\")")
+
+
+def _parse(line: str, where: str) -> dict[str, Any]:
+    try:
+        record = json.loads(line, parse_constant=_refuse_constant)
+    except json.JSONDecodeError as exc:
+        raise TraceError(f"{where}: malformed JSON: {exc.msg} (column {exc.colno})") from None
+    except RecursionError:
+        raise TraceError(f"{where}: values nest too deep") from None
+    except ValueError as exc:               # a NaN token, or int() refusing thousands of digits
+        text = str(exc) if str(exc).startswith("`") else f"a number has more than {sys.get_int_max_str_digits()} digits"
+        raise TraceError(f"{where}: {text}") from None
+    if not isinstance(record, dict):
+        raise TraceError(f"{where}: expected a JSON object (a trace record)")
+    return record
+
+
+def _number(value: Any) -> bool:
+    """A number as a trace writes it: a JSON number, or a non-finite one as a string."""
+    return type(value) in (int, float) or value in ("NaN", "Infinity", "-Infinity")
+
+
+def _names(value: Any) -> bool:
+    return isinstance(value, list) and all(isinstance(v, str) for v in value)
+
+
+_TICK_FIELDS = (("tick", lambda v: type(v) is int, "an integer"),
+                ("activation", lambda v: isinstance(v, dict) and all(map(_number, v.values())),
+                 "an object of numbers"),
+                ("selected", lambda v: v is None or isinstance(v, str), "a behavior name or null"),
+                ("theta", _number, "a number"),
+                ("rounds", lambda v: type(v) is int, "an integer"))
+_OPTIONAL_TICK_FIELDS = (("executable", _names, "a list of names"), ("running", _names, "a list of names"),
+                         ("true", _names, "a list of names"),
+                         ("thresholds", lambda v: isinstance(v, dict) and all(map(_number, v.values())),
+                          "an object of numbers"),
+                         ("outputs", lambda v: isinstance(v, dict), "an object"),
+                         ("world", lambda v: isinstance(v, dict), "an object"))
+
+
+def check_record(record: dict[str, Any]) -> str | None:
+    """What is wrong with ``record`` for the viewer (None: nothing): the tick fields it
+    reads, and the header's network as `bnc graph --format json` prints it and its scene."""
+    kind = record_kind(record)
+    if kind == "tick":
+        for name, valid, what in _TICK_FIELDS:
+            if name not in record:
+                return f"no `{name}`"
+            if not valid(record[name]):
+                return f"`{name}` is not {what}"
+        for name, valid, what in _OPTIONAL_TICK_FIELDS:
+            if name in record and not valid(record[name]):
+                return f"`{name}` is not {what}"
+    elif kind == HEADER:
+        network = record.get("network")
+        if not isinstance(network, dict):
+            return "the header's `network` is not an object"
+        for part in ("sensors", "goals", "behaviors", "links"):
+            items = network.get(part, [])
+            if not isinstance(items, list) or not all(isinstance(i, dict) for i in items):
+                return f"the network's `{part}` is not a list of objects"
+        for part in ("sensors", "goals", "behaviors"):
+            if not all(isinstance(i.get("name"), str) for i in network.get(part, [])):
+                return f"one of the network's `{part}` has no name"
+        for behavior in network.get("behaviors", []):
+            if not all(_names(behavior.get(lists, [])) for lists in ("pre", "add", "del")):
+                return f"behavior `{behavior['name']}` has a `pre`, `add` or `del` that is not a list of names"
+        if not all(isinstance(link.get(end), str) for link in network.get("links", []) for end in ("type", "from", "to")):
+            return "a link of the network has no `type`, `from` or `to` name"
+        if not isinstance(record.get("scene"), (dict, type(None))):
+            return "the header's `scene` is not an object or null"
+    elif not isinstance(record.get("decision"), int) or not isinstance(record.get("tick"), int):
+        return "a tree record without an integer `decision` and `tick`"
+    return None
 
 
 def find_traces(directory: str | Path) -> list[Path]:

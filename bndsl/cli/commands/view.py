@@ -9,6 +9,7 @@ with matplotlib (no browser): a picture for a report or a pull request.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
@@ -36,7 +37,8 @@ def run(args: argparse.Namespace) -> int:
         return _frame(args, traces)
     from bndsl.runtime.viewer.page import trace_page
 
-    page = trace_page(traces)
+    with _drawable(traces):
+        page = trace_page(traces)
     if args.output:
         try:
             Path(args.output).write_text(page, encoding="utf-8")
@@ -56,6 +58,19 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def _drawable(traces):
+    """A trace whose records have the fields `check_record` asks for can still name
+    things that are not there (a link to an unknown behavior, a scene without its
+    arena): one line naming the trace, not a traceback."""
+    try:
+        yield
+    except (KeyError, IndexError, TypeError, ValueError, AttributeError) as exc:
+        detail = f"no `{exc.args[0]}`" if isinstance(exc, KeyError) and exc.args else str(exc)
+        names = ", ".join(t.name for t in traces)
+        raise InputError(f"{names}: the trace's records do not fit together as bndsl writes them ({detail})") from None
+
+
 def _frame(args: argparse.Namespace, traces) -> int:
     if not args.output:
         raise UsageError("--frame N needs -o FILE.png or FILE.svg")
@@ -71,7 +86,8 @@ def _frame(args: argparse.Namespace, traces) -> int:
     from bndsl.runtime.viewer.frame import render_frame
 
     try:
-        render_frame(trace, numbers.index(args.frame), args.output, fmt)
+        with _drawable([trace]):
+            render_frame(trace, numbers.index(args.frame), args.output, fmt)
     except OSError as exc:
         raise InputError(f"cannot write `{args.output}`: {exc.strerror or exc}") from None
     if len(traces) > 1:
