@@ -17,7 +17,7 @@ from typing import Any, Iterable
 from bndsl import ir, rules
 from bndsl.runtime.execution import Task, task_seed
 from bndsl.runtime.sweep_values import Parameter, SweepError, format_value
-from bndsl.settings import EBN_GAIN_LIMIT
+from bndsl.settings import EBN_GAIN_LIMIT, MAX_PLAN_NODES, plan_nodes
 
 MAX_TASKS = 10_000_000
 METRICS = ("selections", "ticks", "achieved")
@@ -71,6 +71,20 @@ def check_rule_settings(network: ir.Network, parameters: Iterable[Parameter]) ->
                                      f"`rule = ebn` {parameter.name} must be at most {format_value(EBN_GAIN_LIMIT)}")
 
 
+def check_tree_size(network: ir.Network, parameters: Iterable[Parameter]) -> None:
+    """SweepError when a swept breadth and depth make a tree beyond `MAX_PLAN_NODES`, the
+    checker's bound on a plan block (the largest of each is the largest tree)."""
+    plan = network.plan or ir.Plan()
+    largest = {"breadth": plan.breadth, "depth": plan.depth}
+    for parameter in parameters:
+        if parameter.section == "plan" and parameter.name in largest:
+            largest[parameter.name] = max(parameter.values)
+    nodes = plan_nodes(largest["breadth"], largest["depth"])
+    if nodes > MAX_PLAN_NODES:
+        raise SweepError(f"--param breadth={largest['breadth']} with depth={largest['depth']}: a search tree of "
+                         f"{nodes:,} nodes; at most {MAX_PLAN_NODES:,}")
+
+
 @dataclass(frozen=True)
 class SweepDefinition:
     """Everything a task needs besides its own (setting, trial, seed); sent to workers."""
@@ -100,6 +114,7 @@ class SweepDefinition:
         if self.metric not in METRICS:
             raise SweepError(f"--metric must be one of {', '.join(METRICS)}")
         check_rule_settings(self.network, self.parameters)
+        check_tree_size(self.network, self.parameters)
         plan_settings = [p.name for p in self.parameters if p.section == "plan"]
         if plan_settings and not self.planning:
             raise SweepError(f"--param {plan_settings[0]} is a plan setting, but planning is off (add --plan)")

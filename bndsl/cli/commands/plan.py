@@ -129,6 +129,8 @@ def parse_state(network: ir.Network, text: str) -> tuple[int, ...]:
     counts = [0] * len(network.sensors)
     text = text.strip()
     entries: list[tuple[str, Any]]
+    if text.startswith(("[", '"')):
+        raise UsageError("--state expects a JSON object of counts or `name*count, ...`")
     if text.startswith("{"):
         try:
             data = parse_line(text)
@@ -152,6 +154,8 @@ def parse_state(network: ir.Network, text: str) -> tuple[int, ...]:
         else:
             try:
                 count = int(value)
+                if isinstance(value, float) and count != value:
+                    raise ValueError(value)
             except (TypeError, ValueError, OverflowError):
                 raise UsageError(f"--state: count of `{name}` must be a non-negative integer, got `{value}`") from None
         if not 0 <= count <= MAX_COUNT:

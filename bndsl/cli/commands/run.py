@@ -29,7 +29,7 @@ from bndsl.cli.commands._arguments import (add_backend_option, add_layout_option
                                            output_file, positive, setting)
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
 from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options, world_failed
-from bndsl.settings import PLAN
+from bndsl.settings import MAX_PLAN_NODES, PLAN, plan_nodes
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -108,7 +108,12 @@ def plan_settings(network: ir.Network, args: argparse.Namespace) -> ir.Plan:
         changes["execute"] = args.execute
     if args.no_transpositions:
         changes["transpositions"] = False
-    return dataclasses.replace(plan, **changes)
+    plan = dataclasses.replace(plan, **changes)
+    if plan_nodes(plan.breadth, plan.depth) > MAX_PLAN_NODES:
+        raise UsageError(f"a search tree of breadth {plan.breadth} and depth {plan.depth} has "
+                         f"{plan_nodes(plan.breadth, plan.depth):,} nodes; at most {MAX_PLAN_NODES:,} "
+                         "(lower --depth or --breadth)")
+    return plan
 
 
 def world_options(args: argparse.Namespace) -> dict[str, str]:
