@@ -158,9 +158,10 @@ CONCURRENT_STATES = 50_000
 """Most distinct states the concurrent search stores (as `shortest_plan`)."""
 CONCURRENT_STEPS = 1_000_000
 """Most steps of work the concurrent search takes: a step is one behavior looked at while
-enumerating a state's running sets, or one behavior's effects applied.  A state with E
-executable behaviors on free resources has up to 2^E − 1 sets, so states alone bound
-nothing; at a few µs a step the bound is a few seconds."""
+enumerating a state's running sets, one behavior's effects applied, or one behavior's
+executability in a state reached (a state costs as many steps as the network has
+behaviors).  A state with E executable behaviors on free resources has up to 2^E − 1
+sets, so states alone bound nothing; at a few µs a step the bound is a few seconds."""
 
 
 class SearchBoundExceeded(Exception):
@@ -287,6 +288,7 @@ def shortest_concurrent_plan(interpreter: Interpreter, counts: Counts, max_state
     concurrent = network.params.concurrent
 
     def evaluate(state: Counts) -> tuple[bool, list[int]]:
+        spend(len(uses))
         truths, goals = interpreter.evaluate((), np.array(state, dtype=np.int64))
         return not goals.any(), np.flatnonzero(interpreter.executable(truths)).tolist()
 
@@ -303,12 +305,12 @@ def shortest_concurrent_plan(interpreter: Interpreter, counts: Counts, max_state
             raise stop(f"{max_steps:,} steps")
 
     start = state = tuple(counts)
+    parents: dict[Counts, tuple[Counts, tuple[int, ...]] | None] = {start: None}
+    work = applied = 0
     achieved, executable = evaluate(start)
     if achieved:
         return ()
-    parents: dict[Counts, tuple[Counts, tuple[int, ...]] | None] = {start: None}
     queue: deque[tuple[Counts, list[int]]] = deque([(start, executable)])
-    work = applied = 0
     while queue:
         state, executable = queue.popleft()
         for running in running_sets(executable, uses, units, concurrent, spend):
