@@ -66,6 +66,11 @@ def active_links(links, factor: np.ndarray, ex: np.ndarray, keep_idle: bool | No
                        bool((entry_ex == 1.0).all()))
 
 
+def held_cells(active: ActiveLinks) -> int:
+    """How many numbers ``active`` holds (what a cache of them bounds)."""
+    return sum(array.size for array in (active.source, active.factor, active.ex))
+
+
 def slot_layout(links, order: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[tuple[int, int], ...]]:
     """The entries ``order`` (by receiver, in tie order) slot by slot (`ActiveLinks`): the
     entries' positions, the receivers and the slots."""
@@ -111,8 +116,7 @@ def absmax(links, own: np.ndarray, spread_from: np.ndarray, active: ActiveLinks)
         total = high + low
         even = np.flatnonzero(total == 0.0)
         even = even[high.ravel()[even] != 0.0]             # +x and −x: the first wins
-        chosen = high
-        np.copyto(chosen, low, where=total < 0.0)
+        chosen = np.where(total >= 0.0, high, low)
         for cell in even.tolist():
             r, g = divmod(cell, G)
             chosen.ravel()[cell] = _first_of_magnitude(active, spread_from, r, g, float(-low.ravel()[cell]))
@@ -182,12 +186,12 @@ def _first_of_magnitude(active: ActiveLinks, spread_from: np.ndarray, r: int, g:
 
 
 def goal_sums(per_goal: np.ndarray) -> np.ndarray:
-    """Each behavior's per-goal activations added left to right from 0.0, goal by goal:
-    an accumulation is sequential by definition (a reduction may pair terms), and it
-    differs from the sum started at 0.0 only as −0.0 against 0.0 (all terms −0.0), which
-    the final + 0.0 settles."""
-    if per_goal.shape[1] == 1:
-        return per_goal[:, 0] + 0.0
+    """Each behavior's per-goal activations added left to right from 0.0, goal by goal
+    (a column at a time: numpy's reductions may pair terms, and its accumulation along
+    short rows is slower than the loop)."""
     if not per_goal.shape[1]:
         return np.zeros(per_goal.shape[0])
-    return np.add.accumulate(per_goal, axis=1)[:, -1] + 0.0
+    total = per_goal[:, 0] + 0.0
+    for g in range(1, per_goal.shape[1]):
+        total += per_goal[:, g]
+    return total

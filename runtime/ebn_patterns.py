@@ -5,9 +5,10 @@ for the absmax (`runtime.ebn_absmax.ActiveLinks`), and the goal entries' expecta
 functions of the sensors' truths τ: a tick that repeats a pattern (a robot's sensors do, a
 benchmark's drawn patterns do) takes them from here instead of deriving them again, as
 rule mkc takes a pattern's links from `PythonBackend.links`.  The cache is bounded as
-that one is (at most 512 patterns and about 2,000,000 link entries in all, cleared when
-full); once most ticks bring a new pattern, a new one's layout is the one that pays for
-a single tick (`active_links`' choice).  A hit returns the arrays a miss
+that one is, in patterns and in what they hold (at most 512 patterns and 10,000,000
+numbers, ~80 MB, in all; cleared when full); once most ticks bring a new pattern, a new
+one's layout is the one that pays for a single tick (`active_links`' choice), replaced
+by the carrying entries' own when the pattern comes again.  A hit returns the arrays a miss
 computes, so traces do not depend on it (the arrays are shared: nobody writes them).
 """
 
@@ -17,11 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bndsl.runtime.ebn_absmax import ActiveLinks, active_links
+from bndsl.runtime.ebn_absmax import ActiveLinks, active_links, held_cells
 
 PATTERN_ENTRIES = 512
-PATTERN_LINKS = 2_000_000
-"""At most this many patterns, and about this many link entries in all."""
+PATTERN_CELLS = 10_000_000
+"""At most this many patterns, and this many numbers in all."""
 TRIAL = 64
 """After this many patterns, stop keeping them when most ticks bring a new one."""
 
@@ -30,7 +31,8 @@ TRIAL = 64
 class PatternTerms:
     """One truth pattern's terms: ``executability`` e(k) and ``executable`` (e > 0) per
     behavior; ``goal_ex`` per goal entry its expectation; ``factor`` and ``ex`` per link
-    entry (`EbnLinks.link_factors`); ``active`` the carrying entries' layout."""
+    entry (`EbnLinks.link_factors`); ``active`` the entries' layout, ``tailored`` when it
+    holds the carrying entries only (else the one that paid for a single tick)."""
 
     executability: np.ndarray
     executable: np.ndarray
@@ -38,6 +40,7 @@ class PatternTerms:
     factor: np.ndarray
     ex: np.ndarray
     active: ActiveLinks
+    tailored: bool
 
 
 class PatternCache:
@@ -45,8 +48,8 @@ class PatternCache:
 
     def __init__(self, links):
         self.links = links
-        self.capacity = max(8, min(PATTERN_ENTRIES, PATTERN_LINKS // max(1, links.n_links)))
         self._kept: dict[bytes, PatternTerms] = {}
+        self._cells = 0
         self.lookups = 0
         self.misses = 0
 
@@ -56,14 +59,26 @@ class PatternCache:
         key = truths.tobytes() if key is None else key
         self.lookups += 1
         found = self._kept.get(key)
-        if found is not None:
+        if found is not None and found.tailored:
             return found
-        self.misses += 1
-        found = self._derive(truths, self.misses <= TRIAL or 2 * self.misses < self.lookups)
-        if len(self._kept) >= self.capacity:
+        if found is None:
+            self.misses += 1
+            found = self._derive(truths, self.misses <= TRIAL or 2 * self.misses < self.lookups)
+        else:                  # seen before with a one-tick layout: it repeats after all
+            self._cells -= self._held(found)
+            found = self._derive(truths, True)
+            del self._kept[key]
+        cells = self._held(found)
+        if len(self._kept) >= PATTERN_ENTRIES or self._cells + cells > PATTERN_CELLS:
             self._kept.clear()
+            self._cells = 0
         self._kept[key] = found
+        self._cells += cells
         return found
+
+    @staticmethod
+    def _held(terms: PatternTerms) -> int:
+        return held_cells(terms.active) + 2 * len(terms.factor) + 2 * len(terms.executability)
 
     def _derive(self, truths: np.ndarray, repeating: bool) -> PatternTerms:
         """``repeating``: lay the carrying entries out (paid once, read every round of
@@ -73,4 +88,4 @@ class PatternCache:
         factor, ex = links.link_factors(truths)
         goal_ex = links.goal_expectations(truths)
         active = active_links(links, factor, ex, keep_idle=False if repeating else None)
-        return PatternTerms(executability, executability > 0.0, goal_ex, factor, ex, active)
+        return PatternTerms(executability, executability > 0.0, goal_ex, factor, ex, active, repeating)

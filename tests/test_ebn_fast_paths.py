@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from bndsl import check_source
-from bndsl.runtime import ebn_absmax
+from bndsl.runtime import ebn_absmax, ebn_patterns
 from bndsl.runtime.ebn import goal_activations_plain, grant_order
 from bndsl.runtime.ebn_absmax import active_links, goal_activations, goal_sums
 from bndsl.runtime.interpreter import Interpreter
@@ -66,7 +66,11 @@ def trace(interpreter: Interpreter, inputs: list[dict[str, float]], forget: bool
 
 
 @pytest.mark.parametrize("seed", [1, 2])
-def test_the_pattern_cache_gives_the_bits_of_deriving_every_tick(seed: int) -> None:
+@pytest.mark.parametrize("trial", [64, 0])
+def test_the_pattern_cache_gives_the_bits_of_deriving_every_tick(seed: int, trial: int, monkeypatch) -> None:
+    """``trial`` 0: every new pattern first gets the one-tick layout, the carrying
+    entries' own when it comes again."""
+    monkeypatch.setattr(ebn_patterns, "TRIAL", trial)
     net = drawn_network(seed)
     inputs = drawn_inputs(np.random.default_rng(seed), 8) * 4        # patterns repeat
     cached = Interpreter(net, engine="numpy")
