@@ -31,7 +31,7 @@ from bndsl import ebnlinks, ir, linkplan
 from bndsl.rules.ebn import EXECUTION_FLOOR, THRESHOLD_FLOOR
 from bndsl.runtime import ebn_kernels, expressions
 from bndsl.runtime.ebn_absmax import absmax, goal_sums, slot_layout
-from bndsl.runtime.ebn_patterns import PatternCache, PatternTerms
+from bndsl.runtime.ebn_patterns import PATTERN_ENTRIES, PatternCache, PatternTerms
 from bndsl.runtime.kernels import SMALL_NETWORK
 from bndsl.runtime.python_backend import PythonBackend
 from bndsl.runtime.tick import Spread, State, TickResult
@@ -238,6 +238,9 @@ class EbnEngine(PythonBackend):
         self._init_counts = np.array(list(network.init) or [0] * len(network.sensors), dtype=np.int64)
         self.links = EbnLinks(network)
         self._patterns = PatternCache(self.links)
+        self._held_lists: dict[bytes, list] = {}
+        """The sensor lists of the truth patterns the counts alone give (`_perceive`):
+        read, never written, by the goals' expressions."""
         self.resource_names = tuple(r.name for r in network.resources)
         self._units = np.array([r.units for r in network.resources], dtype=np.int64)
         self._uses = [tuple(b.uses) for b in network.behaviors]
@@ -286,28 +289,37 @@ class EbnEngine(PythonBackend):
         """Every sensor's value as expressions read it (bools; reals for truth sensors)."""
         return self._perceive(values, counts)[0]
 
-    def _perceive(self, values: tuple, counts: np.ndarray) -> tuple[list, np.ndarray]:
-        """`_current`'s list and the truths τ it gives (float64[S]); state propositions
+    def _perceive(self, values: tuple, counts: np.ndarray) -> tuple[list, np.ndarray, bytes | None]:
+        """`_current`'s list, the truths τ it gives (float64[S]) and a short key of the
+        truth pattern when there is one (`PatternCache.terms`); state propositions
         straight from the counts when every other sensor is computed."""
         if self._whole_list:              # every sensor computed, returned in index order
             current = self._sensor_fn(values, list(self._template))
-            return current, np.array(current, dtype=np.float64)
+            return current, np.array(current, dtype=np.float64), None
         if self._counted:                 # each sensor is a state proposition or computed
             held = counts > 0
-            current, truths = held.tolist(), held.astype(np.float64)
-            if self._sensor_order:
-                computed = self._sensor_fn(values, current)
-                for i, value in zip(self._sensor_order, computed):
-                    current[i] = value
-                truths[self._computed] = computed
-            return current, truths
+            truths = held.astype(np.float64)
+            if not self._sensor_order:    # the counts alone: one byte a sensor is the pattern
+                key = held.tobytes()
+                current = self._held_lists.get(key)
+                if current is None:
+                    if len(self._held_lists) >= PATTERN_ENTRIES:
+                        self._held_lists.clear()
+                    current = self._held_lists[key] = held.tolist()
+                return current, truths, key
+            current = held.tolist()
+            computed = self._sensor_fn(values, current)
+            for i, value in zip(self._sensor_order, computed):
+                current[i] = value
+            truths[self._computed] = computed
+            return current, truths, None
         current = list(self._template)
         for i, c in zip(self._state_sensors, counts[self._state_sensors].tolist()):
             current[i] = c > 0
         if self._sensor_order:
             for i, value in zip(self._sensor_order, self._sensor_fn(values, current)):
                 current[i] = value
-        return current, np.array(current, dtype=np.float64)
+        return current, np.array(current, dtype=np.float64), None
 
     def evaluate(self, values: tuple, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Sensor truths τ (float64[S] in [0, 1]) and the goals' activations (float64[G])."""
@@ -324,9 +336,9 @@ class EbnEngine(PythonBackend):
 
     def spread(self, state: EbnState, values: tuple, counts: np.ndarray) -> EbnSpread:
         """The tick's rounds from ``state`` on converted input ``values`` and ``counts``."""
-        current, truths = self._perceive(values, counts)
+        current, truths, key = self._perceive(values, counts)
         goals, strengths = self._goals_and_strengths(values, current)
-        return self._spread(state, truths, current, np.array(goals, dtype=np.float64), strengths, counts, values)
+        return self._spread(state, truths, current, np.array(goals, dtype=np.float64), strengths, counts, values, key)
 
     def spread_evaluated(self, state: EbnState, truths, goals, counts=None, values: tuple = (),
                          strengths: np.ndarray | None = None) -> EbnSpread:
