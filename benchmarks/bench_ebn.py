@@ -13,10 +13,10 @@ an ebn engine.
 
 Target (issue 13): ebn at least half of mkc's ticks/s on each pair.  A second table keeps
 the random network's lists and resources and varies its number of goals G (1, 3, 10 and
-the headline's 100): ebn carries one activation per behavior and goal, so its round costs
-about G times the link entries where mkc's costs the entries once; the table shows where
-the ratio falls, with each rule's rounds per tick.  Run: ``python benchmarks/bench_ebn.py``
-(``--quick`` for a short run).
+the headline's 100), interpreter and C: ebn carries one activation per behavior and goal,
+so its round costs about G times the link entries where mkc's costs the entries once; the
+table shows where the ratio falls, with each rule's rounds per tick.  Run:
+``python benchmarks/bench_ebn.py`` (``--quick`` for a short run).
 """
 
 from __future__ import annotations
@@ -116,25 +116,28 @@ def main(argv: list[str] | None = None) -> int:
     ]
     print(f"{'network':<28}{'backend':>8}{'mkc ticks/s':>14}{'ebn ticks/s':>14}{'ebn/mkc':>9}  target")
     directory = Path(tempfile.mkdtemp(prefix="bench-ebn-"))
-    headline = []
+    headline = {}
     for name, mkc, ebn, records, via_counts in pairs:
         for backend in ("py", "c"):
             if backend == "py":
                 rates = [interpreter_rate(n, records, budget, via_counts=via_counts) for n in (mkc, ebn)]
-                headline = rates
             else:
                 rates = [c_rate(n, records, budget, via_counts, directory) for n in (mkc, ebn)]
+            headline[backend] = rates     # the last pair's: the random network's
             print(f"{name:<28}{backend:>8}{_cells(rates)}  >= 0.5")
-    print(f"\nrandom-1000, 3 resources, py, by number of goals G (ebn's state is B x G per-goal activations)")
-    print(f"{'goals':>8}{'mkc ticks/s':>14}{'ebn ticks/s':>14}{'ebn/mkc':>9}{'mkc rounds':>12}{'ebn rounds':>12}")
+    print("\nrandom-1000, 3 resources, by number of goals G (ebn's state is B x G per-goal activations)")
+    print(f"{'':>8}{'py':>37}{'c':>37}")
+    print(f"{'goals':>8}" + f"{'mkc ticks/s':>14}{'ebn ticks/s':>14}{'ebn/mkc':>9}" * 2
+          + f"{'mkc rounds':>12}{'ebn rounds':>12}")
     for n_goals in GOAL_COUNTS + (len(ebn_random.goals),):
         mkc, ebn = with_goals(mkc_random, n_goals), with_goals(ebn_random, n_goals)
         if n_goals == len(ebn_random.goals):
-            rates = headline          # the headline row, measured above
+            rates = headline      # the headline rows, measured above
         else:
-            rates = [interpreter_rate(n, truths, budget, via_counts=True) for n in (mkc, ebn)]
+            rates = {"py": [interpreter_rate(n, truths, budget, via_counts=True) for n in (mkc, ebn)],
+                     "c": [c_rate(n, truths, budget, True, directory) for n in (mkc, ebn)]}
         rounds = [rounds_per_tick(n, truths) for n in (mkc, ebn)]
-        print(f"{n_goals:>8}{_cells(rates)}{rounds[0]:>12.2f}{rounds[1]:>12.2f}")
+        print(f"{n_goals:>8}{_cells(rates['py'])}{_cells(rates['c'])}{rounds[0]:>12.2f}{rounds[1]:>12.2f}")
     return 0
 
 

@@ -13,11 +13,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bndsl import ebnlinks, ir
+from bndsl import ebnlinks, ir, linkplan
 from bndsl.codegen.expressions import ExpressionEmitter
 from bndsl.codegen.layout import Field, Table, index_ctype
 from bndsl.codegen.names import Namer, c_string, json_key, sanitize
-from bndsl.codegen.numbers import c_bool, c_double
+from bndsl.codegen.numbers import c_double
 from bndsl.codegen.tables import csr, reals_table
 from bndsl.linkplan import LinkPlan
 from bndsl.rules.ebn import EXECUTION_FLOOR, THRESHOLD_FLOOR
@@ -67,10 +67,30 @@ class EbnContext:
     strengths: list[Strength]
     n_goal_entries: int
     n_links: int
+    n_levels: int
+    """Truth levels per sensor in the state's `truth`: τ, 1 − τ and, where a successor link's
+    holder needs `not p`, 1 − (1 − τ) (which is not always τ to the bit)."""
+    link_type: str
+    """The C type of a link entry's index."""
+    links_graded: bool
+    """Some link entry has a degree: expectations are computed per tick (else each is its
+    probability)."""
+    links_certain: bool
+    """No link entry has a degree or a probability below 1: every expectation is 1.0."""
+    row_in_locals: bool
+    """A round weighs a row in locals (registers), the goals written out: at most
+    `LOCAL_GOALS` goals.  Otherwise in memory, the goal loop left to the vectorizer."""
+    stop_early: bool
+    """Every behavior uses a resource: a grant may stop once no later behavior can run."""
 
     @property
     def n_resources(self) -> int:
         return len(self.resources)
+
+
+LOCAL_GOALS = 4
+"""Up to this many goals a round keeps a row's cells in locals: fewer than a vector loop
+needs to pay off at -O2, few enough to stay in registers."""
 
 
 def sensor_reader(network: ir.Network, idents: list[str]):
@@ -120,15 +140,35 @@ def build_ebn(network: ir.Network, links: LinkPlan, prefix: str, goal_idents: li
         goal_starts.append(goal_starts[-1] + len(row))
     behavior_type = index_ctype(max(nb - 1, 0))
     truth_type = index_ctype(ns)
+    levels = 3 if any(e.successor and e.negated for e in link_flat) else 2
+    graded = any(e.degree != ebnlinks.NO_DEGREE for e in link_flat)
+    certain = not graded and all(e.prob == 1.0 for e in link_flat)
+
+    def level(sensor: int, inverted: bool) -> int:
+        return (ns + 1) * inverted + sensor
+
+    def link_level(e: ebnlinks.LinkEntry) -> int:
+        """The level of a link entry's factor: a successor's 1 - l, a conflictor's l, where
+        l is the holder's precondition truth (1 - the truth for `not p`)."""
+        return (ns + 1) * (e.negated + e.successor) + e.sensor
+
+    level_type = index_ctype(levels * (ns + 1) - 1)
+    stop_early = all(b.uses for b in network.behaviors)
+    fewest = [min((u for b in network.behaviors for used, u in b.uses if used == r), default=resources[r].units + 1)
+              for r in range(nr)]
     tables = [
-        *csr(prefix, "pre", links.pre, ns, "preconditions"),
-        Table("unsigned char", f"{prefix}_pre_negated",
-              tuple(c_bool(s in negated[k]) for k, row in enumerate(links.pre) for s in row),
-              "preconditions: 1 for `not p` (truth 1 - truth of p)"),
+        Table(index_ctype(sum(map(len, links.pre))), f"{prefix}_pre_start",
+              tuple(map(str, linkplan.csr(links.pre)[0])), "preconditions: row offsets"),
+        Table(level_type, f"{prefix}_pre_level",
+              tuple(str(level(s, s in negated[k])) for k, row in enumerate(links.pre) for s in row),
+              "preconditions: the truth level each reads, p's truth or (`not p`) 1 - it"),
         *csr(prefix, "uses", [[r for r, _ in b.uses] for b in network.behaviors], nr, "resources used"),
         Table(index_ctype(max([u for b in network.behaviors for _, u in b.uses], default=0)), f"{prefix}_uses_units",
               tuple(str(u) for b in network.behaviors for _, u in b.uses), "units of each resource used"),
         Table("int", f"{prefix}_resource_units", tuple(str(r.units) for r in resources), "units of each resource"),
+        *([Table("int", f"{prefix}_fewest_units", tuple(str(fewest[r]) for r in range(nr)),
+                 "per resource: the fewest units a behavior uses of it (more than it has: none does)")]
+          if stop_early else []),
         Table(index_ctype(len(goal_flat)), f"{prefix}_goal_entry_start",
               tuple(map(str, goal_starts)),
               "goal entries per behavior: row offsets"),
@@ -138,21 +178,18 @@ def build_ebn(network: ir.Network, links: LinkPlan, prefix: str, goal_idents: li
         reals_table(prefix, "goal_entry_prob", [e.prob for e in goal_flat], "goal entries: probability"),
         Table(truth_type, f"{prefix}_goal_entry_degree", tuple(str(degree(e.degree)) for e in goal_flat),
               "goal entries: the sensor grading them (N_SENSORS: none)"),
-        Table(index_ctype(len(link_flat)), f"{prefix}_link_start",
+        Table("int", f"{prefix}_link_start",
               tuple(map(str, link_starts)),
               "link entries into each behavior, in tie order: row offsets"),
         Table(behavior_type, f"{prefix}_link_source", tuple(str(e.source) for e in link_flat),
               "link entries: the precondition holder"),
-        Table(index_ctype(max(ns - 1, 0)), f"{prefix}_link_sensor", tuple(str(e.sensor) for e in link_flat),
-              "link entries: the shared sensor"),
+        Table(level_type, f"{prefix}_link_level", tuple(str(link_level(e)) for e in link_flat),
+              "link entries: the truth level their factor multiplies (1 - l for a successor, l for a "
+              "conflictor, l the holder's precondition truth)"),
         reals_table(prefix, "link_gain", [e.gain for e in link_flat], "link entries: gamma, or -delta"),
-        Table("unsigned char", f"{prefix}_link_successor", tuple(c_bool(e.successor) for e in link_flat),
-              "link entries: 1 successor (1 - truth), 0 conflictor (truth)"),
-        Table("unsigned char", f"{prefix}_link_negated", tuple(c_bool(e.negated) for e in link_flat),
-              "link entries: 1 where the holder's precondition is `not p`"),
-        reals_table(prefix, "link_prob", [e.prob for e in link_flat], "link entries: probability"),
-        Table(truth_type, f"{prefix}_link_degree", tuple(str(degree(e.degree)) for e in link_flat),
-              "link entries: the sensor grading them (N_SENSORS: none)"),
+        *([] if certain else [reals_table(prefix, "link_prob", [e.prob for e in link_flat], "link entries: probability")]),
+        *([Table(truth_type, f"{prefix}_link_degree", tuple(str(degree(e.degree)) for e in link_flat),
+                 "link entries: the sensor grading them (N_SENSORS: none)")] if graded else []),
     ]
     strengths = []
     relevant = any(g.relevance is not None for g in network.goals)
@@ -170,7 +207,9 @@ def build_ebn(network: ir.Network, links: LinkPlan, prefix: str, goal_idents: li
         execution_floor=c_double(EXECUTION_FLOOR), threshold_floor=c_double(THRESHOLD_FLOOR),
         sigma=c_double(float(p.sigma)), gain=c_double(float(p.gain)),
         sequential=p.order == "sequential", concurrent=bool(p.concurrent), transfer=bool(p.transfer))
-    return EbnContext(resources, params, tables, strengths, len(goal_flat), len(link_flat))
+    return EbnContext(resources, params, tables, strengths, len(goal_flat), len(link_flat), levels,
+                      index_ctype(max(len(link_flat) - 1, 0)), graded, certain, links.n_goals <= LOCAL_GOALS,
+                      stop_early)
 
 
 def state_fields(nb: int, ns: int, ng: int, ebn: EbnContext, behavior_type: str) -> list[Field]:
@@ -184,14 +223,16 @@ def state_fields(nb: int, ns: int, ng: int, ebn: EbnContext, behavior_type: str)
            Field("int", "side", None, "which half of goal_activation holds the last round's")]),
         *([Field("double", "spread_from", cells, "scratch: sigma(a(k, g)) as the links read it")]
           if ebn.params.transfer else []),
-        Field("double", "truth", ns + 1, "sensor truths of the last perception, then 1.0"),
+        Field("double", "truth", ebn.n_levels * (ns + 1),
+              "sensor truths of the last perception, then 1.0; then 1 - each (and 1 - (1 - each))"),
         Field("double", "goal", ng, "goal activations of the last perception"),
         Field("double", "strength", ng, "goal strengths (importance * relevance) of the last perception"),
         Field("double", "executability", nb, "product of the precondition truths"),
         Field("double", "value", nb, "scratch: executability * activation of the round"),
         Field("double", "goal_term", ebn.n_goal_entries, "per goal entry: (gain * strength) * expectation"),
-        Field("double", "factor", ebn.n_links, "per carrying link entry: gain * (1 - truth) or gain * truth"),
-        Field("double", "expectation", ebn.n_links, "per carrying link entry: probability * truth of its degree"),
+        Field("double", "factor", ebn.n_links, "per link entry: gain * level"),
+        *([Field("double", "expectation", ebn.n_links, "per link entry: probability * truth of its degree")]
+          if ebn.links_graded else []),
         Field("double", "threshold", nr, "per resource: the threshold the next tick starts from"),
         Field("double", "threshold_compared", nr, "per resource: the threshold the last round compared with"),
         Field("double", "threshold_after", nr, "per resource: after the last round, when its own set runs"),
@@ -203,10 +244,10 @@ def state_fields(nb: int, ns: int, ng: int, ebn: EbnContext, behavior_type: str)
         Field("int", "n_granted", None, "behaviors the last spread's round granted"),
         Field("int", "n_running", None, "behaviors the last commit ran"),
         Field("int", "count", ns, "proposition counts (state propositions are true while > 0)"),
-        Field("int", "carrying_start", nb + 1, "per behavior: its first carrying link entry"),
-        Field(behavior_type, "carrying_source", ebn.n_links, "per carrying link entry: the holder"),
-        Field(behavior_type, "order", nb, "scratch: the candidates in the order the round tries them"),
-        Field(behavior_type, "order_scratch", nb, "scratch: the merge sort's other half"),
+        Field("int", "listed", None, "1 once this tick's carrying link entries are listed"),
+        Field("int", "carrying_start", nb + 1, "per behavior: its first carrying link entry in `carrying`"),
+        Field(ebn.link_type, "carrying", ebn.n_links, "the carrying link entries, per receiving behavior"),
+        Field(behavior_type, "order", nb, "scratch: the candidates not yet tried, a binary heap"),
         Field(behavior_type, "granted", nb, "the last spread's running set, in grant order"),
         Field(behavior_type, "running", nb, "the last commit's running set, in grant order"),
         Field("unsigned char", "requested", nr, "per resource: requested in the last round"),
