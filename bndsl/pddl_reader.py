@@ -63,8 +63,15 @@ class SourceFile:
 
 
 def read_file(path: str | Path) -> SourceFile:
+    """The file's text, read within the limit of a program (`/dev/zero` has no end)."""
+    from bndsl.frontend import MAX_SOURCE_BYTES
+
     try:
-        return SourceFile(str(path), Path(path).read_text(encoding="utf-8"))
+        with open(path, "rb") as handle:
+            data = handle.read(MAX_SOURCE_BYTES + 1)
+        if len(data) > MAX_SOURCE_BYTES:
+            raise PddlError(str(path), 1, 1, f"larger than {MAX_SOURCE_BYTES} bytes (the limit for an input file)")
+        return SourceFile(str(path), data.decode("utf-8"))
     except FileNotFoundError:
         raise PddlError(str(path), 1, 1, "no such file") from None
     except IsADirectoryError:

@@ -13,9 +13,9 @@ A corpus is a TOML file of ``[[case]]`` tables::
 ``{tmp}`` is a fresh directory per case, ``{examples}`` the shipped examples.  A file is
 ``text`` or ``parts`` (each ``[text, times]``, concatenated), so large hostile inputs stay a
 line of TOML.  The command runs in-process through `bndsl.cli.main.main` (argparse's
-SystemExit counts as its status); stderr must hold no ``Traceback`` and, unless
-``lines`` says otherwise, exactly one line that starts with ``bnc: error:`` or is a
-diagnostic when the status is not 0.
+SystemExit counts as its status); stderr must hold no ``Traceback`` and, when the status
+is not 0, exactly one line that starts with ``bnc: error:``, is a
+diagnostic or a located ``FILE:LINE:COL: error:`` (a PDDL file's).  ``stdout``, when given, is a pattern searched in stdout.
 """
 
 from __future__ import annotations
@@ -70,6 +70,7 @@ def run_case(case: Case, tmp: Path, capsys) -> tuple[int, str, str]:
     if case.stdout is not None:
         assert re.search(case.stdout, out), f"{case.stdout!r} not in stdout: {out}"
     if status != 0:
-        errors = [line for line in err.splitlines() if line.startswith("bnc: error:") or ": error[BN" in line]
+        errors = [line for line in err.splitlines()
+                  if line.startswith("bnc: error:") or ": error[BN" in line or re.match(r"\S+:\d+:\d+: error: ", line)]
         assert len(errors) == 1, err
     return status, out, err

@@ -66,7 +66,10 @@ class MiniGridHost:
 
     def reset(self, env) -> None:
         """Remember where the task's locked door is (it stays there once opened)."""
-        grid = env.unwrapped.grid
+        grid = getattr(env.unwrapped, "grid", None)
+        if grid is None:
+            name = env.spec.id if getattr(env, "spec", None) else type(env.unwrapped).__name__
+            raise ValueError(f"{type(self).__name__} is a host for MiniGrid tasks, and `{name}` has no grid")
         self.door_at = next(((x, y) for x in range(grid.width) for y in range(grid.height)
                              if isinstance(grid.get(x, y), Door) and grid.get(x, y).is_locked), None)
 

@@ -238,8 +238,11 @@ def describe(network: ir.Network, record, summary: dict, verbose: bool = False) 
     lines = [f"{i + 1:4d}  {name}" for i, name in enumerate(record.sequence)] if verbose else []
     verdict = "achieved" if record.achieved else "not achieved"
     line = f"{network.name}: {verdict} ({record.stop}) after {record.ticks} ticks, {record.selections} selections"
+    steps = summary.get("env_steps")                # a Gymnasium world counts its optimum in actions
+    if steps is not None:
+        line += f", {steps} environment steps"
     if summary.get("optimum") is not None:
-        line += f"; shortest possible: {summary['optimum']}"
+        line += f"; shortest possible: {summary['optimum']}" + (" environment steps" if steps is not None else "")
     if summary.get("concurrent_optimum") is not None:
         line += f"; fewest ticks with concurrent sets: {summary['concurrent_optimum']}"
     elif "concurrent_optimum_unknown" in summary:
