@@ -182,5 +182,6 @@ def demo(out_dir: str | Path, *, trials: int = 4, seed: int = README_SEED, worke
         print(f"The comparison on {len(rows)} layouts, {rooms_trials} trials each beyond the paper's "
               f"(a smoke run too):", file=stream)
         print(format_rows(rows), file=stream)
-    print(f"results and plots in {out_dir}: " + ", ".join(p.name for p in written), file=stream)
+    print(f"results and plots in {out_dir}: " + ", ".join(
+        str(p.relative_to(out_dir)) if p.is_relative_to(out_dir) else str(p) for p in written), file=stream)
     return result

@@ -91,3 +91,48 @@ def test_the_block_reader_understands_the_conventions():
     assert output_matches(command.expected, ["bad.bn:1:1: error", "  x", "  y", "bad.bn: 1 error"])
     assert not output_matches(command.expected, ["bad.bn:1:1: error", "bad.bn: 2 errors"])
     assert output_matches(["took..."], ["took 3 ms"]) and not output_matches(["took..."], ["it took 3 ms"])
+
+
+def _shown_commands(skipped: bool) -> dict[str, set[str]]:
+    """The `bnc` subcommands each document runs in its shell blocks (or only in skipped ones)."""
+    shown: dict[str, set[str]] = {}
+    for document in DOCUMENTS:
+        for block in blocks((ROOT / document).read_text(encoding="utf-8")):
+            if bool(block.skip) != skipped:
+                continue
+            for command in block.commands:
+                words = command.text.split()
+                if len(words) > 1 and words[0] == "bnc":
+                    shown.setdefault(words[1], set()).add(document)
+    return shown
+
+
+def test_every_subcommand_is_shown_running():
+    """A newcomer can try every command from a document, not only read about it (the PDDL
+    import once had no runnable example)."""
+    from bndsl.cli.main import build_parser
+
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction").choices
+    missing = sorted(set(commands) - set(_shown_commands(skipped=False)))
+    assert not missing, f"no document runs `bnc {missing[0]}` in a shell block that the tests run"
+
+
+def test_no_command_hides_outside_a_shell_block():
+    """A command shown in a `text` (or untyped) block is neither run by this test nor marked
+    as skipped: write it as `sh` or `console`, with `<!-- skip: ... -->` if it runs for long."""
+    hidden = []
+    for document in DOCUMENTS:
+        for block in blocks((ROOT / document).read_text(encoding="utf-8")):
+            if block.language not in ("sh", "console") and not block.file and any(
+                    line.lstrip().startswith(("bnc ", "$ bnc ")) for line in block.text.splitlines()):
+                hidden.append(f"{document}:{block.line}")
+    assert not hidden, f"commands outside a shell block: {', '.join(hidden)}"
+
+
+def test_the_readme_says_how_to_reach_bnc():
+    """`make demo` builds .venv but leaves the shell's PATH alone: the set-up block says how
+    to put `bnc` on it before the first `bnc` command."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    first = text.index("$ bnc ") if "$ bnc " in text else text.index("\nbnc ")
+    assert ". .venv/bin/activate" in text[:first]

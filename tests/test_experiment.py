@@ -123,5 +123,7 @@ def test_demo_prints_where_the_results_are(tmp_path):
 
     result = demo(tmp_path, trials=1, workers=0, max_ticks=60, stream=Stream())
     assert len(result.trials) == 2 and str(tmp_path) in "".join(lines)
+    listed = "".join(lines).split(f"results and plots in {tmp_path}: ")[1].split("\n")[0].split(", ")
+    assert "traces/trial-0-network.jsonl" in listed and all((tmp_path / name).is_file() for name in listed)
     assert "condition" in format_table(result)
     assert write_results(result, tmp_path / "again", plots=False)[0].name == "results.json"

@@ -16,8 +16,9 @@ from example_files import VALID_EXAMPLES
 from test_roundtrip import valid_programs
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = VALID_EXAMPLES
-"""`broken.bn` is left as the README quotes it (its error's line and column are in the text)."""
+EXAMPLES = VALID_EXAMPLES + sorted((ROOT / "examples").glob("*/*.bn"))
+"""Every shipped program, the MiniGrid ones in their folder too; `broken.bn` is left as the
+README quotes it (its error's line and column are in the text)."""
 PROGRAMS = EXAMPLES + sorted((ROOT / "spec" / "conformance").rglob("*.bn"))
 
 
