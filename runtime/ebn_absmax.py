@@ -38,14 +38,18 @@ class ActiveLinks:
     tie order of each of the first ``end − begin`` receivers.  So one pass per slot
     compares a contiguous block of entries with the best so far of a prefix of the
     receivers, in the order the plain spread (`_row`) compares them.  ``certain``: every
-    expectation is 1.0, so multiplying by it is left out (x · 1.0 is x)."""
+    expectation is 1.0, so multiplying by it is left out (x · 1.0 is x).  ``row_of`` gives
+    each behavior's position among the receivers, or their number when it receives none
+    (a row of zeros there): the per-goal activations are then one gather of rows, where a
+    scatter of rows into zeros costs several times more."""
 
     source: np.ndarray
     factor: np.ndarray
     ex: np.ndarray
     receivers: np.ndarray
     slots: tuple[tuple[int, int], ...]
-    certain: bool = False
+    certain: bool
+    row_of: np.ndarray
 
 
 def active_links(links, factor: np.ndarray, ex: np.ndarray, keep_idle: bool | None = None) -> ActiveLinks:
@@ -62,8 +66,10 @@ def active_links(links, factor: np.ndarray, ex: np.ndarray, keep_idle: bool | No
         order = links.by_target[carrying[links.by_target]]
         entries, receivers, slots = slot_layout(links, order)
     entry_ex = ex[entries]
+    row_of = np.full(links.plan.n_behaviors, len(receivers), dtype=np.intp)
+    row_of[receivers] = np.arange(len(receivers))
     return ActiveLinks(links.link_source[entries], factor[entries], entry_ex, receivers, slots,
-                       bool((entry_ex == 1.0).all()))
+                       bool((entry_ex == 1.0).all()), row_of)
 
 
 def held_cells(active: ActiveLinks) -> int:
@@ -106,25 +112,28 @@ def absmax(links, own: np.ndarray, spread_from: np.ndarray, active: ActiveLinks)
     its cell); ``spread_from`` σ(a) per behavior and goal.
 
     Per receiver the largest and the smallest entry value; of the two the one of larger
-    magnitude (the rounded high + low has the sign of the exact sum), and where they are
-    exact opposites the first of them in tie order.  The goal link comes before every
+    magnitude, max(high, −low), with the sign of high + low (the rounded sum has the sign
+    of the exact one), and where they are exact opposites the first of them in tie order.  The goal link comes before every
     entry, so it stays on a tie.  −0.0 never beats 0.0: results are normalized by + 0.0."""
     B, G = links.plan.n_behaviors, links.n_goals
-    result = np.zeros((B, G))
     if active.slots and G:
         high, low = _entry_extremes(active, spread_from)
         total = high + low
         even = np.flatnonzero(total == 0.0)
         even = even[high.ravel()[even] != 0.0]             # +x and −x: the first wins
-        chosen = np.where(total >= 0.0, high, low)
+        rows = np.empty((len(high) + 1,) + high.shape[1:])  # the receivers', then zeros
+        chosen = rows[:-1]
+        np.negative(low, out=chosen)
+        np.maximum(high, chosen, out=chosen)
+        np.copysign(chosen, total, out=chosen)
         for cell in even.tolist():
             r, g = divmod(cell, G)
             chosen.ravel()[cell] = _first_of_magnitude(active, spread_from, r, g, float(-low.ravel()[cell]))
         chosen += 0.0
-        if G == 1:
-            result.ravel()[active.receivers] = chosen
-        else:
-            result[active.receivers] = chosen
+        rows[-1] = 0.0
+        result = np.take(rows, active.row_of, axis=0).reshape(B, G)
+    else:
+        result = np.zeros((B, G))
     cells = links.goal_cell
     if len(cells):
         flat = result.ravel()
