@@ -64,6 +64,15 @@ def run(args: argparse.Namespace) -> int:
         return 1
     if args.layout is not None and args.layouts is not None:
         raise UsageError("give --layout or --layouts, not both")
+    if args.real not in (None, "double"):
+        from bndsl.runtime.backends import check_engine
+
+        if args.versus is not None:
+            raise UsageError(f"--versus compares the two programs in double precision only (no --real {args.real})")
+        try:
+            check_engine("py", None, network.params.rule, args.real)
+        except ValueError as exc:
+            raise UsageError(str(exc)) from None
     options = world_options(args)
     layouts = None if args.layouts is None else [name.strip() for name in args.layouts.split(",")]
     if layouts is not None and "" in layouts:
