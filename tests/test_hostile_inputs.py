@@ -15,3 +15,20 @@ CASES = load_corpus(Path(__file__).resolve().parent / "hostile" / "cases.toml")
 @pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
 def test_hostile_case(case, tmp_path, capsys):
     run_case(case, tmp_path, capsys)
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+@pytest.mark.parametrize("argv", [["graph", "chain.bn", "--format", "json"], ["fmt", "chain.bn"],
+                                  ["run", "chain.bn", "--world", "symbolic", "--json"]])
+def test_a_full_stdout_is_one_line(argv):
+    """Writing to a full disk (stdout on /dev/full) ends in one line and exit 1, and the
+    interpreter's final flush adds nothing."""
+    import subprocess
+    import sys
+
+    examples = Path(__file__).resolve().parent.parent / "examples"
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "bndsl.cli.main", *argv], cwd=examples, stdout=full,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    assert done.returncode == 1, done.stderr
+    assert done.stderr == "bnc: error: cannot write the output: No space left on device\n"

@@ -87,6 +87,14 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         discard_stdout()
         return 0
+    except OSError as exc:                    # a full disk or a device error while writing
+        try:
+            sys.stdout.flush()
+        except OSError:                       # it was stdout: drop what is left of it
+            discard_stdout()
+        where = f"`{exc.filename}`" if exc.filename else "the output"
+        print(f"bnc: error: cannot write {where}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
     finally:
         if in_main_thread:
             signal.signal(signal.SIGTERM, previous)
