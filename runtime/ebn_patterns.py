@@ -23,8 +23,9 @@ from bndsl.runtime.ebn_absmax import ActiveLinks, active_links, held_cells
 PATTERN_ENTRIES = 512
 PATTERN_CELLS = 10_000_000
 """At most this many patterns, and this many numbers in all."""
-TRIAL = 64
-"""After this many patterns, stop keeping them when most ticks bring a new one."""
+TRIAL = PATTERN_ENTRIES
+"""After this many new patterns, a new one gets the one-tick layout while most ticks
+bring a new pattern (a cycle of up to a full cache's patterns is laid out once)."""
 
 
 @dataclass(frozen=True)

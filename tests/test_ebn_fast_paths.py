@@ -66,7 +66,7 @@ def trace(interpreter: Interpreter, inputs: list[dict[str, float]], forget: bool
 
 
 @pytest.mark.parametrize("seed", [1, 2])
-@pytest.mark.parametrize("trial", [64, 0])
+@pytest.mark.parametrize("trial", [ebn_patterns.TRIAL, 0])
 def test_the_pattern_cache_gives_the_bits_of_deriving_every_tick(seed: int, trial: int, monkeypatch) -> None:
     """``trial`` 0: every new pattern first gets the one-tick layout, the carrying
     entries' own when it comes again."""
