@@ -34,7 +34,7 @@ from bndsl import loads  # noqa: E402
 from bndsl.pddl_import import import_pddl  # noqa: E402
 from bndsl.runtime.interpreter import Interpreter  # noqa: E402
 from bndsl.runtime.runner import run  # noqa: E402
-from bndsl.runtime.worlds.symbolic import SymbolicWorld, shortest_plan  # noqa: E402
+from bndsl.runtime.worlds.symbolic import SearchBoundExceeded, SymbolicWorld, shortest_plan  # noqa: E402
 
 MAX_SELECTIONS = 100
 ACCEPTANCE_OPERATORS = 100
@@ -83,7 +83,10 @@ def measure(instance, domain: Path, problem: Path, max_operators: int | None = N
         return None
     interpreter = Interpreter(network)
     started = time.process_time()
-    best = shortest_plan(interpreter, network.init, max_states=BFS_STATES)
+    try:
+        best = shortest_plan(interpreter, network.init, max_states=BFS_STATES)
+    except SearchBoundExceeded:
+        best = None                     # the table's "-": no optimum within the bound
     bfs_seconds = time.process_time() - started
     alone = run(network, SymbolicWorld(network), max_ticks=MAX_SELECTIONS)
     trees: list = []

@@ -100,6 +100,7 @@ def trial_task(shared: Shared, arm: int, trial: int, seed: int) -> dict[str, Any
         "stuck": None if record.stuck is None else record.stuck.as_json(),
         "measures": record.measures,
         "optimum": found.get("optimum"),
+        **({"optimum_unknown": found["optimum_unknown"]} if "optimum_unknown" in found else {}),
         **concurrent,
         "behaviors": {name: record.sequence.count(name) for name in names},
         **running_counts(record, names),

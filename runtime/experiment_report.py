@@ -48,9 +48,10 @@ def format_table(result: ExperimentResult) -> str:
     if stats.get("concurrent_optimum"):
         lines.append(f"concurrent optimum (fewest ticks running sets of behaviors, rule ebn): mean "
                      f"{_number(stats['concurrent_optimum']['mean'], 2)} over {stats['concurrent_optimum']['n']} trials")
-    unknown = sorted({t["concurrent_optimum_unknown"] for t in result.trials if "concurrent_optimum_unknown" in t})
-    if unknown:
-        lines.append("concurrent optimum " + "; ".join(unknown))
+    for key, title in (("optimum_unknown", "optimum"), ("concurrent_optimum_unknown", "concurrent optimum")):
+        unknown = sorted({t[key] for t in result.trials if key in t})
+        if unknown:
+            lines.append(f"{title} " + "; ".join(unknown))
     r = stats["ratio_of_medians"]
     w = stats["wilcoxon"]
     lines.append(f"ratio of medians (network / planning): {_number(r['value'], 2)}  "

@@ -14,7 +14,7 @@ from planner_networks import SYMBOLIC_EXAMPLES, example, plan_settings, symbolic
 from bndsl.runtime.interpreter import Interpreter
 from bndsl.runtime.runner import run
 from bndsl.runtime.worlds import WORLDS, create_world
-from bndsl.runtime.worlds.symbolic import SymbolicModel, SymbolicWorld, shortest_plan
+from bndsl.runtime.worlds.symbolic import SearchBoundExceeded, SymbolicModel, SymbolicWorld, shortest_plan
 
 
 def run_example(name: str, planning: bool, **plan_changes) -> tuple[ir.Network, object]:
@@ -84,7 +84,15 @@ def test_breadth_first_baseline_says_none_when_unreachable():
     finite = symbolic_network(2, [((0,), (0,), (0,))], (1,), (1, 0))      # nobody adds p1
     assert shortest_plan(Interpreter(finite), finite.init) is None
     growing = symbolic_network(2, [((0,), (0,), ())], (1,), (1, 0))       # p0's count grows forever
-    assert shortest_plan(Interpreter(growing), growing.init, max_states=500) is None
+    with pytest.raises(SearchBoundExceeded, match="bound of 500 states"):
+        shortest_plan(Interpreter(growing), growing.init, max_states=500)
+
+
+def test_an_optimum_cut_off_by_the_bound_says_so_and_is_not_reported_as_no_plan():
+    """A world whose counts grow without end: the optimum is unknown, not absent."""
+    growing = symbolic_network(2, [((0,), (0,), ())], (1,), (1, 0))
+    found = SymbolicWorld(growing).optimum()
+    assert found["optimum"] is None and found["optimum_unknown"].startswith("not computed")
 
 
 # --- the examples ----------------------------------------------------------------------------
@@ -207,12 +215,16 @@ def test_each_planned_behavior_is_held_for_the_models_ticks_per_step():
 @given(symbolic_networks(), plan_settings, st.booleans())
 def test_no_run_beats_the_breadth_first_optimum(network, plan, planning):
     """The baseline is a lower bound: every run that reaches the goals takes at least as many
-    selections.  (The search may give up after 50,000 states, but not before depth 6 with
-    at most 5 behaviors: 5^0 + ... + 5^5 < 50,000.)"""
-    best = shortest_plan(Interpreter(network), network.init)
+    selections, and none reaches goals the search proved unreachable.  (The search may give
+    up after 50,000 states, but not before depth 6 with at most 5 behaviors: 5^0 + ... + 5^5
+    < 50,000.)"""
+    try:
+        best, bounded = shortest_plan(Interpreter(network), network.init), False
+    except SearchBoundExceeded:
+        best, bounded = None, True
     record = run(network, SymbolicWorld(network), planning=planning, plan=plan, max_ticks=30)
     if record.achieved:
-        if best is not None:
-            assert record.selections >= len(best)
-        else:
+        if bounded:
             assert record.selections > 6
+        else:
+            assert best is not None and record.selections >= len(best)

@@ -143,12 +143,17 @@ class SymbolicWorld(World):
 
     def optimum(self) -> dict[str, Any]:
         """The shortest behavior sequence from `init` that achieves every goal (by
-        breadth-first search; None for both keys when there is none), and under rule ebn
-        the concurrent optimum beside it (`concurrent_optimum`)."""
-        best = shortest_plan(self.interpreter, tuple(self.network.init))
+        breadth-first search; None for both keys when there is none, and besides them
+        ``optimum_unknown``, the reason, when the search reached its bound), and under rule
+        ebn the concurrent optimum beside it (`concurrent_optimum`)."""
         names = [b.name for b in self.network.behaviors]
-        found = {"optimum": None if best is None else len(best),
-                 "optimal_sequence": None if best is None else [names[b] for b in best]}
+        try:
+            best = shortest_plan(self.interpreter, tuple(self.network.init))
+        except SearchBoundExceeded as exc:
+            found = {"optimum": None, "optimal_sequence": None, "optimum_unknown": str(exc)}
+        else:
+            found = {"optimum": None if best is None else len(best),
+                     "optimal_sequence": None if best is None else [names[b] for b in best]}
         if self.interpreter.ebn is not None:
             found |= concurrent_optimum(self.interpreter, tuple(self.network.init))
         return found
@@ -165,8 +170,8 @@ sets, so states alone bound nothing; at a few µs a step the bound is a few seco
 
 
 class SearchBoundExceeded(Exception):
-    """The concurrent search stopped at its bound before it could say whether, or in how
-    many ticks, the goals can be reached; the message says which bound."""
+    """A breadth-first search stopped at its bound before it could say whether, or in how
+    many steps, the goals can be reached; the message says which bound."""
 
 
 def concurrent_optimum(interpreter: Interpreter, counts: Counts) -> dict[str, Any]:
@@ -237,10 +242,11 @@ def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 50
     breadth-first search over symbolic states (behaviors tried in declaration order, so
     the first shortest sequence found is also the lexicographically smallest by index).
 
-    None when no sequence exists among the first ``max_states`` distinct states (counts
-    can grow without bound, so the space need not be finite).  The empty sequence when
-    the goals already hold; None too for a network without goals
-    or with inputs (a symbolic state does not determine its sensors).
+    None when no sequence exists (the reachable states are exhausted); raises
+    `SearchBoundExceeded` when ``max_states`` distinct states are stored without an answer
+    (counts can grow without bound, so the space need not be finite, and "no plan" would
+    then be a guess).  The empty sequence when the goals already hold; None too for a
+    network without goals or with inputs (a symbolic state does not determine its sensors).
     """
     network = interpreter.network
     if not network.goals or network.inputs:
@@ -257,7 +263,9 @@ def shortest_plan(interpreter: Interpreter, counts: Counts, max_states: int = 50
             successor = tuple(interpreter.apply_effects(state, behavior).tolist())
             if successor not in parents:
                 if len(parents) >= max_states:
-                    return None
+                    raise SearchBoundExceeded(
+                        f"not computed: the breadth-first search reached its bound of {max_states:,} states "
+                        f"({len(steps_to(parents, state)):,} behaviors deep) without reaching the goals")
                 parents[successor] = (state, behavior)
                 queue.append(successor)
     return None

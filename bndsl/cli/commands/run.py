@@ -243,6 +243,8 @@ def describe(network: ir.Network, record, summary: dict, verbose: bool = False) 
         line += f", {steps} environment steps"
     if summary.get("optimum") is not None:
         line += f"; shortest possible: {summary['optimum']}" + (" environment steps" if steps is not None else "")
+    elif "optimum_unknown" in summary:
+        line += f"; shortest possible {summary['optimum_unknown']}"
     if summary.get("concurrent_optimum") is not None:
         line += f"; fewest ticks with concurrent sets: {summary['concurrent_optimum']}"
     elif "concurrent_optimum_unknown" in summary:
