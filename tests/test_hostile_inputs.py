@@ -32,3 +32,35 @@ def test_a_full_stdout_is_one_line(argv):
                               stderr=subprocess.PIPE, text=True, timeout=120)
     assert done.returncode == 1, done.stderr
     assert done.stderr == "bnc: error: cannot write the output: No space left on device\n"
+
+
+WORLDS = '''
+class NumberInputs:
+    inputs = 5
+    def reset(self, seed): pass
+    def observe(self): return {}
+    def act(self, outputs): pass
+
+class ListObservation:
+    inputs = {}
+    def reset(self, seed): pass
+    def observe(self): return []
+    def act(self, outputs): pass
+'''
+
+
+@pytest.mark.parametrize("world, message", [
+    ("NumberInputs", "world `hostile_worlds:NumberInputs`: its `inputs` must map input names to types, not int"),
+    ("ListObservation", "observe\\(\\) gave list, not a mapping of input names to values"),
+])
+def test_a_world_that_breaks_the_protocol_is_one_line(world, message, tmp_path, monkeypatch, capsys):
+    import re
+
+    from bndsl.cli.main import main
+
+    (tmp_path / "hostile_worlds.py").write_text(WORLDS)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    examples = Path(__file__).resolve().parent.parent / "examples"
+    assert main(["run", str(examples / "chain.bn"), "--world", f"hostile_worlds:{world}", "--max-ticks", "3"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.splitlines()) == 1 and re.search(message, err), err

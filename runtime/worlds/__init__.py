@@ -187,9 +187,11 @@ def resolve(name: str) -> tuple[Callable[..., Any], dict[str, str]]:
             raise WorldError(f"unknown world `{name}` (use {WORLD_HELP})")
         target = name
     module_name, _, attribute = target.partition(":")
+    if not module_name or not attribute:
+        raise WorldError(f"world `{name}`: expected package.module:Class (use {WORLD_HELP})")
     try:
         module = import_module(module_name)
-    except ImportError as exc:
+    except (ImportError, ValueError, TypeError) as exc:    # a relative name such as `.x`
         raise WorldError(f"world `{name}`: cannot import `{module_name}` ({exc})") from None
     factory = getattr(module, attribute, None)
     if not callable(factory):
@@ -262,7 +264,15 @@ class BoundWorld:
         self.world = world
         self.network = network
         self.name = name
-        check_inputs(network, getattr(world, "inputs", {}) or {}, name)
+        for method in ("reset", "observe", "act"):
+            if not callable(getattr(world, method, None)):
+                raise WorldError(f"world `{name}` has no {method}() method (a world has inputs, reset, observe "
+                                 "and act: spec/worlds.md)")
+        supplied = getattr(world, "inputs", {}) or {}
+        if not isinstance(supplied, Mapping):
+            raise WorldError(f"world `{name}`: its `inputs` must map input names to types, not "
+                             f"{type(supplied).__name__}")
+        check_inputs(network, supplied, name)
         self._declared = tuple(i.name for i in network.inputs)
         self._declared_names = frozenset(self._declared)     # observe compares against it every tick
         self._counts = tuple(network.init)
@@ -318,6 +328,9 @@ class BoundWorld:
             inputs, counts = raw.inputs, raw.counts or self._counts
         else:
             inputs, counts = raw, self._counts
+        if not isinstance(inputs, Mapping):
+            raise WorldError(f"world `{self.name}`: observe() gave {type(inputs).__name__}, not a mapping of "
+                             "input names to values")
         if inputs.keys() != self._declared_names:
             missing = [name for name in self._declared if name not in inputs]
             if missing:
