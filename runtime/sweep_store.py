@@ -169,7 +169,7 @@ class ResultStore:
             stored = json.loads(self.json_path.read_text(encoding="utf-8"))["sweep"]
             if not isinstance(stored, dict):
                 raise TypeError
-        except (OSError, ValueError, KeyError, TypeError):
+        except (OSError, ValueError, KeyError, TypeError, RecursionError):     # RecursionError: nested too deep
             raise SweepError(f"--resume: {self.json_path} is missing or unreadable") from None
         current = json.loads(json.dumps(self.definition.as_json()))
         for key in current:
@@ -197,7 +197,13 @@ class ResultStore:
             raise SweepError(f"--resume: {self.csv_path} has other columns than this sweep's")
         index_of = {tuple(format_value(v) for v in s): i for i, s in enumerate(self.settings)}
         rows: dict[tuple[int, int], Row] = {}
-        for cells in reader:
+        while True:
+            try:
+                cells = next(reader, None)
+            except csv.Error as exc:                    # a field beyond the csv module's limit
+                raise SweepError(f"--resume: cannot read {self.csv_path} at line {reader.line_num}: {exc}") from None
+            if cells is None:
+                break
             try:
                 row = self._row_of(cells, index_of)
             except ValueError as exc:

@@ -64,3 +64,27 @@ def test_a_world_that_breaks_the_protocol_is_one_line(world, message, tmp_path, 
     assert main(["run", str(examples / "chain.bn"), "--world", f"hostile_worlds:{world}", "--max-ticks", "3"]) == 1
     err = capsys.readouterr().err
     assert "Traceback" not in err and len(err.splitlines()) == 1 and re.search(message, err), err
+
+
+@pytest.mark.parametrize("damage, message", [
+    (("results.json", "[" * 100_000 + "]" * 100_000), r"--resume: .*results\.json is missing or unreadable"),
+    (("results.csv", None), r"--resume: cannot read .*results\.csv at line \d+: field larger than field limit"),
+])
+def test_resume_from_hostile_result_files_is_one_line(damage, message, tmp_path, capsys):
+    import re
+
+    from bndsl.cli.main import main
+
+    examples = Path(__file__).resolve().parent.parent / "examples"
+    argv = ["sweep", str(examples / "chain.bn"), "--world", "symbolic", "--param", "gamma=20,40", "--trials", "1",
+            "--workers", "0", "--out", str(tmp_path / "out")]
+    assert main(argv) == 0
+    name, text = damage
+    target = tmp_path / "out" / name
+    if text is None:                          # one quoted field beyond the csv module's limit
+        text = target.read_text() + '"' + "a" * 200_000 + '"\n'
+    target.write_text(text)
+    capsys.readouterr()
+    assert main([*argv, "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and re.search(message, err), err
