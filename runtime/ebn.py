@@ -23,6 +23,7 @@ from __future__ import annotations
 import functools
 import math
 import struct
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -382,7 +383,7 @@ class EbnEngine(PythonBackend):
             P, a, value = round_(P, a, e, GT, F, X)
             tested = thresholds
             order = sorted(indices, key=value.__getitem__, reverse=True)      # descending, ties by index
-            running, requested, thresholds = grant(order, [value[k] for k in order], tested)
+            running, requested, thresholds = grant(order, value, tested)
             if running:
                 break
         executability = np.array(e, dtype=np.float64)
@@ -435,23 +436,25 @@ class EbnEngine(PythonBackend):
         flat = [1.0 / (1.0 + math.exp(gain * (sigma - x))) for x in values.ravel().tolist()]
         return np.array(flat, dtype=np.float64).reshape(values.shape)
 
-    def _grant(self, order: list[int], activities: list[float],
+    def _grant(self, order: list[int], value: Mapping[int, float] | list[float],
                thresholds: list[float]) -> tuple[tuple[int, ...], list[bool], list[float]]:
         """The behaviors granted in one round, in grant order, the resources requested,
         and the thresholds after the round (`_next_thresholds`).
 
         ``order`` is the behaviors by descending value v (executability × activation),
-        ties in declaration order, with their values ``activities``; it may end at the
-        first below the execution floor (`grant_order`).  One runs when its value is at least the execution floor
-        and, resource by resource (ascending), at least the resource's threshold (testing
-        it marks the resource requested) with its units free; its units are then taken.
+        ties in declaration order; ``value`` maps each of them to its value; ``order`` may end at
+        the first below the execution floor (`grant_order`).
+        One runs when its value is at least the execution floor and, resource by resource
+        (ascending), at least the resource's threshold (testing it marks the resource
+        requested) with its units free; its units are then taken.
         Without `concurrent` only the first behavior tried may run.
         """
         free = list(self._unit_list)
         requested = [False] * len(thresholds)
         taken = [False] * len(thresholds)
         running = []
-        for k, activity in zip(order, activities):
+        for k in order:
+            activity = value[k]
             if activity < EXECUTION_FLOOR:
                 break                    # every later one is below the floor too
             granted = True
@@ -557,13 +560,13 @@ class EbnEngine(PythonBackend):
         return self.links.dense_terms(own), per_goal, state.activation * self._beta + goal_sums(per_goal)
 
 
-def grant_order(value: np.ndarray) -> tuple[list[int], list[float]]:
-    """The behaviors by descending ``value``, ties by index, and their values, as far as
-    the grant can go: it stops at the first below the execution floor, so only those at or
-    above it are sorted (a few dozen of a thousand)."""
+def grant_order(value: np.ndarray) -> tuple[list[int], dict[int, float]]:
+    """The behaviors by descending ``value``, ties by index, and their values by behavior,
+    as far as the grant can go: it stops at the first below the execution floor, so only
+    those at or above it are sorted (a few dozen of a thousand)."""
     candidates = np.flatnonzero(value >= EXECUTION_FLOOR)
-    order = candidates[np.argsort(-value[candidates], kind="stable")]
-    return order.tolist(), value[order].tolist()
+    order = candidates[np.argsort(-value[candidates], kind="stable")].tolist()
+    return order, dict(zip(order, value[order].tolist()))
 
 
 def _goals_and_strengths_source(network: ir.Network) -> list[str]:
