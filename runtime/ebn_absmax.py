@@ -119,8 +119,7 @@ def absmax(links, own: np.ndarray, spread_from: np.ndarray, active: ActiveLinks)
     if active.slots and G:
         high, low = _entry_extremes(active, spread_from)
         total = high + low
-        even = np.flatnonzero(total == 0.0)
-        even = even[high.ravel()[even] != 0.0]             # +x and −x: the first wins
+        even = np.flatnonzero((total == 0.0) & (high != 0.0))    # +x and −x: the first wins
         rows = np.empty((len(high) + 1,) + high.shape[1:])  # the receivers', then zeros
         chosen = rows[:-1]
         np.negative(low, out=chosen)
