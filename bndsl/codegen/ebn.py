@@ -230,7 +230,6 @@ def state_fields(nb: int, ns: int, ng: int, ebn: EbnContext, behavior_type: str)
         Field("double", "executability", nb, "product of the precondition truths"),
         Field("double", "value", nb, "scratch: executability * activation of the round"),
         Field("double", "goal_term", ebn.n_goal_entries, "per goal entry: (gain * strength) * expectation"),
-        Field("double", "factor", ebn.n_links, "per link entry: gain * level"),
         *([Field("double", "expectation", ebn.n_links, "per link entry: probability * truth of its degree")]
           if ebn.links_graded else []),
         Field("double", "threshold", nr, "per resource: the threshold the next tick starts from"),
