@@ -48,6 +48,11 @@ def non_negative(text: str) -> int:
     return _integer(text, 0, "0 or more")
 
 
+def port(text: str) -> int:
+    """A TCP port, 0 (any free one) to 65535."""
+    return _integer(text, 0, "a port from 0 (a free one) to 65535", 65535)
+
+
 def seed(text: str) -> int:
     """A seed: an integer from 0 to 2**63 - 1."""
     return _integer(text, 0, f"a seed from 0 to {MAX_SEED}", MAX_SEED)

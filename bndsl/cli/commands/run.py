@@ -26,7 +26,7 @@ import sys
 from bndsl import ir, rules
 from bndsl.cli.errors import InputError, UsageError
 from bndsl.cli.commands._arguments import (add_backend_option, add_layout_option, add_real_option, add_seed_option,
-                                           output_file, positive, setting)
+                                           output_file, port, positive, setting)
 from bndsl.cli.commands._load import ProgramInvalid, load_or_report
 from bndsl.cli.commands._world import add_world_arguments, open_world, parse_world_options, world_failed
 from bndsl.settings import MAX_PLAN_NODES, PLAN, plan_nodes
@@ -53,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         help="with --trace or --view: add each tick's Δ1/Δ2/Δ3 by source (for `bnc view`'s inspector)")
     parser.add_argument("--view", action="store_true",
                         help="watch the run live in the browser viewer (served on 127.0.0.1; the address is printed)")
-    parser.add_argument("--port", type=int, default=0, help="with --view: the port to serve on (default: a free one)")
+    parser.add_argument("--port", type=port, default=0, help="with --view: the port to serve on (default: a free one)")
     parser.add_argument("--plot", metavar="F", type=output_file,
                         help="plot the run to F (png, svg, pdf; default: no plot)")
     parser.add_argument("--json", action="store_true",

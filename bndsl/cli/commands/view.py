@@ -13,6 +13,7 @@ import contextlib
 import sys
 from pathlib import Path
 
+from bndsl.cli.commands._arguments import port
 from bndsl.cli.errors import InputError, UsageError
 
 
@@ -22,7 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("-o", "--output", metavar="FILE",
                         help="write the page to FILE (.html), or with --frame the picture (.png or .svg)")
     parser.add_argument("--frame", type=int, metavar="N", help="draw tick N's graph and world panels to -o FILE")
-    parser.add_argument("--port", type=int, default=0, help="without -o: the port to serve on (default: a free one)")
+    parser.add_argument("--port", type=port, default=0, help="without -o: the port to serve on (default: a free one)")
     parser.set_defaults(func=run)
 
 
