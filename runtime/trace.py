@@ -162,6 +162,8 @@ class PrettySink:
 
 
 def render_pretty(record: Mapping[str, Any], width: int = 32) -> str:
+    """One tick for people (`bnc step --pretty`): under rule ebn every behavior that ran is
+    marked and the header line names the running set and the resource thresholds."""
     activation: dict[str, float] = record["activation"]
     executable = set(record["executable"])
     theta = record["theta"]
@@ -169,14 +171,17 @@ def render_pretty(record: Mapping[str, Any], width: int = 32) -> str:
     scale = max([theta, *activation.values()]) or 1.0
     name_width = max([len(n) for n in activation] + [4])
     mark_at = min(width - 1, int(round(theta / scale * width)))
-    lines = [f"tick {record['tick']}  θ={theta:.4g}  rounds={record['rounds']}  "
-             f"selected: {selected if selected is not None else '(none)'}"]
+    running = record.get("running") or ([] if selected is None else [selected])
+    ran = f"running: {' + '.join(running)}" if len(running) > 1 else \
+        f"selected: {selected if selected is not None else '(none)'}"
+    thresholds = "".join(f"  θ({name})={value:.4g}" for name, value in (record.get("thresholds") or {}).items())
+    lines = [f"tick {record['tick']}  θ={theta:.4g}  rounds={record['rounds']}  {ran}{thresholds}"]
     for name, value in activation.items():
         filled = int(round(value / scale * width))
         bar = ["█" if i < filled else " " for i in range(width)]
         if bar[mark_at] == " ":
             bar[mark_at] = "┆"
-        pointer = "▶" if name == selected else " "
+        pointer = "▶" if name in running else " "
         check = "✓" if name in executable else "·"
         lines.append(f"  {pointer} {check} {name:<{name_width}} {value:10.4f} {''.join(bar).rstrip()}")
     outputs = "  ".join(f"{k}={_show(v)}" for k, v in record["outputs"].items())

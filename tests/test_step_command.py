@@ -78,6 +78,18 @@ def test_pretty_view_shows_every_behavior_and_the_winner(tmp_path, capsys):
         assert name in out
 
 
+def test_pretty_view_under_ebn_marks_the_whole_running_set(tmp_path, capsys):
+    """Tick 12 of the drive-and-scan golden runs drive and look: both are marked, and the
+    header names the set and the resource thresholds (look's `pan` is in the outputs)."""
+    golden = ROOT / "spec" / "conformance" / "ebn_drive_scan"
+    lines = (golden / "inputs.jsonl").read_text().splitlines()
+    status, out, _ = step(tmp_path, capsys, lines, "--pretty", program=ROOT / "examples" / "drive_and_scan.bn")
+    assert status == 0
+    tick = out.split("tick 12 ")[1].splitlines()
+    assert "running: drive + look  θ(wheels)=0.8  θ(camera)=0.7" in tick[0]
+    assert sorted(line.split()[2] for line in tick[1:5] if line.lstrip().startswith("▶")) == ["drive", "look"]
+
+
 @pytest.mark.parametrize("line, message", [
     ('{"ir": [1, 2]' + json.dumps(GOOD)[len('{"ir": [0, 0, 0, 0, 0, 0, 0, 0]'):],
      "in.jsonl:2: input `ir` needs 8 values, got 2"),
