@@ -23,7 +23,7 @@ from __future__ import annotations
 import functools
 import math
 import struct
-from collections.abc import Mapping
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -436,7 +436,7 @@ class EbnEngine(PythonBackend):
         flat = [1.0 / (1.0 + math.exp(gain * (sigma - x))) for x in values.ravel().tolist()]
         return np.array(flat, dtype=np.float64).reshape(values.shape)
 
-    def _grant(self, order: list[int], value: Mapping[int, float] | list[float],
+    def _grant(self, order: list[int], value: Sequence[float] | np.ndarray,
                thresholds: list[float]) -> tuple[tuple[int, ...], list[bool], list[float]]:
         """The behaviors granted in one round, in grant order, the resources requested,
         and the thresholds after the round (`_next_thresholds`).
@@ -560,13 +560,13 @@ class EbnEngine(PythonBackend):
         return self.links.dense_terms(own), per_goal, state.activation * self._beta + goal_sums(per_goal)
 
 
-def grant_order(value: np.ndarray) -> tuple[list[int], dict[int, float]]:
-    """The behaviors by descending ``value``, ties by index, and their values by behavior,
-    as far as the grant can go: it stops at the first below the execution floor, so only
-    those at or above it are sorted (a few dozen of a thousand)."""
+def grant_order(value: np.ndarray) -> tuple[list[int], np.ndarray]:
+    """The behaviors by descending ``value``, ties by index, as far as the grant can go
+    (it stops at the first below the execution floor, so only those at or above it are
+    sorted: a few dozen of a thousand), and ``value`` itself: the grant compares the few
+    it reads as numpy scalars, which costs less than listing them."""
     candidates = np.flatnonzero(value >= EXECUTION_FLOOR)
-    order = candidates[np.argsort(-value[candidates], kind="stable")].tolist()
-    return order, dict(zip(order, value[order].tolist()))
+    return candidates[np.argsort(-value[candidates], kind="stable")].tolist(), value
 
 
 def _goals_and_strengths_source(network: ir.Network) -> list[str]:

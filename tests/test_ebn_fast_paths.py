@@ -122,6 +122,6 @@ def test_the_grant_over_the_candidates_is_the_grant_over_the_full_order() -> Non
         thresholds = rng.choice([0.8, 0.3, 1e-5], size=2).tolist()
         full = np.argsort(-value, kind="stable").tolist()
         order, values = grant_order(value)
-        assert order == full[:len(order)] and list(values.items()) == list(zip(order, value[order].tolist()))
+        assert order == full[:len(order)] and values is value
         assert all(v < 0.01 for v in value[full[len(order):]].tolist())
         assert engine._grant(order, values, thresholds) == engine._grant(full, value.tolist(), thresholds)
