@@ -38,8 +38,12 @@ def declared_host(network: ir.Network) -> str | None:
 
 def load_host(target: str, network: ir.Network, options: dict[str, str]) -> Any:
     module_name, _, attribute = target.partition(":")
+    if not module_name or not attribute:
+        raise WorldError(f"host `{target}`: expected module:Class")
     try:
         module = import_module(module_name)
+    except (ValueError, TypeError) as exc:           # a relative name such as `.x`
+        raise WorldError(f"host `{target}`: cannot import `{module_name}` ({exc})") from None
     except ImportError as exc:
         missing = getattr(exc, "name", "") or ""
         hint = f"; {INSTALL_HINT}" if missing.split(".")[0] in ("gymnasium", "minigrid") else ""
@@ -47,7 +51,12 @@ def load_host(target: str, network: ir.Network, options: dict[str, str]) -> Any:
     factory = getattr(module, attribute, None) if attribute else None
     if not callable(factory):
         raise WorldError(f"host `{target}`: `{module_name}` has no class `{attribute or '?'}`")
-    return construct(factory, f"host {target}", network, options)
+    host = construct(factory, f"host {target}", network, options)
+    if not isinstance(getattr(host, "inputs", None), Mapping) or not all(
+            callable(getattr(host, method, None)) for method in ("perceive", "action")):
+        raise WorldError(f"host `{target}` is not a host (a host has inputs, a mapping, and the methods "
+                         "perceive(env, observation) and action(env, outputs): spec/worlds.md)")
+    return host
 
 
 def make_env(env_id: str):
@@ -56,6 +65,11 @@ def make_env(env_id: str):
         import gymnasium
     except ImportError:
         raise WorldError(f"gym:{env_id} needs Gymnasium, which is not installed: {INSTALL_HINT}") from None
+    if env_id.startswith("MiniGrid"):
+        try:                                  # registers the MiniGrid ids, whatever the host imports
+            import minigrid  # noqa: F401
+        except ImportError:
+            raise WorldError(f"gym:{env_id} needs MiniGrid, which is not installed: {INSTALL_HINT}") from None
     try:
         return gymnasium.make(env_id, render_mode="rgb_array")
     except gymnasium.error.Error as exc:
