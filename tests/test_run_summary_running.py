@@ -39,3 +39,10 @@ def test_the_khepera_ebn_summary_pairs_running_with_sequence(capsys) -> None:
 def test_single_winner_summaries_have_no_running_key(capsys) -> None:
     document = summary(capsys, str(ROOT / "examples" / "two_handed_robot.bn"), "--world", "symbolic")
     assert "running" not in document and document["sequence"]
+
+
+def test_verbose_lists_each_tick_with_its_running_set(tmp_path, capsys) -> None:
+    source = tmp_path / "dc.bn"
+    source.write_text(DRIVE_AND_CHARGE)
+    assert main(["run", str(source), "--world", "symbolic", "--max-ticks", "2", "--verbose"]) == 0
+    assert capsys.readouterr().out.splitlines()[:2] == ["   1  drive + charge", "   2  drive + charge"]

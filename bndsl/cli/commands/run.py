@@ -234,8 +234,9 @@ TIMING_KEYS = ("ms_per_decision", "ms_max")
 
 def describe(network: ir.Network, record, summary: dict, verbose: bool = False) -> str:
     """The human-readable report: one line on how the run ended (after the selections,
-    numbered, with ``verbose``)."""
-    lines = [f"{i + 1:4d}  {name}" for i, name in enumerate(record.sequence)] if verbose else []
+    numbered, with ``verbose``; under rule ebn each with the tick's whole running set)."""
+    steps = record.sequence if record.running is None else [" + ".join(names) for names in record.running]
+    lines = [f"{i + 1:4d}  {step}" for i, step in enumerate(steps)] if verbose else []
     verdict = "achieved" if record.achieved else "not achieved"
     line = f"{network.name}: {verdict} ({record.stop}) after {record.ticks} ticks, {record.selections} selections"
     steps = summary.get("env_steps")                # a Gymnasium world counts its optimum in actions
