@@ -58,7 +58,7 @@ def read_trace(path: str | Path) -> LoadedTrace:
     records: list[dict[str, Any]] = []
     try:
         with open(path, encoding="utf-8-sig") as stream:
-            number = 0
+            number, scene = 0, None
             while line := stream.readline(MAX_LINE_CHARS + 1):
                 number += 1
                 if len(line) > MAX_LINE_CHARS:
@@ -71,7 +71,9 @@ def read_trace(path: str | Path) -> LoadedTrace:
                     raise TraceError(f"{path}:{number}: a header record after the first line")
                 if kind not in (HEADER, "tree", "tick"):
                     raise TraceError(f"{path}:{number}: unknown record kind `{kind}`")
-                problem = check_record(record)
+                problem = check_record(record, scene)
+                if kind == HEADER:
+                    scene = record.get("scene")
                 if problem:
                     raise TraceError(f"{path}:{number}: not a trace record as bndsl writes it: {problem}")
                 records.append(record)
@@ -124,9 +126,37 @@ _OPTIONAL_TICK_FIELDS = (("executable", _names, "a list of names"), ("running", 
                          ("world", lambda v: isinstance(v, dict), "an object"))
 
 
-def check_record(record: dict[str, Any]) -> str | None:
+def _world_problem(scene: Any, world: dict[str, Any]) -> str | None:
+    """What the viewer cannot draw in a tick's world state for the header's ``scene``."""
+    kind = scene.get("kind") if isinstance(scene, dict) else None
+    if kind == "khepera":
+        if not all(_number(world.get(name)) for name in ("x", "y", "heading", "battery")) or \
+                not isinstance(world.get("ir"), list) or not all(map(_number, world["ir"])):
+            return "a Khepera world state without numbers `x`, `y`, `heading`, `battery` and a list `ir`"
+    agent = world.get("agent")
+    if agent is not None and not (isinstance(agent, list) and len(agent) == 3 and all(type(v) is int for v in agent)):
+        return "a grid world's `agent` is not [x, y, direction]"
+    return None
+
+
+def _tree_problem(record: dict[str, Any]) -> str | None:
+    """A tree record whose nodes are not objects with lists of children (walked without
+    recursion: a tree may be deep)."""
+    if not isinstance(record.get("decision"), int) or not isinstance(record.get("tick"), int):
+        return "a tree record without an integer `decision` and `tick`"
+    pending = [record.get("root")]
+    while pending:
+        node = pending.pop()
+        if not isinstance(node, dict) or not isinstance(node.get("children", []), list):
+            return "a tree record whose nodes are not objects with a list of `children`"
+        pending.extend(node.get("children", []))
+    return None
+
+
+def check_record(record: dict[str, Any], scene: Any = None) -> str | None:
     """What is wrong with ``record`` for the viewer (None: nothing): the tick fields it
-    reads, and the header's network as `bnc graph --format json` prints it and its scene."""
+    reads (a world state against the header's ``scene``), the header's network as `bnc
+    graph --format json` prints it and its scene, and a tree's nodes."""
     kind = record_kind(record)
     if kind == "tick":
         for name, valid, what in _TICK_FIELDS:
@@ -137,6 +167,8 @@ def check_record(record: dict[str, Any]) -> str | None:
         for name, valid, what in _OPTIONAL_TICK_FIELDS:
             if name in record and not valid(record[name]):
                 return f"`{name}` is not {what}"
+        if "world" in record:
+            return _world_problem(scene, record["world"])
     elif kind == HEADER:
         network = record.get("network")
         if not isinstance(network, dict):
@@ -155,8 +187,8 @@ def check_record(record: dict[str, Any]) -> str | None:
             return "a link of the network has no `type`, `from` or `to` name"
         if not isinstance(record.get("scene"), (dict, type(None))):
             return "the header's `scene` is not an object or null"
-    elif not isinstance(record.get("decision"), int) or not isinstance(record.get("tick"), int):
-        return "a tree record without an integer `decision` and `tick`"
+    else:
+        return _tree_problem(record)
     return None
 
 

@@ -81,11 +81,16 @@ CASES = {
     "scene is a word": ("run", _header_edit(_set("scene", "khepera")), r"`scene` is not an object or null"),
     "scene obstacle without shape": ("run", _header_edit(lambda r: r["scene"]["obstacles"].append({"x": 1})),
                                      r"run\.jsonl: the trace's records do not fit together as bndsl writes them \(no `shape`\)"),
-    "world state without heading": ("run", _tick_edit(lambda r: r["world"].pop("heading")), r"no `heading`"),
+    "world state without heading": ("run", _tick_edit(lambda r: r["world"].pop("heading")),
+                                    r"run\.jsonl:\d+: .*a Khepera world state without numbers"),
+    "tree without a root": ("run", lambda ls: _edit(ls, 1, _set("root", None)),
+                            r"run\.jsonl:2: .*a tree record whose nodes are not objects"),
+    "tree children are a number": ("run", lambda ls: _edit(ls, 1, lambda r: r["root"].__setitem__("children", 5)),
+                                   r"run\.jsonl:2: .*a tree record whose nodes are not objects"),
     "tree without decision": ("run", lambda ls: _edit(ls, 1, lambda r: r.pop("decision")),
                               r"run\.jsonl:2: .*a tree record without an integer `decision`"),
 }
-DRAWN_BY_THE_PAGE = {"scene obstacle without shape", "world state without heading"}
+DRAWN_BY_THE_PAGE = {"scene obstacle without shape"}
 """Fields only the page's script reads (in the browser): the HTML is written, --frame refuses."""
 
 
@@ -119,3 +124,42 @@ def test_a_byte_order_mark_is_read_past(traces, tmp_path, capsys):
     path.write_text("\ufeff" + "\n".join(traces["step"]) + "\n", encoding="utf-8")
     assert main(["view", str(path), "-o", str(tmp_path / "p.html")]) == 0
     assert "12 ticks" in capsys.readouterr().out
+
+
+ACCEPTED = {
+    # records of the right shape that name what is not there: the page draws them without a script error
+    "running names an unknown behavior": ("step", _tick_edit(lambda r: r["running"].append("nobody"))),
+    "thresholds of an unknown resource": ("step", _tick_edit(lambda r: r["thresholds"].__setitem__("nothing", 0.5))),
+    "selected is an unknown behavior": ("step", _tick_edit(_set("selected", "nobody"))),
+    "scene obstacle without shape": CASES["scene obstacle without shape"][:2],
+}
+
+
+def test_the_page_draws_accepted_oddities_without_a_script_error(traces, tmp_path):
+    import os
+    import shutil
+
+    chromium = shutil.which("chromium") or "/usr/bin/chromium"
+    if not os.access(chromium, os.X_OK):
+        pytest.skip("needs Chromium: apt-get install -y chromium")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="needs Playwright")
+    errors = {}
+    with sync_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium, args=["--headless", "--no-sandbox", "--disable-gpu"])
+        for name, (kind, mutate) in ACCEPTED.items():
+            path, page_file = tmp_path / f"{kind}.jsonl", tmp_path / "page.html"
+            path.write_text("\n".join(mutate(traces[kind])) + "\n")
+            assert main(["view", str(path), "-o", str(page_file)]) == 0
+            context = browser.new_context(offline=True)
+            page = context.new_page()
+            found = []
+            page.on("pageerror", lambda exc, found=found: found.append(str(exc)))
+            page.goto(page_file.as_uri())
+            page.wait_for_selector("body[data-ready='1']", timeout=60_000)
+            for key in ("End", "Home", "ArrowRight", "n"):
+                page.keyboard.press(key)
+            if found:
+                errors[name] = found
+            context.close()
+        browser.close()
+    assert not errors
