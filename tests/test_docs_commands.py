@@ -9,6 +9,7 @@ in order, with this environment's
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -119,14 +120,19 @@ def test_every_subcommand_is_shown_running():
 
 
 def test_no_command_hides_outside_a_shell_block():
-    """A command shown in a `text` (or untyped) block is neither run by this test nor marked
-    as skipped: write it as `sh` or `console`, with `<!-- skip: ... -->` if it runs for long."""
+    """A command shown in a `text` (or untyped) block, or inline in the prose on a shipped
+    program, is neither run by this test nor marked as skipped: write it in an `sh` or
+    `console` block, with `<!-- skip: ... -->` if it runs for long."""
     hidden = []
     for document in DOCUMENTS:
         for block in blocks((ROOT / document).read_text(encoding="utf-8")):
             if block.language not in ("sh", "console") and not block.file and any(
                     line.lstrip().startswith(("bnc ", "$ bnc ")) for line in block.text.splitlines()):
                 hidden.append(f"{document}:{block.line}")
+        text = (ROOT / document).read_text(encoding="utf-8")
+        for span in re.finditer(r"`(bnc [^`]*)`", text):      # a concrete command in the prose
+            if re.search(r"\b(examples|spec)/\S+\.bn\b", span.group(1)):
+                hidden.append(f"{document}:{text.count(chr(10), 0, span.start()) + 1} (`{span.group(1)}`)")
     assert not hidden, f"commands outside a shell block: {', '.join(hidden)}"
 
 
