@@ -238,7 +238,7 @@ class EbnEngine(PythonBackend):
         self.sensor_names = tuple(s.name for s in network.sensors)
         self._init_counts = np.array(list(network.init) or [0] * len(network.sensors), dtype=np.int64)
         self.links = EbnLinks(network)
-        self._patterns = PatternCache(self.links)
+        self._patterns = PatternCache(self.links, entry_terms=params.order == "sequential")
         self._held_lists: dict[bytes, list] = {}
         """The sensor lists of the truth patterns the counts alone give (`_perceive`):
         read, never written, by the goals' expressions."""

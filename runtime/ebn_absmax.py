@@ -38,7 +38,8 @@ class ActiveLinks:
     tie order of each of the first ``end − begin`` receivers.  So one pass per slot
     compares a contiguous block of entries with the best so far of a prefix of the
     receivers, in the order the plain spread (`_row`) compares them.  ``certain``: every
-    expectation is 1.0, so multiplying by it is left out (x · 1.0 is x).  ``row_of`` gives
+    expectation is 1.0, so multiplying by it is left out (x · 1.0 is x) and ``ex`` is
+    empty.  ``row_of`` gives
     each behavior's position among the receivers, or their number when it receives none
     (a row of zeros there): the per-goal activations are then one gather of rows, where a
     scatter of rows into zeros costs several times more."""
@@ -66,15 +67,16 @@ def active_links(links, factor: np.ndarray, ex: np.ndarray, keep_idle: bool | No
         order = links.by_target[carrying[links.by_target]]
         entries, receivers, slots = slot_layout(links, order)
     entry_ex = ex[entries]
+    certain = bool((entry_ex == 1.0).all())
     row_of = np.full(links.plan.n_behaviors, len(receivers), dtype=np.intp)
     row_of[receivers] = np.arange(len(receivers))
-    return ActiveLinks(links.link_source[entries], factor[entries], entry_ex, receivers, slots,
-                       bool((entry_ex == 1.0).all()), row_of)
+    return ActiveLinks(links.link_source[entries], factor[entries], entry_ex[:0] if certain else entry_ex,
+                       receivers, slots, certain, row_of)
 
 
 def held_cells(active: ActiveLinks) -> int:
     """How many numbers ``active`` holds (what a cache of them bounds)."""
-    return sum(array.size for array in (active.source, active.factor, active.ex))
+    return sum(array.size for array in (active.source, active.factor, active.ex, active.row_of))
 
 
 def slot_layout(links, order: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[tuple[int, int], ...]]:
@@ -187,7 +189,9 @@ def _first_of_magnitude(active: ActiveLinks, spread_from: np.ndarray, r: int, g:
         if r >= end - begin:
             break
         entry = begin + r
-        value = (float(active.factor[entry]) * float(spread_from[active.source[entry], g])) * float(active.ex[entry])
+        value = float(active.factor[entry]) * float(spread_from[active.source[entry], g])
+        if not active.certain:
+            value = value * float(active.ex[entry])
         if abs(value) == magnitude:
             return value
     raise AssertionError("no entry of the largest magnitude")

@@ -10,6 +10,8 @@ numbers, ~80 MB, in all; cleared when full); once most ticks bring a new pattern
 one's layout is the one that pays for a single tick (`active_links`' choice), replaced
 by the carrying entries' own when the pattern comes again.  A hit returns the arrays a miss
 computes, so traces do not depend on it (the arrays are shared: nobody writes them).
+What a pattern keeps is kept small on purpose: a first pass over new patterns spends as
+much on the fresh memory it touches as on the arithmetic.
 """
 
 from __future__ import annotations
@@ -32,14 +34,15 @@ bring a new pattern (a cycle of up to a full cache's patterns is laid out once).
 class PatternTerms:
     """One truth pattern's terms: ``executability`` e(k) and ``executable`` (e > 0) per
     behavior; ``goal_ex`` per goal entry its expectation; ``factor`` and ``ex`` per link
-    entry (`EbnLinks.link_factors`); ``active`` the entries' layout, ``tailored`` when it
-    holds the carrying entries only (else the one that paid for a single tick)."""
+    entry (`EbnLinks.link_factors`), kept only for the sequential spread, which reads
+    them entry by entry; ``active`` the entries' layout, ``tailored`` when it holds the
+    carrying entries only (else the one that paid for a single tick)."""
 
     executability: np.ndarray
     executable: np.ndarray
     goal_ex: np.ndarray
-    factor: np.ndarray
-    ex: np.ndarray
+    factor: np.ndarray | None
+    ex: np.ndarray | None
     active: ActiveLinks
     tailored: bool
 
@@ -47,8 +50,10 @@ class PatternTerms:
 class PatternCache:
     """`PatternTerms` by truth pattern, for one network's `EbnLinks`."""
 
-    def __init__(self, links):
+    def __init__(self, links, entry_terms: bool = False):
+        """``entry_terms``: keep each pattern's per-entry factors and expectations."""
         self.links = links
+        self.entry_terms = entry_terms
         self._kept: dict[bytes, PatternTerms] = {}
         self._cells = 0
         self.lookups = 0
@@ -79,7 +84,8 @@ class PatternCache:
 
     @staticmethod
     def _held(terms: PatternTerms) -> int:
-        return held_cells(terms.active) + 2 * len(terms.factor) + 2 * len(terms.executability)
+        return (held_cells(terms.active) + 2 * len(terms.executability)
+                + (2 * len(terms.factor) if terms.factor is not None else 0))
 
     def _derive(self, truths: np.ndarray, repeating: bool) -> PatternTerms:
         """``repeating``: lay the carrying entries out (paid once, read every round of
@@ -89,4 +95,6 @@ class PatternCache:
         factor, ex = links.link_factors(truths)
         goal_ex = links.goal_expectations(truths)
         active = active_links(links, factor, ex, keep_idle=False if repeating else None)
+        if not self.entry_terms:
+            factor = ex = None
         return PatternTerms(executability, executability > 0.0, goal_ex, factor, ex, active, repeating)
