@@ -10,6 +10,7 @@ from pathlib import Path
 
 from bndsl.runtime.experiment import CONDITION_TITLES, CONDITIONS, PLOT_ONLY, ExperimentResult, run_experiment
 from bndsl.runtime.livelock import describe as describe_stuck
+from bndsl.runtime.statistics import finite_or_null
 
 
 def _number(value, digits: int = 1) -> str:
@@ -95,7 +96,7 @@ def write_results(result: ExperimentResult, out: str | Path, *, plots: bool = Tr
     document = {"config": result.config, "statistics": result.statistics, "failures": result.failures,
                 "trials": rows}
     path = out / "results.json"
-    path.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
+    path.write_text(json.dumps(finite_or_null(document), indent=1, allow_nan=False) + "\n", encoding="utf-8")
     written.append(path)
     path = out / "results.csv"
     measures = result.measure_names()

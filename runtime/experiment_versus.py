@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from bndsl import ir, rules
-from bndsl.runtime.statistics import bootstrap_rng, ratio_of_medians, summarize, wilcoxon_signed_rank
+from bndsl.runtime.statistics import bootstrap_rng, finite_or_null, ratio_of_medians, summarize, wilcoxon_signed_rank
 
 MEASURES = ("selections", "ticks", "collisions")
 RUNNING = "running"
@@ -145,7 +145,7 @@ def versus_statistics(rows: list[dict], names: list[str], seed: int,
 
 
 def _number(value) -> str:
-    if value is None:
+    if value is None or value != value:          # no value, or an undefined ratio (0 / 0)
         return "-"
     return f"{value:.0f}" if abs(value) >= 100 else f"{value:.2f}"
 
@@ -174,7 +174,7 @@ def write_versus(result: dict[str, Any], out: str | Path) -> list[Path]:
     directory = Path(out)
     directory.mkdir(parents=True, exist_ok=True)
     json_path = directory / "results.json"
-    json_path.write_text(json.dumps(result, indent=1) + "\n")
+    json_path.write_text(json.dumps(finite_or_null(result), indent=1, allow_nan=False) + "\n")
     csv_path = directory / "results.csv"
     compared = MEASURES + ((RUNNING,) if RUNNING in result["statistics"]["measures"] else ())
     header = ["trial", "condition", "seed", "achieved", "stop", *compared]

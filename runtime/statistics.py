@@ -20,6 +20,18 @@ EXACT_LIMIT = 50
 """Up to this many non-zero differences the signed-rank p-value is exact."""
 
 
+def finite_or_null(value):
+    """``value`` (dicts and lists within) with every NaN or infinity as None: a results file
+    is then strict JSON (an undefined ratio, 0 / 0 collisions, is null, not `NaN`)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {key: finite_or_null(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_null(item) for item in value]
+    return value
+
+
 def bootstrap_rng(seed: int) -> np.random.Generator:
     """The generator of every bootstrap of an experiment seeded ``seed``."""
     return np.random.default_rng((int(seed), 0xB007))

@@ -10,6 +10,8 @@ import csv
 import json
 from pathlib import Path
 
+import pytest
+
 from test_plan_ebn_views import FETCH_AND_WATCH   # tick 1 runs approach + look, tick 2 grab
 
 from bndsl.cli.main import main
@@ -69,6 +71,11 @@ def test_versus_an_ebn_program_compares_the_behaviors_that_ran(tmp_path, capsys)
     assert any(line.startswith("running ") for line in table.splitlines())
     header = (tmp_path / "out" / "results.csv").read_text().splitlines()[0]
     assert header.endswith(",collisions,running")
+    # no collisions in either arm: the ratio 0 / 0 is undefined, null in strict JSON and `-` in the table
+    strict = json.loads((tmp_path / "out" / "results.json").read_text(),
+                        parse_constant=lambda token: pytest.fail(f"results.json holds {token}"))
+    assert strict["statistics"]["measures"]["collisions"]["ratio_of_medians"]["value"] is None
+    assert next(line for line in table.splitlines() if line.startswith("collisions")).split()[7] == "-"
 
 
 def test_versus_two_single_winner_programs_keeps_three_measures(tmp_path, capsys) -> None:
