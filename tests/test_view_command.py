@@ -158,6 +158,7 @@ def test_an_ebn_frame_title_names_the_running_set(tmp_path, capsys):
     loaded = load(str(trace))[0]
     title = frame_title(loaded.header["network"], loaded.ticks()[0])
     assert title.startswith("drive_and_charge: tick 1, running drive + charge, θ = ")
+    assert title.endswith(f" {loaded.ticks()[0]['rounds']} round" + ("s" if loaded.ticks()[0]["rounds"] != 1 else ""))
     assert main(["view", str(trace), "--frame", "1", "-o", str(tmp_path / "f.svg")]) == 0
     robot = load(str(GOLDEN))[0]
     assert ", selected " in frame_title(robot.header["network"], robot.ticks()[0])

@@ -58,7 +58,7 @@ def frame_title(graph: Mapping[str, Any], record: Mapping[str, Any]) -> str:
     ran = f"running {' + '.join(running)}" if running and len(running) > 1 else \
         f"selected {record['selected'] or '(none)'}"
     return (f"{graph.get('network', '')}: tick {record['tick']}, {ran}, θ = {record['theta']:.4f}, "
-            f"{record['rounds']} rounds")
+            f"{record['rounds']} round{'' if record['rounds'] == 1 else 's'}")
 
 
 def draw_khepera(ax, scene: Mapping[str, Any], ticks: list[dict[str, Any]], index: int) -> None:
