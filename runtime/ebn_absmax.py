@@ -27,6 +27,13 @@ BLOCK_CELLS = 100_000
 one pass before the slot comparisons (fewer numpy calls); above it slot by slot, so that
 each block stays in cache."""
 
+EXPAND_CELLS = 16_000
+"""Up to this many entry cells the factors are repeated per goal (`ActiveLinks`): a
+product with a column broadcast over 2-5 goals runs several times slower than a plain
+one (+5-7 % ticks/s at 3 goals on the bench network); above it the repeated arrays of
+the patterns a tick cycles through cost more in memory traffic than they save (measured
+at 10 goals)."""
+
 
 @dataclass(frozen=True)
 class ActiveLinks:
@@ -42,7 +49,8 @@ class ActiveLinks:
     empty.  ``row_of`` gives
     each behavior's position among the receivers, or their number when it receives none
     (a row of zeros there): the per-goal activations are then one gather of rows, where a
-    scatter of rows into zeros costs several times more."""
+    scatter of rows into zeros costs several times more.  ``factor_rows`` repeats each
+    factor per goal (float64[entries, G]) for a few goals, up to `EXPAND_CELLS`."""
 
     source: np.ndarray
     factor: np.ndarray
@@ -51,6 +59,7 @@ class ActiveLinks:
     slots: tuple[tuple[int, int], ...]
     certain: bool
     row_of: np.ndarray
+    factor_rows: np.ndarray | None
 
 
 def active_links(links, factor: np.ndarray, ex: np.ndarray, keep_idle: bool | None = None) -> ActiveLinks:
@@ -70,13 +79,16 @@ def active_links(links, factor: np.ndarray, ex: np.ndarray, keep_idle: bool | No
     certain = bool((entry_ex == 1.0).all())
     row_of = np.full(links.plan.n_behaviors, len(receivers), dtype=np.intp)
     row_of[receivers] = np.arange(len(receivers))
-    return ActiveLinks(links.link_source[entries], factor[entries], entry_ex[:0] if certain else entry_ex,
-                       receivers, slots, certain, row_of)
+    entry_factor, G = factor[entries], links.n_goals
+    factor_rows = np.repeat(entry_factor, G).reshape(-1, G) if 1 < G and len(entries) * G <= EXPAND_CELLS else None
+    return ActiveLinks(links.link_source[entries], entry_factor, entry_ex[:0] if certain else entry_ex,
+                       receivers, slots, certain, row_of, factor_rows)
 
 
 def held_cells(active: ActiveLinks) -> int:
     """How many numbers ``active`` holds (what a cache of them bounds)."""
-    return sum(array.size for array in (active.source, active.factor, active.ex, active.row_of))
+    rows = () if active.factor_rows is None else (active.factor_rows,)
+    return sum(array.size for array in (active.source, active.factor, active.ex, active.row_of) + rows)
 
 
 def slot_layout(links, order: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[tuple[int, int], ...]]:
@@ -154,7 +166,8 @@ def _entry_extremes(active: ActiveLinks, spread_from: np.ndarray) -> tuple[np.nd
         spread_from = spread_from.ravel()
         factor, ex = active.factor, active.ex
     else:
-        factor, ex = active.factor[:, None], active.ex[:, None]
+        factor = active.factor[:, None] if active.factor_rows is None else active.factor_rows
+        ex = active.ex[:, None]
     first = active.slots[0][1]
     if len(source) * G <= BLOCK_CELLS:
         values = np.take(spread_from, source, axis=0)

@@ -79,9 +79,12 @@ def test_the_pattern_cache_gives_the_bits_of_deriving_every_tick(seed: int, tria
 
 
 @pytest.mark.parametrize("n_goals", [1, 3])
-@pytest.mark.parametrize("one_pass", [True, False])
-def test_both_absmax_passes_agree_with_the_plain_spread(n_goals: int, one_pass: bool, monkeypatch) -> None:
+@pytest.mark.parametrize("one_pass, repeated", [(True, True), (True, False), (False, True), (False, False)])
+def test_every_absmax_pass_agrees_with_the_plain_spread(n_goals: int, one_pass: bool, repeated: bool,
+                                                        monkeypatch) -> None:
+    """One pass or slot by slot; the factors repeated per goal or broadcast."""
     monkeypatch.setattr(ebn_absmax, "BLOCK_CELLS", 10**9 if one_pass else 0)
+    monkeypatch.setattr(ebn_absmax, "EXPAND_CELLS", 10**9 if repeated else 0)
     rng = np.random.default_rng(n_goals)
     interpreter = Interpreter(drawn_network(10 + n_goals, n_goals=n_goals), engine="numpy")
     engine, state, ties = interpreter.ebn, interpreter.initial_state(), 0
