@@ -5,8 +5,11 @@ version (examples/khepera_ebn.bn) on the same random sensor readings; and a rand
 of 1,000 behaviors (bench_interpreter.py's: 3 preconditions, 3 add entries, 1 delete entry
 over 2,000 state propositions, a goal per 10 behaviors) under mkc, and the same lists under
 ebn with 3 resources of 3 units, each behavior using one or two of them.  The random ticks
-cycle through 200 drawn truth patterns (Khepera's through 2,000 readings), so mkc serves a
-pattern's links from its cache after the first pass; ebn has no such cache.  Interpreter:
+cycle through 200 drawn truth patterns (Khepera's through 2,000 readings), and both rules
+keep what a pattern alone fixes in a cache (mkc its links, ebn its executabilities, link
+factors and carrying entries), so the interpreter ticks once through the cycle before it is
+timed and the figures are the steady state; what ebn must still do per tick is its per-goal
+spread.  Interpreter:
 each network's default engine (the generated kernels for Khepera, numpy for 1,000
 behaviors).  C: the generated driver, when a C compiler is installed and the C backend has
 an ebn engine.
@@ -120,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     for name, mkc, ebn, records, via_counts in pairs:
         for backend in ("py", "c"):
             if backend == "py":
-                rates = [interpreter_rate(n, records, budget, via_counts=via_counts) for n in (mkc, ebn)]
+                rates = [interpreter_rate(n, records, budget, via_counts=via_counts, warm=True) for n in (mkc, ebn)]
             else:
                 rates = [c_rate(n, records, budget, via_counts, directory) for n in (mkc, ebn)]
             headline[backend] = rates     # the last pair's: the random network's
@@ -134,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
         if n_goals == len(ebn_random.goals):
             rates = headline      # the headline rows, measured above
         else:
-            rates = {"py": [interpreter_rate(n, truths, budget, via_counts=True) for n in (mkc, ebn)],
+            rates = {"py": [interpreter_rate(n, truths, budget, via_counts=True, warm=True) for n in (mkc, ebn)],
                      "c": [c_rate(n, truths, budget, True, directory) for n in (mkc, ebn)]}
         rounds = [rounds_per_tick(n, truths) for n in (mkc, ebn)]
         print(f"{n_goals:>8}{_cells(rates['py'])}{_cells(rates['c'])}{rounds[0]:>12.2f}{rounds[1]:>12.2f}")

@@ -78,13 +78,18 @@ def count_arrays(network, records: list[dict]) -> list[np.ndarray]:
     return arrays
 
 
-def interpreter_rate(network, records, budget, engine=None, via_counts=False) -> float:
+def interpreter_rate(network, records, budget, engine=None, via_counts=False, warm=False) -> float:
     """Ticks/s of the interpreter; ``via_counts`` hands the proposition counts as an
-    array (how worlds and the planner call it) instead of a name -> value mapping."""
+    array (how worlds and the planner call it) instead of a name -> value mapping;
+    ``warm`` ticks once through ``records`` before timing (a steady state: every pattern
+    a repeating cycle holds is then in the engine's cache)."""
     it = Interpreter(network, engine=engine)
     state = it.initial_state()
     if via_counts:   # the host hands counts directly (the planner's and worlds' path)
-        return rate(lambda c: it.tick(state, {}, counts=c), count_arrays(network, records), budget)
+        arrays = count_arrays(network, records)
+        for counts in arrays if warm else ():
+            it.tick(state, {}, counts=counts)
+        return rate(lambda c: it.tick(state, {}, counts=c), arrays, budget)
     for record in records[:50]:
         it.tick(state, record)    # warm the pattern cache, as a running robot would
     return rate(lambda r: it.tick(state, r), records, budget)
