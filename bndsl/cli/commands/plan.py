@@ -168,13 +168,16 @@ def parse_state(network: ir.Network, text: str) -> tuple[int, ...]:
 def parse_inputs(network: ir.Network, text: str) -> dict[str, Any]:
     """Input values from a JSON object (or ``@FILE`` whose first line is one)."""
     if text.startswith("@"):
+        name = text[1:]
         try:
-            with open(text[1:], encoding="utf-8") as handle:
-                _, text = next(read_lines(handle, text[1:]), (0, ""))
+            with open(name, encoding="utf-8") as handle:
+                _, text = next(read_lines(handle, name), (0, None))
         except OSError as exc:
-            raise InputError(f"cannot read `{text[1:]}`: {exc.strerror}") from None
+            raise InputError(f"cannot read `{name}`: {exc.strerror}") from None
         except InputValueError as exc:
             raise InputError(f"--inputs: {exc}") from None
+        if text is None:
+            raise InputError(f"--inputs: `{name}` holds no line of inputs")
     try:
         data = parse_line(text.rstrip("\r\n"))
     except InputValueError as exc:
