@@ -30,7 +30,8 @@ from typing import Any, Mapping
 from bndsl import ir
 from bndsl.runtime.forward_model import Observation, Outputs
 from bndsl.runtime.worlds import World
-from bndsl.runtime.worlds.khepera import BatteryModel, KheperaWorld, Pose, noise_free, start_poses
+from bndsl.runtime.worlds.khepera import (ROBOT_RADIUS, BatteryModel, KheperaWorld, Pose, build_arena, noise_free,
+                                          obstacle_clearance, start_poses)
 from bndsl.runtime.worlds.khepera_chipmunk import PHYSICS
 from bndsl.runtime.worlds.khepera_layouts import LAYOUTS, get_layout, is_random, parse_density, parse_seed
 from bndsl.runtime.worlds.khepera_model import KheperaModel
@@ -125,6 +126,8 @@ def parse_options(options: Mapping[str, str]) -> dict[str, Any]:
             x, y, heading = (float(part) for part in options["pose"].split(","))
         except ValueError:
             raise ValueError(f"pose must be X,Y,HEADING_DEG, not `{options['pose']}`") from None
+        if not all(map(math.isfinite, (x, y, heading))):
+            raise ValueError(f"pose must be finite numbers X,Y,HEADING_DEG, not `{options['pose']}`")
         parsed["pose"] = Pose(x, y, math.radians(heading))
     if "plan_step" in options:
         try:
@@ -144,6 +147,12 @@ def parse_options(options: Mapping[str, str]) -> dict[str, Any]:
             raise ValueError(f"physics must be one of {', '.join(PHYSICS)}, not `{options['physics']}`")
         parsed["physics"] = options["physics"]
     return parsed
+
+
+def free_pose(layout, pose: Pose) -> bool:
+    """Whether the robot's disc at ``pose`` lies inside the arena and clear of every obstacle."""
+    inside = all(ROBOT_RADIUS <= v <= layout.size - ROBOT_RADIUS for v in (pose.x, pose.y))
+    return inside and obstacle_clearance(build_arena(layout), (pose.x, pose.y), ROBOT_RADIUS) >= 0.0
 
 
 class KheperaHost(World):
@@ -173,8 +182,11 @@ class KheperaHost(World):
         self.network = network
         self.plan_step = plan_step
         self.start_pose = pose
-        self.simulator = KheperaWorld(get_layout(layout, density), noise=noise, battery=battery, pose=pose,
-                                      physics=physics)
+        arena = get_layout(layout, density)
+        if pose is not None and not free_pose(arena, pose):
+            raise ValueError(f"pose {pose.x:g},{pose.y:g} puts the robot outside the {arena.size:g} mm arena or "
+                             f"into an obstacle of layout `{layout}`")
+        self.simulator = KheperaWorld(arena, noise=noise, battery=battery, pose=pose, physics=physics)
         self.model_simulator = noise_free(self.simulator)
         self.counts = tuple(network.init)
         declared = tuple(i.name for i in network.inputs)
