@@ -46,11 +46,11 @@ class ActiveLinks:
     compares a contiguous block of entries with the best so far of a prefix of the
     receivers, in the order the plain spread (`_row`) compares them.  ``certain``: every
     expectation is 1.0, so multiplying by it is left out (x · 1.0 is x) and ``ex`` is
-    empty.  ``row_of`` gives
-    each behavior's position among the receivers, or their number when it receives none
-    (a row of zeros there): the per-goal activations are then one gather of rows, where a
-    scatter of rows into zeros costs several times more.  ``factor_rows`` repeats each
-    factor per goal (float64[entries, G]) for a few goals, up to `EXPAND_CELLS`."""
+    empty.  ``row_of`` gives each behavior's position among the receivers, or their
+    number when it receives none (a row of zeros there): the per-goal activations are then
+    one gather of rows, where a scatter of rows into zeros costs several times more.
+    ``factor_rows`` repeats each factor per goal (float64[entries, G]) for a few goals, up
+    to `EXPAND_CELLS`."""
 
     source: np.ndarray
     factor: np.ndarray
@@ -127,8 +127,9 @@ def absmax(links, own: np.ndarray, spread_from: np.ndarray, active: ActiveLinks)
 
     Per receiver the largest and the smallest entry value; of the two the one of larger
     magnitude, max(high, −low), with the sign of high + low (the rounded sum has the sign
-    of the exact one), and where they are exact opposites the first of them in tie order.  The goal link comes before every
-    entry, so it stays on a tie.  −0.0 never beats 0.0: results are normalized by + 0.0."""
+    of the exact one), and where they are exact opposites the first of them in tie order.
+    The goal link comes before every entry, so it stays on a tie.  −0.0 never beats 0.0:
+    results are normalized by + 0.0."""
     B, G = links.plan.n_behaviors, links.n_goals
     if active.slots and G:
         high, low = _entry_extremes(active, spread_from)
